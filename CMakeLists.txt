@@ -1,0 +1,65 @@
+cmake_minimum_required(VERSION 3.25)
+project(s2c VERSION 0.1.0 DESCRIPTION "Safety to Competence: safe, competitive robot policies"
+        LANGUAGES C CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+
+option(S2C_NATIVE "Optimize for this CPU (-march=native); turn off for portable packages" ON)
+option(S2C_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(S2C_WERROR "Treat warnings as errors" ON)
+option(S2C_BUILD_TESTS "Build the GoogleTest suites" ON)
+
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+add_compile_options(-Wall -Wextra -Wshadow=local -Wnon-virtual-dtor)
+if(S2C_WERROR)
+  add_compile_options(-Werror)
+endif()
+if(S2C_NATIVE)
+  add_compile_options(-march=native)
+endif()
+if(S2C_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# --- dependencies (all Debian packages; scripts/install-deps.sh lists them) ---
+find_package(Threads REQUIRED)
+find_package(mujoco REQUIRED)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
+find_package(yaml-cpp REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(SQLite3 REQUIRED)
+find_package(OpenSSL REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LCM REQUIRED IMPORTED_TARGET lcm)
+find_program(LCM_GEN lcm-gen REQUIRED)
+
+# Everything includes from the repository root: #include "backend/game/rules.h".
+include_directories(${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/generated)
+
+# Where installed assets live; the binary also finds them next to a build tree.
+set(S2C_INSTALL_DATADIR "share/s2c")
+add_compile_definitions(S2C_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                        S2C_INSTALL_DATADIR="${CMAKE_INSTALL_PREFIX}/${S2C_INSTALL_DATADIR}"
+                        S2C_VERSION="${PROJECT_VERSION}")
+
+add_subdirectory(backend)
+add_subdirectory(training)
+add_subdirectory(hardware)
+add_subdirectory(ui)
+add_subdirectory(app)
+if(S2C_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+add_subdirectory(packaging)

@@ -1,0 +1,39 @@
+# The two commands of the README:
+#   make demo   installs what is missing, builds, and runs the main job on built-in defaults
+#   make test   installs what is missing, builds, and runs the whole test suite
+BUILD ?= build
+JOBS  ?= $(shell nproc)
+CMAKE_FLAGS ?=
+
+.PHONY: all deps configure build test demo bench deb clean asan
+
+all: build
+
+deps:
+	@scripts/install-deps.sh
+
+configure: deps
+	@cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release $(CMAKE_FLAGS) > $(BUILD).configure.log 2>&1 || (cat $(BUILD).configure.log; exit 1)
+
+build: configure
+	@cmake --build $(BUILD) -j$(JOBS)
+
+test: build
+	@cd $(BUILD) && ctest --output-on-failure -j$(JOBS) --timeout 900
+
+demo: build
+	@$(BUILD)/app/s2c demo
+
+# Benchmarks (not part of the tests): see docs/BENCHMARKS.md.
+bench: build
+	@$(BUILD)/app/s2c bench env && $(BUILD)/app/s2c bench nn
+
+# ASan + UBSan build and tests in build-asan/.
+asan:
+	@$(MAKE) test BUILD=build-asan CMAKE_FLAGS="-DS2C_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo"
+
+deb: build
+	@cd $(BUILD) && cpack -G DEB
+
+clean:
+	rm -rf $(BUILD) $(BUILD).configure.log

@@ -1,0 +1,21 @@
+#include "app/commands.h"
+
+namespace s2c::app {
+
+static int g_exit_code = 0;
+void set_exit_code(int code) { g_exit_code = code; }
+int exit_code() { return g_exit_code; }
+
+void add_config_options(CLI::App* cmd, ConfigOptions& o, const std::string& what) {
+  cmd->add_option("--config", o.file, "YAML file with " + what + " (every key has a default)");
+  cmd->add_option("--set", o.sets, "override one key: --set key.path=value (repeatable)");
+}
+
+// One line per subcommand.
+
+
+void add_all_commands(CLI::App& app) {
+
+}
+
+}  // namespace s2c::app

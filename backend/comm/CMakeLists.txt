@@ -1,0 +1,1 @@
+add_library(s2c_comm INTERFACE)

@@ -1,0 +1,46 @@
+#!/usr/bin/env bash
+# Installs every Debian package s2c needs to build, test, run and package.
+# Idempotent: apt-get runs only when something on the list is missing.
+# Usage: scripts/install-deps.sh   (as root, Debian 12)
+set -euo pipefail
+
+PACKAGES=(
+  # toolchain
+  build-essential cmake pkg-config git ca-certificates file
+  # physics, maths, images, meshes
+  libmujoco-dev libqhull-dev libeigen3-dev libopencv-dev libassimp-dev
+  # LCM (lcm.pc needs glib) and its generator / log player
+  liblcm-dev liblcm-bin libglib2.0-dev
+  # headless and windowed rendering
+  libegl-dev libopengl-dev libegl-mesa0 libgl1-mesa-dri libgl-dev libglfw3-dev libimgui-dev libstb-dev
+  # command line, configs, storage, crypto
+  libtinyxml2-dev libcli11-dev libyaml-cpp-dev nlohmann-json3-dev libsqlite3-dev sqlite3 libssl-dev
+  # tests and benchmarks
+  libgtest-dev libgmock-dev libbenchmark-dev
+  # figures and video
+  gnuplot-nox ffmpeg
+  # DDS for the Go2 driver
+  cyclonedds-dev cyclonedds-tools
+  # network namespaces for LCM multicast tests, virtual display for window tests
+  iproute2 util-linux xvfb xauth
+)
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' || missing+=("$p")
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps: all ${#PACKAGES[@]} packages present"
+  exit 0
+fi
+
+if [ "$(id -u)" -ne 0 ]; then
+  echo "install-deps: missing packages: ${missing[*]} (run as root to install them)" >&2
+  exit 1
+fi
+
+echo "install-deps: installing ${#missing[@]} missing package(s): ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+apt-get update -qq
+apt-get install -y -qq --no-install-recommends "${missing[@]}"
