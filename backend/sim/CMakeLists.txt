@@ -1,1 +1,12 @@
-add_library(s2c_sim INTERFACE)
+# MuJoCo worlds from assets/, robot models, observations, vectorized environments.
+add_library(s2c_sim STATIC
+  world.cpp observation.cpp env.cpp vec_env.cpp scripted.cpp
+  robots/registry.cpp robots/planar_body.cpp
+  robots/go2/go2.cpp robots/planar/planar.cpp robots/human/human.cpp)
+find_package(tinyxml2 QUIET)
+if(TARGET tinyxml2::tinyxml2)
+  set(S2C_TINYXML2 tinyxml2::tinyxml2)
+else()
+  set(S2C_TINYXML2 tinyxml2)
+endif()
+target_link_libraries(s2c_sim PUBLIC s2c_game s2c_base mujoco::mujoco PRIVATE ${S2C_TINYXML2})

@@ -1,0 +1,50 @@
+#include "backend/sim/observation.h"
+
+#include <cmath>
+#include <vector>
+
+#include "backend/game/features.h"
+
+namespace s2c::sim {
+
+void build_policy_obs(const ObsInput& in, float* out) {
+  const RobotModel& r = *in.robot;
+  const game::PlayerState& e = in.ego->planar;
+  double buf[64];
+  int n = 0;
+  r.policy_proprio(*in.ego, buf);
+  for (int i = 0; i < r.policy_proprio_dim(); ++i) out[n++] = float(buf[i]);
+  for (int i = 0; i < r.action_dim(); ++i) out[n++] = float(in.action[i]);
+  out[n++] = float(e.pos.x);
+  out[n++] = float(e.pos.y);
+  out[n++] = float(std::cos(e.yaw));
+  out[n++] = float(std::sin(e.yaw));
+  out[n++] = float(in.rules->distance_to_goal(in.player, e.pos));
+  out[n++] = float(in.time_left_frac);
+  game::wall_margins(*in.rules, e, in.cfg->wall_clamp, buf);
+  for (int i = 0; i < game::kWallDim; ++i) out[n++] = float(buf[i]);
+  game::opponent_block(e, *in.opp, in.cfg->opponent_dmax, 1e30, buf);
+  for (int i = 0; i < game::kOpponentDim; ++i) out[n++] = float(buf[i]);
+  game::Vec2 rel = game::to_body(in.opp->pos - e.pos, e.yaw);
+  out[n++] = float(rel.x);
+  out[n++] = float(rel.y);
+  out[n++] = float(in.rules->distance_to_goal(1 - in.player, in.opp->pos));
+}
+
+void build_filter_obs(const ObsInput& in, float* out) {
+  const RobotModel& r = *in.robot;
+  const game::PlayerState& e = in.ego->planar;
+  double buf[64];
+  int n = 0;
+  r.filter_proprio(*in.ego, buf);
+  for (int i = 0; i < r.filter_proprio_dim(); ++i) out[n++] = float(buf[i]);
+  for (int i = 0; i < r.action_dim(); ++i) out[n++] = float(in.action[i]);
+  game::wall_margins(*in.rules, e, in.cfg->wall_clamp, buf);
+  for (int i = 0; i < game::kWallDim; ++i) out[n++] = float(buf[i]);
+  out[n++] = float(std::cos(e.yaw));
+  out[n++] = float(std::sin(e.yaw));
+  game::opponent_block(e, *in.opp, in.cfg->opponent_dmax, in.cfg->filter_sense_range, buf);
+  for (int i = 0; i < game::kOpponentDim; ++i) out[n++] = float(buf[i]);
+}
+
+}  // namespace s2c::sim

@@ -1,0 +1,233 @@
+#include "backend/sim/robots/go2/go2.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "backend/base/error.h"
+
+namespace s2c::sim {
+namespace {
+
+constexpr int kJ = 12;
+const std::array<const char*, 4> kLegs = {"FL", "FR", "RL", "RR"};
+
+int need(const mjModel* m, int type, const std::string& name) {
+  int id = mj_name2id(m, type, name.c_str());
+  if (id < 0) throw std::runtime_error("go2 model has no '" + name + "'");
+  return id;
+}
+
+// Rotation matrix (row-major) of quaternion w, x, y, z.
+void quat_to_mat(const double* q, double* R) { mju_quat2Mat(R, q); }
+
+std::array<double, kJ> default_pose(const Go2Params& p) {
+  std::array<double, kJ> q{};
+  for (int l = 0; l < 4; ++l) {
+    bool left = l == 0 || l == 2, front = l < 2;
+    q[3 * l + 0] = left ? p.hip_default : -p.hip_default;
+    q[3 * l + 1] = front ? p.front_thigh_default : p.rear_thigh_default;
+    q[3 * l + 2] = p.calf_default;
+  }
+  return q;
+}
+
+class Go2Robot final : public Robot {
+ public:
+  Go2Robot(const mjModel* m, const std::string& prefix, const Go2Params& p, game::Hull hull)
+      : p_(p), hull_(hull), default_(default_pose(p)) {
+    trunk_ = need(m, mjOBJ_BODY, prefix + "trunk");
+    int root = need(m, mjOBJ_JOINT, prefix + "root");
+    qroot_ = m->jnt_qposadr[root];
+    vroot_ = m->jnt_dofadr[root];
+    for (int l = 0; l < 4; ++l) {
+      const char* part[3] = {"hip", "thigh", "calf"};
+      for (int k = 0; k < 3; ++k) {
+        int j = need(m, mjOBJ_JOINT, prefix + kLegs[l] + "_" + part[k] + "_joint");
+        int i = 3 * l + k;
+        qadr_[i] = m->jnt_qposadr[j];
+        dadr_[i] = m->jnt_dofadr[j];
+        act_[i] = need(m, mjOBJ_ACTUATOR, prefix + kLegs[l] + "_" + part[k]);
+        double lo = m->jnt_range[2 * j], hi = m->jnt_range[2 * j + 1];
+        double mid = 0.5 * (lo + hi), half = 0.5 * (hi - lo) * p.soft_limit;
+        soft_lo_[i] = mid - half;
+        soft_hi_[i] = mid + half;
+        tau_max_[i] = m->actuator_ctrlrange[2 * act_[i] + 1];
+      }
+      foot_[l] = need(m, mjOBJ_GEOM, prefix + kLegs[l] + "_foot");
+    }
+    floor_ = mj_name2id(m, mjOBJ_GEOM, "floor");
+    for (int g = 0; g < m->ngeom; ++g) {
+      int b = m->geom_bodyid[g];
+      while (b > 0 && b != trunk_) b = m->body_parentid[b];
+      if (b == trunk_) geoms_.push_back(g);
+    }
+    if (p.kp.size() != 3 || p.kd.size() != 3)
+      throw InputError("robots.go2.kp/kd: expected 3 values [hip, thigh, calf]");
+  }
+
+  void reset(mjModel* mw, const mjModel* base, mjData* d, const game::Pose2& pose,
+             const RobotRandomization& rnd) override {
+    if (mw) {
+      for (int g : geoms_) mw->geom_friction[3 * g] = base->geom_friction[3 * g] * rnd.friction_scale;
+      mw->body_mass[trunk_] = base->body_mass[trunk_] * rnd.mass_scale;
+      for (int k = 0; k < 3; ++k)
+        mw->body_inertia[3 * trunk_ + k] = base->body_inertia[3 * trunk_ + k] * rnd.mass_scale;
+    }
+    kp_scale_ = rnd.kp_scale;
+    kd_scale_ = rnd.kd_scale;
+    latency_ = rnd.latency_substeps;
+    double* q = d->qpos + qroot_;
+    q[0] = pose.x;
+    q[1] = pose.y;
+    q[2] = p_.stand_height + 0.035;
+    q[3] = std::cos(0.5 * pose.yaw);
+    q[4] = q[5] = 0;
+    q[6] = std::sin(0.5 * pose.yaw);
+    for (int k = 0; k < 6; ++k) d->qvel[vroot_ + k] = 0;
+    for (int i = 0; i < kJ; ++i) {
+      d->qpos[qadr_[i]] = default_[i];
+      d->qvel[dadr_[i]] = 0;
+    }
+    target_ = prev_target_ = default_;
+    push_ = {};
+  }
+
+  void set_action(const double* a) override {
+    prev_target_ = target_;
+    for (int i = 0; i < kJ; ++i) {
+      double u = std::isfinite(a[i]) ? std::clamp(a[i], -1.0, 1.0) : 0.0;
+      double step = std::clamp(p_.increment_scale * u, -p_.max_step, p_.max_step);
+      double cand = std::clamp(target_[i] + step, soft_lo_[i], soft_hi_[i]);
+      target_[i] += p_.smoothing * (cand - target_[i]);
+    }
+  }
+
+  void before_substep(const mjModel*, mjData* d, int substep) override {
+    const auto& t = substep < latency_ ? prev_target_ : target_;
+    for (int i = 0; i < kJ; ++i) {
+      int k = i % 3;
+      double tau = kp_scale_ * p_.kp[k] * (t[i] - d->qpos[qadr_[i]]) -
+                   kd_scale_ * p_.kd[k] * d->qvel[dadr_[i]];
+      d->ctrl[act_[i]] = std::clamp(tau, -tau_max_[i], tau_max_[i]);
+    }
+    push_.apply(d, trunk_);
+  }
+
+  void measure(const mjModel* m, const mjData* d, Measurement& out) const override {
+    const double* q = d->qpos + qroot_;
+    const double* v = d->qvel + vroot_;
+    double R[9];
+    quat_to_mat(q + 3, R);
+    for (int k = 0; k < 4; ++k) out.quat[k] = q[3 + k];
+    // Free joint: linear velocity in the world frame, angular in the body frame.
+    for (int r = 0; r < 3; ++r) {
+      out.lin_vel_body[r] = R[0 + r] * v[0] + R[3 + r] * v[1] + R[6 + r] * v[2];
+      out.ang_vel_body[r] = v[3 + r];
+    }
+    auto& p = out.planar;
+    p.pos = {q[0], q[1]};
+    p.yaw = std::atan2(R[3], R[0]);
+    p.vel = {v[0], v[1]};
+    p.yaw_rate = R[6] * v[3] + R[7] * v[4] + R[8] * v[5];
+    p.cos_tilt = R[8];
+    p.height = q[2];
+    p.hull = hull_;
+    out.q.resize(kJ);
+    out.dq.resize(kJ);
+    for (int i = 0; i < kJ; ++i) {
+      out.q[i] = d->qpos[qadr_[i]];
+      out.dq[i] = d->qvel[dadr_[i]];
+    }
+    for (int l = 0; l < 4; ++l) out.foot_contact[l] = 0;
+    for (int c = 0; c < d->ncon; ++c) {
+      const mjContact& con = d->contact[c];
+      for (int l = 0; l < 4; ++l)
+        if ((con.geom1 == foot_[l] && con.geom2 == floor_) ||
+            (con.geom2 == foot_[l] && con.geom1 == floor_))
+          out.foot_contact[l] = 1;
+    }
+    (void)m;
+  }
+
+  void push(double fx, double fy, int substeps) override { push_.start(fx, fy, substeps); }
+
+ private:
+  Go2Params p_;
+  game::Hull hull_;
+  std::array<double, kJ> default_, target_{}, prev_target_{}, soft_lo_{}, soft_hi_{}, tau_max_{};
+  std::array<int, kJ> qadr_{}, dadr_{}, act_{};
+  std::array<int, 4> foot_{};
+  std::vector<int> geoms_;
+  int trunk_ = -1, qroot_ = -1, vroot_ = -1, floor_ = -1;
+  double kp_scale_ = 1, kd_scale_ = 1;
+  int latency_ = 0;
+  Push push_;
+};
+
+class Go2Model final : public RobotModel {
+ public:
+  explicit Go2Model(const Go2Params& p) : p_(p), default_(default_pose(p)) {}
+  std::string name() const override { return "go2"; }
+  std::string mjcf_asset() const override { return "robots/go2.xml"; }
+  game::Hull hull() const override { return {0.29, 0.193, 0.05, 0.0}; }
+  int action_dim() const override { return kJ; }
+  int joint_dim() const override { return kJ; }
+  // [body angular velocity (3), projected gravity (3), joint positions minus
+  //  default (12), joint velocities (12)]
+  int policy_proprio_dim() const override { return 30; }
+  // [body linear velocity (3), body angular velocity (3), roll, pitch, joint
+  //  positions (12), joint velocities (12), foot contacts FL FR RL RR (4)]
+  int filter_proprio_dim() const override { return 36; }
+  void policy_proprio(const Measurement& m, double* out) const override {
+    double R[9];
+    quat_to_mat(m.quat, R);
+    for (int k = 0; k < 3; ++k) out[k] = m.ang_vel_body[k];
+    for (int k = 0; k < 3; ++k) out[3 + k] = -R[6 + k];  // R^T (0, 0, -1)
+    for (int i = 0; i < kJ; ++i) {
+      out[6 + i] = i < int(m.q.size()) ? m.q[i] - default_[i] : 0.0;
+      out[18 + i] = i < int(m.dq.size()) ? m.dq[i] : 0.0;
+    }
+  }
+  void filter_proprio(const Measurement& m, double* out) const override {
+    double R[9];
+    quat_to_mat(m.quat, R);
+    for (int k = 0; k < 3; ++k) {
+      out[k] = m.lin_vel_body[k];
+      out[3 + k] = m.ang_vel_body[k];
+    }
+    out[6] = std::atan2(R[7], R[8]);                         // roll
+    out[7] = std::asin(std::clamp(-R[6], -1.0, 1.0));        // pitch
+    for (int i = 0; i < kJ; ++i) {
+      out[8 + i] = i < int(m.q.size()) ? m.q[i] : default_[i];
+      out[20 + i] = i < int(m.dq.size()) ? m.dq[i] : 0.0;
+    }
+    for (int l = 0; l < 4; ++l) out[32 + l] = m.foot_contact[l];
+  }
+  bool velocity_action(const Measurement&, game::Vec2, double, double*) const override {
+    return false;
+  }
+  std::unique_ptr<Robot> bind(const mjModel* m, const std::string& prefix) const override {
+    return std::make_unique<Go2Robot>(m, prefix, p_, hull());
+  }
+
+ private:
+  Go2Params p_;
+  std::array<double, kJ> default_;
+};
+
+}  // namespace
+
+const std::array<const char*, 12>& go2_joint_names() {
+  static const std::array<const char*, 12> names = {
+      "FL_hip_joint", "FL_thigh_joint", "FL_calf_joint", "FR_hip_joint", "FR_thigh_joint",
+      "FR_calf_joint", "RL_hip_joint", "RL_thigh_joint", "RL_calf_joint", "RR_hip_joint",
+      "RR_thigh_joint", "RR_calf_joint"};
+  return names;
+}
+
+std::unique_ptr<RobotModel> make_go2_model(const Go2Params& p) {
+  return std::make_unique<Go2Model>(p);
+}
+
+}  // namespace s2c::sim

@@ -1,0 +1,92 @@
+#include "backend/sim/robots/planar/planar.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "backend/sim/robots/planar_body.h"
+
+namespace s2c::sim {
+namespace {
+
+constexpr int kAction = 3;
+
+class PlanarRobot final : public Robot {
+ public:
+  PlanarRobot(const mjModel* m, const std::string& prefix, const PlanarParams& p, game::Hull hull)
+      : p_(p), hull_(hull) {
+    body_.bind(m, prefix);
+  }
+  void reset(mjModel* mw, const mjModel* base, mjData* d, const game::Pose2& pose,
+             const RobotRandomization& rnd) override {
+    body_.apply_randomization(mw, base, rnd);
+    body_.place(base, d, pose);
+    cmd_ = prev_cmd_ = {0, 0, 0};
+    latency_ = rnd.latency_substeps;
+    push_ = {};
+  }
+  void set_action(const double* a) override {
+    prev_cmd_ = cmd_;
+    for (int i = 0; i < kAction; ++i) cmd_[i] = std::clamp(std::isfinite(a[i]) ? a[i] : 0.0, -1.0, 1.0);
+  }
+  void before_substep(const mjModel* m, mjData* d, int substep) override {
+    const auto& c = substep < latency_ ? prev_cmd_ : cmd_;
+    double yaw = d->qpos[body_.qyaw];
+    double fwd = c[0] >= 0 ? c[0] * p_.max_forward : c[0] * p_.max_backward;
+    game::Vec2 v_ref = game::rotate({fwd, c[1] * p_.max_lateral}, yaw);
+    body_.track(m, d, v_ref, c[2] * p_.max_yaw_rate, p_.max_accel, p_.max_yaw_accel, p_.track_tau);
+    push_.apply(d, body_.body);
+  }
+  void measure(const mjModel* m, const mjData* d, Measurement& out) const override {
+    body_.measure(m, d, hull_, out);
+  }
+  void push(double fx, double fy, int substeps) override { push_.start(fx, fy, substeps); }
+
+ private:
+  PlanarParams p_;
+  game::Hull hull_;
+  PlanarBody body_;
+  std::array<double, kAction> cmd_{}, prev_cmd_{};
+  int latency_ = 0;
+  Push push_;
+};
+
+class PlanarModel final : public RobotModel {
+ public:
+  explicit PlanarModel(const PlanarParams& p) : p_(p) {}
+  std::string name() const override { return "planar"; }
+  std::string mjcf_asset() const override { return "robots/planar.xml"; }
+  game::Hull hull() const override { return {0.29, 0.193, 0.05, 0.0}; }
+  int action_dim() const override { return kAction; }
+  // [forward velocity, lateral velocity (body frame), yaw rate]
+  int policy_proprio_dim() const override { return 3; }
+  int filter_proprio_dim() const override { return 3; }
+  void policy_proprio(const Measurement& m, double* out) const override {
+    out[0] = m.lin_vel_body[0];
+    out[1] = m.lin_vel_body[1];
+    out[2] = m.planar.yaw_rate;
+  }
+  void filter_proprio(const Measurement& m, double* out) const override { policy_proprio(m, out); }
+  bool velocity_action(const Measurement& m, game::Vec2 v_world, double desired_yaw,
+                       double* a) const override {
+    game::Vec2 vb = game::to_body(v_world, m.planar.yaw);
+    a[0] = vb.x >= 0 ? vb.x / p_.max_forward : (p_.max_backward > 0 ? vb.x / p_.max_backward : 0);
+    a[1] = p_.max_lateral > 0 ? vb.y / p_.max_lateral : 0;
+    a[2] = 3.0 * game::wrap_angle(desired_yaw - m.planar.yaw) / p_.max_yaw_rate;
+    for (int i = 0; i < kAction; ++i) a[i] = std::clamp(a[i], -1.0, 1.0);
+    return true;
+  }
+  std::unique_ptr<Robot> bind(const mjModel* m, const std::string& prefix) const override {
+    return std::make_unique<PlanarRobot>(m, prefix, p_, hull());
+  }
+
+ private:
+  PlanarParams p_;
+};
+
+}  // namespace
+
+std::unique_ptr<RobotModel> make_planar_model(const PlanarParams& p) {
+  return std::make_unique<PlanarModel>(p);
+}
+
+}  // namespace s2c::sim

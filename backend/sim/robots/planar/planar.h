@@ -1,0 +1,31 @@
+// planar: a fast Go2 stand-in for training on small machines. A rigid body
+// with the Go2 hull moving in the plane; action = normalized body-frame
+// velocity command (forward, lateral, yaw rate) tracked under acceleration limits.
+#pragma once
+
+#include "backend/sim/robot.h"
+
+namespace s2c::sim {
+
+struct PlanarParams {
+  double max_forward = 2.0;     // m/s
+  double max_backward = 1.0;    // m/s
+  double max_lateral = 1.0;     // m/s
+  double max_yaw_rate = 3.0;    // rad/s
+  double max_accel = 4.0;       // m/s^2
+  double max_yaw_accel = 12.0;  // rad/s^2
+  double track_tau = 0.05;      // velocity tracking time constant (s)
+  void visit(config::Visitor& v) {
+    v.value("max_forward", max_forward, 0.01, 20, "top forward speed (m/s)");
+    v.value("max_backward", max_backward, 0.0, 20, "top backward speed (m/s)");
+    v.value("max_lateral", max_lateral, 0.0, 20, "top sideways speed (m/s)");
+    v.value("max_yaw_rate", max_yaw_rate, 0.01, 50, "top turning rate (rad/s)");
+    v.value("max_accel", max_accel, 0.01, 100, "planar acceleration limit (m/s^2)");
+    v.value("max_yaw_accel", max_yaw_accel, 0.01, 500, "yaw acceleration limit (rad/s^2)");
+    v.value("track_tau", track_tau, 0.005, 5, "velocity tracking time constant (s)");
+  }
+};
+
+std::unique_ptr<RobotModel> make_planar_model(const PlanarParams& p);
+
+}  // namespace s2c::sim

@@ -1,0 +1,32 @@
+// The robot registry: every robot type's parameters (config section
+// `sim.robots`) and its factory. Adding a robot: a folder under robots/, a
+// member here and one line in registry.cpp.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "backend/sim/robot.h"
+#include "backend/sim/robots/go2/go2.h"
+#include "backend/sim/robots/human/human.h"
+#include "backend/sim/robots/planar/planar.h"
+
+namespace s2c::sim {
+
+struct RobotsConfig {
+  Go2Params go2;
+  PlanarParams planar;
+  HumanParams human;
+  void visit(config::Visitor& v) {
+    config::section(v, "go2", go2, "Go2-class quadruped (12 joints, PD control)");
+    config::section(v, "planar", planar, "planar rigid-body stand-in (velocity commands)");
+    config::section(v, "human", human, "human opponent (planar body, human limits)");
+  }
+};
+
+const std::vector<std::string>& robot_names();
+// Throws InputError for an unknown name.
+std::unique_ptr<RobotModel> make_robot_model(const std::string& name, const RobotsConfig& cfg);
+
+}  // namespace s2c::sim

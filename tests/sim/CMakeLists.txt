@@ -1,0 +1,1 @@
+s2c_add_test(test_sim SOURCES test_world.cpp test_robots.cpp test_vec_env.cpp LIBS s2c_sim)
