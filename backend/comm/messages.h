@@ -1,0 +1,136 @@
+// The s2c LCM vocabulary in one include: every generated message type
+// (assets/lcmtypes/*.lcm, package s2c_lcm), the channel names, and the helpers
+// that keep a message's length fields consistent with its vectors.
+//
+// Generated classes have no constructors: always value-initialize them
+// (`s2c_lcm::trial_state_t m{};`), otherwise scalar fields hold garbage.
+#pragma once
+
+#include <cstdint>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "s2c_lcm/console_status_t.hpp"
+#include "s2c_lcm/filter_record_t.hpp"
+#include "s2c_lcm/job_status_t.hpp"
+#include "s2c_lcm/link_health_t.hpp"
+#include "s2c_lcm/operator_cmd_t.hpp"
+#include "s2c_lcm/player_state_t.hpp"
+#include "s2c_lcm/robot_cmd_t.hpp"
+#include "s2c_lcm/robot_state_t.hpp"
+#include "s2c_lcm/round_event_t.hpp"
+#include "s2c_lcm/tracker_pose_t.hpp"
+#include "s2c_lcm/trial_state_t.hpp"
+
+namespace s2c::comm {
+
+// Channel names (one message type per channel; see docs/CONSOLE.md).
+namespace channel {
+inline constexpr const char* kTrialState = "TRIAL_STATE";        // trial_state_t, console, every tick
+inline constexpr const char* kRoundEvent = "ROUND_EVENT";        // round_event_t, console
+inline constexpr const char* kConsoleStatus = "CONSOLE_STATUS";  // console_status_t, console, 1 Hz
+inline constexpr const char* kOperatorCmd = "OPERATOR_CMD";      // operator_cmd_t, UI / s2c ctl
+inline constexpr const char* kRobotState = "ROBOT_STATE";        // robot_state_t, robot or twin
+inline constexpr const char* kRobotCmd = "ROBOT_CMD";            // robot_cmd_t, console
+inline constexpr const char* kTrackerPose = "TRACKER_POSE";      // tracker_pose_t, tracker bridge or twin
+}  // namespace channel
+
+// The message type name ("trial_state_t") carried on a known channel, or ""
+// for a channel outside the vocabulary. Lets a log reader pick the decoder.
+std::string channel_type(const std::string& channel);
+
+// Big-endian fingerprint in the first 8 bytes of an encoded message (0 when
+// the buffer is shorter than 8 bytes).
+int64_t fingerprint_of(const void* data, size_t size);
+
+// ---- length fields -------------------------------------------------------
+// lcm-gen encodes a variable array using its length field (njoint, nhmac, ...),
+// not the vector's size; a mismatch would read past the vector. The vectors
+// are authoritative: sync_lengths sets every length field from its vector
+// (recursively) and lengths_consistent checks them without changing anything.
+// Bus::publish and LogWriter::write apply these, so callers only fill vectors.
+
+namespace detail {
+template <class V>
+int16_t len16(const V& v, const char* field) {
+  if (v.size() > static_cast<size_t>(std::numeric_limits<int16_t>::max()))
+    throw std::length_error(std::string("LCM message: ") + field + " has " +
+                            std::to_string(v.size()) + " elements (at most 32767)");
+  return static_cast<int16_t>(v.size());
+}
+}  // namespace detail
+
+inline void sync_lengths(s2c_lcm::trial_state_t& m) {
+  m.njoint = detail::len16(m.joint_position, "joint_position");
+  if (m.proposed.size() != m.executed.size())
+    throw std::length_error("trial_state_t: proposed has " + std::to_string(m.proposed.size()) +
+                            " elements but executed has " + std::to_string(m.executed.size()));
+  m.naction = detail::len16(m.proposed, "proposed");
+}
+inline void sync_lengths(s2c_lcm::console_status_t& m) {
+  m.nmethod = detail::len16(m.methods, "methods");
+  m.nlink = detail::len16(m.links, "links");
+  m.njob = detail::len16(m.jobs, "jobs");
+}
+inline void sync_lengths(s2c_lcm::operator_cmd_t& m) { m.nhmac = detail::len16(m.hmac, "hmac"); }
+// Types without variable arrays: nothing to do.
+template <class T>
+void sync_lengths(T&) {}
+
+inline bool lengths_consistent(const s2c_lcm::trial_state_t& m) {
+  return m.njoint >= 0 && static_cast<size_t>(m.njoint) == m.joint_position.size() &&
+         m.naction >= 0 && static_cast<size_t>(m.naction) == m.proposed.size() &&
+         static_cast<size_t>(m.naction) == m.executed.size();
+}
+inline bool lengths_consistent(const s2c_lcm::console_status_t& m) {
+  return m.nmethod >= 0 && static_cast<size_t>(m.nmethod) == m.methods.size() && m.nlink >= 0 &&
+         static_cast<size_t>(m.nlink) == m.links.size() && m.njob >= 0 &&
+         static_cast<size_t>(m.njob) == m.jobs.size();
+}
+inline bool lengths_consistent(const s2c_lcm::operator_cmd_t& m) {
+  return m.nhmac >= 0 && static_cast<size_t>(m.nhmac) == m.hmac.size();
+}
+template <class T>
+bool lengths_consistent(const T&) {
+  return true;
+}
+
+// Encodes a message (fingerprint included) after checking its length fields;
+// a copy is synced first when they disagree with the vectors.
+template <class T>
+std::vector<uint8_t> encode(const T& msg) {
+  if (!lengths_consistent(msg)) {
+    T copy = msg;
+    sync_lengths(copy);
+    return encode(copy);
+  }
+  int n = msg.getEncodedSize();
+  std::vector<uint8_t> buf(static_cast<size_t>(n));
+  if (msg.encode(buf.data(), 0, n) != n)
+    throw std::runtime_error(std::string("LCM encode failed for ") + T::getTypeName());
+  return buf;
+}
+
+// Why a buffer did not decode as T.
+enum class DecodeStatus { ok, wrong_type, malformed };
+
+// Decodes `data` as T: wrong_type when the fingerprint is not T's, malformed
+// when the body does not parse, is shorter or longer than the buffer, or has
+// inconsistent lengths. Never throws; `out` is only meaningful when ok.
+template <class T>
+DecodeStatus decode(const void* data, size_t size, T& out) {
+  if (size < 8) return DecodeStatus::malformed;
+  if (fingerprint_of(data, size) != T::getHash()) return DecodeStatus::wrong_type;
+  if (size > static_cast<size_t>(std::numeric_limits<int>::max())) return DecodeStatus::malformed;
+  try {
+    int n = out.decode(data, 0, static_cast<int>(size));
+    if (n < 0 || static_cast<size_t>(n) != size) return DecodeStatus::malformed;
+  } catch (const std::exception&) {  // negative or absurd lengths make std::vector/string throw
+    return DecodeStatus::malformed;
+  }
+  return lengths_consistent(out) ? DecodeStatus::ok : DecodeStatus::malformed;
+}
+
+}  // namespace s2c::comm

@@ -1,0 +1,19 @@
+# Where the LCM network-namespace wrapper lives, for tests of the real udpm://
+# transport (label `lcm`). Include it from any tests/*/CMakeLists.txt:
+#
+#   include(${PROJECT_SOURCE_DIR}/tests/tools/lcm-netns.cmake)
+#   add_test(NAME my_udpm COMMAND ${S2C_LCM_NETNS_EXE} -- $<TARGET_FILE:t> --gtest_filter=*Udpm*)
+#   set_tests_properties(my_udpm PROPERTIES LABELS lcm ENVIRONMENT S2C_REQUIRE_NETNS=1)
+#
+# S2C_LCM_NETNS (cache) names the shared wrapper; when that file is missing
+# (a CI clone without ../shared) the project's own tests/tools/lcm-netns is used.
+# udpm:// is never used outside this wrapper on development machines.
+# Idempotent: include it from as many folders as need it.
+
+set(S2C_LCM_NETNS "${PROJECT_SOURCE_DIR}/../shared/tools/lcm-netns" CACHE FILEPATH
+    "Wrapper that runs a command in a private network namespace with multicast on loopback")
+if(EXISTS "${S2C_LCM_NETNS}")
+  set(S2C_LCM_NETNS_EXE "${S2C_LCM_NETNS}")
+else()
+  set(S2C_LCM_NETNS_EXE "${PROJECT_SOURCE_DIR}/tests/tools/lcm-netns")
+endif()
