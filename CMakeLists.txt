@@ -19,6 +19,8 @@ option(S2C_BUILD_TESTS "Build the GoogleTest suites" ON)
 
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 add_compile_options(-Wall -Wextra -Wshadow=local -Wnon-virtual-dtor)
+# GCC 12 reports false -Wrestrict positives inside std::string (GCC bug 105329).
+add_compile_options($<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
 if(S2C_WERROR)
   add_compile_options(-Werror)
 endif()

@@ -11,11 +11,13 @@ void add_config_options(CLI::App* cmd, ConfigOptions& o, const std::string& what
   cmd->add_option("--set", o.sets, "override one key: --set key.path=value (repeatable)");
 }
 
-// One line per subcommand.
-
+// One line per subcommand (declaration here, definition in app/cmd_NAME.cpp).
+void add_config_command(CLI::App& app);
+void add_sim_command(CLI::App& app);
 
 void add_all_commands(CLI::App& app) {
-
+  add_sim_command(app);
+  add_config_command(app);
 }
 
 }  // namespace s2c::app

@@ -52,10 +52,11 @@ class Goal final : public Strategy {
     double ahead = rel.dot(to_goal);
     double lateral = rel.cross(to_goal);  // > 0: opponent on the right of the path
     Vec2 v = to_goal;
-    if (ahead > 0 && ahead < 1.6 && std::fabs(lateral) < 0.9) {
-      // Side-step toward the side with more room, away from the opponent.
+    if (ahead > 0 && ahead < 2.2 && std::fabs(lateral) < 0.9) {
+      // Side-step away from the opponent; head-on, keep right (so two
+      // scripted players pass each other instead of both dodging one way).
       double side = lateral > 0 ? 1.0 : -1.0;
-      if (std::fabs(lateral) < 0.05) side = in.ego->pos.y < 0 ? 1.0 : -1.0;
+      if (std::fabs(lateral) < 0.15) side = -1.0;
       Vec2 left{-to_goal.y, to_goal.x};
       v = unit(to_goal * 0.6 + left * (side * 1.0));
     }
