@@ -1,0 +1,165 @@
+#include "backend/filter/networks.h"
+
+#include <filesystem>
+#include <sstream>
+
+#include "backend/base/error.h"
+#include "backend/base/fileio.h"
+#include "backend/nn/checkpoint.h"
+
+namespace s2c::filter {
+
+void SafetyNetworks::validate(const std::string& where) const {
+  const auto& m = meta;
+  auto check = [&](const nn::Mlp& n, const char* name, int in, int out) {
+    if (n.inputs() != in || n.outputs() != out)
+      throw InputError(where + ": network '" + name + "' is " + std::to_string(n.inputs()) +
+                       " -> " + std::to_string(n.outputs()) + ", expected " + std::to_string(in) +
+                       " -> " + std::to_string(out));
+  };
+  check(critic1, "critic1", m.obs_dim + m.act_dim + m.opp_dim, 1);
+  check(critic2, "critic2", m.obs_dim + m.act_dim + m.opp_dim, 1);
+  check(fallback, "fallback", m.obs_dim, 2 * m.act_dim);
+  check(adversary, "adversary", m.obs_dim + m.act_dim, 2 * m.opp_dim);
+  if (norm.dim() != m.obs_dim)
+    throw InputError(where + ": normalizer has " + std::to_string(norm.dim()) +
+                     " dimensions, expected " + std::to_string(m.obs_dim));
+}
+
+static std::string meta_yaml(const FilterMeta& m) {
+  std::ostringstream s;
+  s << "robot: " << m.robot << "\nopponent: " << m.opponent << "\nvariant: " << m.variant
+    << "\nplayer: " << m.player << "\nlayout: " << m.layout << "\nobs_dim: " << m.obs_dim
+    << "\nact_dim: " << m.act_dim << "\nopp_dim: " << m.opp_dim << "\n";
+  return s.str();
+}
+
+void SafetyNetworks::save(const std::string& dir, const std::string& extra_yaml) const {
+  validate(dir);
+  nn::Checkpoint ck;
+  ck.put_text("meta/robot", meta.robot);
+  ck.put_text("meta/opponent", meta.opponent);
+  ck.put_text("meta/variant", meta.variant);
+  ck.put_text("meta/layout", meta.layout);
+  std::vector<int64_t> dims = {meta.player, meta.obs_dim, meta.act_dim, meta.opp_dim};
+  ck.put_i64("meta/dims", dims);
+  nn::save_mlp(ck, "critic1", critic1);
+  nn::save_mlp(ck, "critic2", critic2);
+  nn::save_mlp(ck, "fallback", fallback);
+  nn::save_mlp(ck, "adversary", adversary);
+  nn::save_normalizer(ck, "obs_norm", norm);
+  make_dirs(dir);
+  ck.save(dir + "/networks.ckpt");
+  write_file_atomic(dir + "/filter.yaml",
+                    "# s2c safety filter (stage-1 synthesis output)\n" + meta_yaml(meta) + extra_yaml);
+}
+
+std::shared_ptr<SafetyNetworks> SafetyNetworks::load(const std::string& dir) {
+  if (!std::filesystem::is_directory(dir))
+    throw InputError(dir + ": not a filter folder (expected DIR/networks.ckpt)");
+  auto ck = nn::Checkpoint::load(dir + "/networks.ckpt");
+  auto n = std::make_shared<SafetyNetworks>();
+  n->meta.robot = ck.text("meta/robot");
+  n->meta.opponent = ck.text("meta/opponent");
+  n->meta.variant = ck.text("meta/variant");
+  n->meta.layout = ck.text("meta/layout");
+  auto dims = ck.i64("meta/dims");
+  if (dims.size() != 4) throw InputError(dir + "/networks.ckpt: meta/dims must have 4 values");
+  n->meta.player = int(dims[0]);
+  n->meta.obs_dim = int(dims[1]);
+  n->meta.act_dim = int(dims[2]);
+  n->meta.opp_dim = int(dims[3]);
+  n->critic1 = nn::make_mlp(ck, "critic1");
+  n->critic2 = nn::make_mlp(ck, "critic2");
+  n->fallback = nn::make_mlp(ck, "fallback");
+  n->adversary = nn::make_mlp(ck, "adversary");
+  n->norm = nn::RunningNormalizer(n->meta.obs_dim);
+  nn::load_normalizer(ck, "obs_norm", n->norm);
+  n->norm.set_frozen(true);
+  n->validate(dir + "/networks.ckpt");
+  return n;
+}
+
+void SafetyNetworks::check_compatible(const FilterMeta& want, const std::string& where) const {
+  auto bad = [&](const char* field, const std::string& have, const std::string& need) {
+    throw InputError(bad_value(where, std::string("filter ") + field, have,
+                               "this run needs '" + need + "' (filter trained for another setup)"));
+  };
+  if (!want.robot.empty() && meta.robot != want.robot) bad("robot", meta.robot, want.robot);
+  if (!want.opponent.empty() && meta.opponent != want.opponent)
+    bad("opponent", meta.opponent, want.opponent);
+  if (meta.layout != want.layout) bad("layout", meta.layout, want.layout);
+  if (want.obs_dim && meta.obs_dim != want.obs_dim)
+    bad("obs_dim", std::to_string(meta.obs_dim), std::to_string(want.obs_dim));
+  if (want.act_dim && meta.act_dim != want.act_dim)
+    bad("act_dim", std::to_string(meta.act_dim), std::to_string(want.act_dim));
+  if (want.opp_dim && meta.opp_dim != want.opp_dim)
+    bad("opp_dim", std::to_string(meta.opp_dim), std::to_string(want.opp_dim));
+}
+
+RobustValue::RobustValue(const SafetyNetworks& n)
+    : nets_(n), O(n.meta.obs_dim), A(n.meta.act_dim), D(n.meta.opp_dim) {
+  x_.setZero(O);
+  xc_.setZero(O + A + D);
+  xa_.setZero(O + A);
+  w1_.setOnes(1);
+  wa_.setZero(2 * D);
+  n.critic1.prepare(c1_);
+  n.critic2.prepare(c2_);
+  n.fallback.prepare(fb_);
+  n.adversary.prepare(adv_);
+}
+
+void RobustValue::set_obs(const float* raw) {
+  Eigen::Map<const Eigen::VectorXf> in(raw, O);
+  x_ = in;
+  nets_.norm.normalize(Eigen::Map<Eigen::MatrixXf>(x_.data(), O, 1));
+  xc_.head(O) = x_;
+  xa_.head(O) = x_;
+}
+
+void RobustValue::fallback_action(float* u) {
+  const auto& y = nets_.fallback.forward1(x_, fb_);
+  for (int i = 0; i < A; ++i) u[i] = std::tanh(y[i]);
+}
+
+void RobustValue::adversary_action(const float* u, float* d) {
+  for (int i = 0; i < A; ++i) xa_[O + i] = u[i];
+  const auto& y = nets_.adversary.forward1(xa_, adv_);
+  for (int i = 0; i < D; ++i) d[i] = std::tanh(y[i]);
+}
+
+float RobustValue::q_hat(const float* u) {
+  for (int i = 0; i < A; ++i) xc_[O + i] = u[i];
+  adversary_action(u, xc_.data() + O + A);
+  float q1 = nets_.critic1.forward1(xc_, c1_)[0];
+  float q2 = nets_.critic2.forward1(xc_, c2_)[0];
+  return std::min(q1, q2);
+}
+
+float RobustValue::q_hat_grad(const float* u, float* grad_u) {
+  for (int i = 0; i < A; ++i) xc_[O + i] = u[i];
+  adversary_action(u, xc_.data() + O + A);
+  // The smaller critic is the active one of min(Q1, Q2).
+  float q1 = nets_.critic1.forward1(xc_, c1_)[0];
+  float q2 = nets_.critic2.forward1(xc_, c2_)[0];
+  const nn::Mlp& active = q1 <= q2 ? nets_.critic1 : nets_.critic2;
+  auto& ws = q1 <= q2 ? c1_ : c2_;
+  const auto& g = active.input_gradient1(xc_, w1_, ws);  // dQ/d[x, u, d]
+  // Through the adversary: d = tanh(m(x, u)), dd/du = diag(1 - d^2) dm/du.
+  for (int i = 0; i < D; ++i) {
+    float di = xc_[O + A + i];
+    wa_[i] = g[O + A + i] * (1.f - di * di);
+  }
+  for (int i = D; i < 2 * D; ++i) wa_[i] = 0.f;
+  const auto& ga = nets_.adversary.input_gradient1(xa_, wa_, adv_);  // d/d[x, u]
+  for (int i = 0; i < A; ++i) grad_u[i] = g[O + i] + ga[O + i];
+  return std::min(q1, q2);
+}
+
+float RobustValue::value(float* u_safe) {
+  fallback_action(u_safe);
+  return q_hat(u_safe);
+}
+
+}  // namespace s2c::filter
