@@ -99,6 +99,11 @@ class Referee {
   int steps() const { return steps_; }
   const std::array<double, 2>& ema() const { return ema_; }
   void set_ema(const std::array<double, 2>& e) { ema_ = e; }
+  // Resumes an episode from a snapshot.
+  void restore(const std::array<double, 2>& ema, int steps) {
+    ema_ = ema;
+    steps_ = steps;
+  }
   const Rules& rules() const { return rules_; }
 
  private:

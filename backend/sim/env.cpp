@@ -61,6 +61,7 @@ void Env::begin_episode(const std::array<game::Pose2, 2>& poses,
       draw.kd_scale = rng_.uniform(rz.kd[0], rz.kd.back());
       draw.latency_substeps = static_cast<int>(rng_.below(uint64_t(rz.max_latency_substeps) + 1));
     }
+    draws_[p] = draw;
     robots_[p]->reset(own_model_, world_->model(), data_, poses[p], draw);
     std::fill(executed_[p].begin(), executed_[p].end(), 0.0);
     std::fill(proposed_[p].begin(), proposed_[p].end(), 0.0);
@@ -170,6 +171,155 @@ void Env::filter_obs(int p, float* out) const {
   ObsInput in{&world_->rules(), &world_->sim().obs, &world_->robot(p), p, &meas_[p],
               &meas_[1 - p].planar, executed_[p].data(), time_left_frac()};
   build_filter_obs(in, out);
+}
+
+namespace {
+void put_measurement(BlobWriter& w, const Measurement& m) {
+  w.put(m.planar);
+  w.put_array(m.quat, 4);
+  w.put_array(m.lin_vel_body, 3);
+  w.put_array(m.ang_vel_body, 3);
+  w.put_vector(m.q);
+  w.put_vector(m.dq);
+  w.put_array(m.foot_contact, 4);
+}
+// Field by field (no struct padding in the bytes: equal states, equal blobs).
+void put_verdict(BlobWriter& w, const game::Verdict& v) {
+  w.put<uint8_t>(v.terminal);
+  w.put<int32_t>(v.winner);
+  w.put<int32_t>(v.fault);
+  w.put<int32_t>(int(v.cause));
+  w.put<uint8_t>(v.truncated);
+  w.put(v.reward0);
+}
+game::Verdict get_verdict(BlobReader& r) {
+  game::Verdict v;
+  v.terminal = r.get<uint8_t>();
+  v.winner = r.get<int32_t>();
+  v.fault = r.get<int32_t>();
+  v.cause = game::Cause(r.get<int32_t>());
+  v.truncated = r.get<uint8_t>();
+  v.reward0 = r.get<double>();
+  return v;
+}
+void put_summary(BlobWriter& w, const EpisodeSummary& s) {
+  put_verdict(w, s.verdict);
+  w.put<int32_t>(s.steps);
+  for (int p = 0; p < 2; ++p) {
+    w.put<uint8_t>(s.violated[p]);
+    w.put<int32_t>(s.violation_steps[p]);
+    w.put<int32_t>(s.interventions[p]);
+    w.put(s.correction_sum[p]);
+    w.put(s.reward_sum[p]);
+  }
+}
+EpisodeSummary get_summary(BlobReader& r) {
+  EpisodeSummary s;
+  s.verdict = get_verdict(r);
+  s.steps = r.get<int32_t>();
+  for (int p = 0; p < 2; ++p) {
+    s.violated[p] = r.get<uint8_t>();
+    s.violation_steps[p] = r.get<int32_t>();
+    s.interventions[p] = r.get<int32_t>();
+    s.correction_sum[p] = r.get<double>();
+    s.reward_sum[p] = r.get<double>();
+  }
+  return s;
+}
+void put_draws(BlobWriter& w, const RobotRandomization& d) {
+  w.put(d.friction_scale);
+  w.put(d.mass_scale);
+  w.put(d.kp_scale);
+  w.put(d.kd_scale);
+  w.put<int32_t>(d.latency_substeps);
+}
+RobotRandomization get_draws(BlobReader& r) {
+  RobotRandomization d;
+  d.friction_scale = r.get<double>();
+  d.mass_scale = r.get<double>();
+  d.kp_scale = r.get<double>();
+  d.kd_scale = r.get<double>();
+  d.latency_substeps = r.get<int32_t>();
+  return d;
+}
+void get_measurement(BlobReader& r, Measurement& m) {
+  m.planar = r.get<game::PlayerState>();
+  r.get_array(m.quat, 4);
+  r.get_array(m.lin_vel_body, 3);
+  r.get_array(m.ang_vel_body, 3);
+  r.get_vector(m.q);
+  r.get_vector(m.dq);
+  r.get_array(m.foot_contact, 4);
+}
+}  // namespace
+
+std::string Env::snapshot() const {
+  BlobWriter w;
+  const mjModel* m = model_;
+  w.put<uint64_t>(0x53324345'4E560001ull);  // "S2CENV" v1
+  w.put(data_->time);
+  w.put_array(data_->qpos, size_t(m->nq));
+  w.put_array(data_->qvel, size_t(m->nv));
+  w.put_array(data_->act, size_t(m->na));
+  w.put_array(data_->qacc_warmstart, size_t(m->nv));
+  w.put_array(data_->ctrl, size_t(m->nu));
+  w.put_array(data_->xfrc_applied, size_t(6 * m->nbody));
+  for (int p = 0; p < 2; ++p) {
+    put_draws(w, draws_[p]);
+    robots_[p]->save_state(w);
+    put_measurement(w, meas_[p]);
+    w.put_vector(executed_[p]);
+    w.put_vector(proposed_[p]);
+  }
+  w.put(referee_.ema());
+  w.put<int>(referee_.steps());
+  w.put(progress_);
+  put_summary(w, summary_);
+  put_verdict(w, report_.verdict);
+  w.put(report_.ema);
+  w.put(report_.closing);
+  w.put<uint8_t>(done_);
+  w.put(rng_.state());
+  return w.take();
+}
+
+void Env::restore(const std::string& blob) {
+  BlobReader r(blob);
+  if (r.get<uint64_t>() != 0x53324345'4E560001ull)
+    throw std::runtime_error("snapshot: not an environment snapshot");
+  const mjModel* m = model_;
+  data_->time = r.get<double>();
+  r.get_array(data_->qpos, size_t(m->nq));
+  r.get_array(data_->qvel, size_t(m->nv));
+  r.get_array(data_->act, size_t(m->na));
+  r.get_array(data_->qacc_warmstart, size_t(m->nv));
+  r.get_array(data_->ctrl, size_t(m->nu));
+  r.get_array(data_->xfrc_applied, size_t(6 * m->nbody));
+  std::vector<double> qpos(data_->qpos, data_->qpos + m->nq), qvel(data_->qvel, data_->qvel + m->nv);
+  for (int p = 0; p < 2; ++p) {
+    draws_[p] = get_draws(r);
+    // Re-applies the episode's model randomization (it also re-places the
+    // robot; the saved positions are written back below).
+    robots_[p]->reset(own_model_, world_->model(), data_, game::Pose2{}, draws_[p]);
+    robots_[p]->load_state(r);
+    get_measurement(r, meas_[p]);
+    r.get_vector(executed_[p]);
+    r.get_vector(proposed_[p]);
+  }
+  std::copy(qpos.begin(), qpos.end(), data_->qpos);
+  std::copy(qvel.begin(), qvel.end(), data_->qvel);
+  auto ema = r.get<std::array<double, 2>>();
+  int steps = r.get<int>();
+  referee_.restore(ema, steps);
+  progress_ = r.get<std::array<double, 2>>();
+  summary_ = get_summary(r);
+  report_.verdict = get_verdict(r);
+  report_.ema = r.get<std::array<double, 2>>();
+  report_.closing = r.get<std::array<double, 2>>();
+  report_.margins = referee_.margins(meas_[0].planar, meas_[1].planar);
+  done_ = r.get<uint8_t>() != 0;
+  rng_.set_state(r.get<Rng::State>());
+  if (!r.done()) throw std::runtime_error("snapshot: trailing bytes (another world?)");
 }
 
 }  // namespace s2c::sim

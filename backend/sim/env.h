@@ -74,6 +74,12 @@ class Env {
   void filter_obs(int p, float* out) const;
   const std::vector<double>& last_executed(int p) const { return executed_[p]; }
 
+  // Exact state of the game (physics, robots, referee, episode bookkeeping,
+  // randomization draws, random stream): a restored game continues bit for bit.
+  std::string snapshot() const;
+  // Throws std::runtime_error for a blob of another world.
+  void restore(const std::string& blob);
+
   Robot& robot(int p) { return *robots_[p]; }
   const World& world() const { return *world_; }
   const mjModel* model() const { return model_; }
@@ -98,6 +104,7 @@ class Env {
   std::array<Measurement, 2> meas_;
   std::array<std::vector<double>, 2> executed_, proposed_;
   std::array<double, 2> progress_{};
+  std::array<RobotRandomization, 2> draws_{};
   EpisodeSummary summary_;
   bool done_ = false;
   Rng rng_;

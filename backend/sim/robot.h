@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "backend/base/blob.h"
 #include "backend/base/config.h"
 #include "backend/base/rng.h"
 #include "backend/game/referee.h"
@@ -49,6 +50,16 @@ struct Push {
     left = substeps;
   }
   // Writes the force for this substep into xfrc_applied (clears it when done).
+  void save(BlobWriter& w) const {
+    w.put(fx);
+    w.put(fy);
+    w.put<int32_t>(left);
+  }
+  void load(BlobReader& r) {
+    fx = r.get<double>();
+    fy = r.get<double>();
+    left = r.get<int32_t>();
+  }
   void apply(mjData* d, int body) {
     double* f = d->xfrc_applied + 6 * body;
     if (left > 0) {
@@ -79,6 +90,9 @@ class Robot {
   virtual void measure(const mjModel* m, const mjData* d, Measurement& out) const = 0;
   // A hard push on the trunk (world-frame force, N) for the next `substeps` substeps.
   virtual void push(double fx, double fy, int substeps) = 0;
+  // Exact control state (targets, commands, latency, push), for snapshots.
+  virtual void save_state(BlobWriter& w) const = 0;
+  virtual void load_state(BlobReader& r) = 0;
 };
 
 // A robot type: its MJCF template, its observation blocks, and a factory of

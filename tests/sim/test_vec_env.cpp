@@ -140,3 +140,30 @@ TEST(VecEnv, ActionHookChangesTheDynamicsNotTheProposal) {
   EXPECT_FLOAT_EQ(ve.policy_obs(0)[3], 1.0f);
   EXPECT_EQ(ve.env(0).summary().interventions[0], 40);
 }
+
+TEST(Env, SnapshotRestoreContinuesBitForBit) {
+  for (auto robots : {std::pair{"planar", "planar"}, std::pair{"go2", "human"}}) {
+    auto w = test::world(robots.first, robots.second, "symmetric", /*randomize=*/true);
+    sim::Env a(w, 7), b(w, 8);
+    Rng rng(1);
+    std::vector<std::vector<double>> acts;
+    auto random_step = [&](sim::Env& e, int t) {
+      if (int(acts.size()) <= t) {
+        std::vector<double> v(20);
+        for (auto& x : v) x = rng.uniform(-1, 1);
+        acts.push_back(v);
+      }
+      e.step({acts[t].data(), acts[t].data() + 12});
+      if (e.done()) e.reset();
+    };
+    for (int t = 0; t < 37; ++t) random_step(a, t);
+    std::string snap = a.snapshot();
+    b.restore(snap);
+    for (int t = 37; t < 120; ++t) {
+      random_step(a, t);
+      random_step(b, t);
+      ASSERT_EQ(a.snapshot(), b.snapshot()) << robots.first << " step " << t;
+    }
+    EXPECT_THROW(b.restore(snap.substr(0, snap.size() / 2)), std::runtime_error);
+  }
+}

@@ -151,6 +151,22 @@ class Go2Robot final : public Robot {
   }
 
   void push(double fx, double fy, int substeps) override { push_.start(fx, fy, substeps); }
+  void save_state(BlobWriter& w) const override {
+    w.put(target_);
+    w.put(prev_target_);
+    w.put(kp_scale_);
+    w.put(kd_scale_);
+    w.put<int32_t>(latency_);
+    push_.save(w);
+  }
+  void load_state(BlobReader& r) override {
+    target_ = r.get<decltype(target_)>();
+    prev_target_ = r.get<decltype(prev_target_)>();
+    kp_scale_ = r.get<double>();
+    kd_scale_ = r.get<double>();
+    latency_ = r.get<int32_t>();
+    push_.load(r);
+  }
 
  private:
   Go2Params p_;

@@ -47,6 +47,18 @@ class HumanBody final : public Robot {
     body_.measure(m, d, hull_, out);
   }
   void push(double fx, double fy, int substeps) override { push_.start(fx, fy, substeps); }
+  void save_state(BlobWriter& w) const override {
+    w.put(cmd_);
+    w.put(prev_cmd_);
+    w.put<int32_t>(latency_);
+    push_.save(w);
+  }
+  void load_state(BlobReader& r) override {
+    cmd_ = r.get<decltype(cmd_)>();
+    prev_cmd_ = r.get<decltype(prev_cmd_)>();
+    latency_ = r.get<int32_t>();
+    push_.load(r);
+  }
 
  private:
   HumanParams p_;
