@@ -10,6 +10,7 @@
 #include "backend/base/fileio.h"
 #include "backend/base/hash.h"
 #include "backend/nn/checkpoint.h"
+#include "backend/nn/nn.h"  // the umbrella header
 #include "tests/nn/fd.h"
 
 namespace s2c::nn {
