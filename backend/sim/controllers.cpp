@@ -49,6 +49,25 @@ void ScriptedController::after_step(const VecEnv& ve) {
     if (ve.done()[i]) strategies_[i]->reset(rng_[i]);
 }
 
+void RandomController::save(BlobWriter& w) const {
+  for (const auto& r : rng_) w.put(r.state());
+}
+void RandomController::load(BlobReader& r) {
+  for (auto& g : rng_) g.set_state(r.get<Rng::State>());
+}
+void ScriptedController::save(BlobWriter& w) const {
+  for (size_t i = 0; i < rng_.size(); ++i) {
+    w.put(rng_[i].state());
+    strategies_[i]->save(w);
+  }
+}
+void ScriptedController::load(BlobReader& r) {
+  for (size_t i = 0; i < rng_.size(); ++i) {
+    rng_[i].set_state(r.get<Rng::State>());
+    strategies_[i]->load(r);
+  }
+}
+
 std::unique_ptr<Controller> make_controller(const std::string& name, int num_envs, uint64_t seed) {
   if (name == "random") return std::make_unique<RandomController>(num_envs, seed);
   return std::make_unique<ScriptedController>(name, num_envs, seed);

@@ -20,12 +20,17 @@ class Controller {
   virtual void act(VecEnv& ve, int player, float* actions) = 0;
   // Call after VecEnv::step so per-game state restarts with new episodes.
   virtual void after_step(const VecEnv&) {}
+  // Exact state (random streams, strategy memory), for resume.
+  virtual void save(BlobWriter& w) const = 0;
+  virtual void load(BlobReader& r) = 0;
 };
 
 class RandomController final : public Controller {
  public:
   RandomController(int num_envs, uint64_t seed);
   void act(VecEnv& ve, int player, float* actions) override;
+  void save(BlobWriter& w) const override;
+  void load(BlobReader& r) override;
 
  private:
   std::vector<Rng> rng_;
@@ -38,6 +43,8 @@ class ScriptedController final : public Controller {
                      double max_speed = -1);
   void act(VecEnv& ve, int player, float* actions) override;
   void after_step(const VecEnv& ve) override;
+  void save(BlobWriter& w) const override;
+  void load(BlobReader& r) override;
 
  private:
   std::vector<std::unique_ptr<Strategy>> strategies_;

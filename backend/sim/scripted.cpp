@@ -111,6 +111,14 @@ class Feint final : public Strategy {
     Vec2 target = inside(in, in.ego->pos + unit(to_goal + left * (s * lat)) * 1.0, 0.45);
     return toward(in, target, in.max_speed);
   }
+  void save(BlobWriter& w) const override {
+    w.put(side_);
+    w.put(cut_);
+  }
+  void load(BlobReader& r) override {
+    side_ = r.get<double>();
+    cut_ = r.get<double>();
+  }
 
  private:
   double side_ = 1, cut_ = 1;
@@ -184,6 +192,16 @@ class Wander final : public Strategy {
     }
     Vec2 target = inside(in, in.ego->pos + dir_, 0.5);
     return toward(in, target, speed_);
+  }
+  void save(BlobWriter& w) const override {
+    w.put(dir_);
+    w.put(speed_);
+    w.put(next_);
+  }
+  void load(BlobReader& r) override {
+    dir_ = r.get<Vec2>();
+    speed_ = r.get<double>();
+    next_ = r.get<double>();
   }
 
  private:

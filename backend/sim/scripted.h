@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "backend/base/blob.h"
 #include "backend/base/rng.h"
 #include "backend/game/referee.h"
 #include "backend/sim/robot.h"
@@ -44,6 +45,9 @@ class Strategy {
   virtual ~Strategy() = default;
   virtual StrategyOutput act(const StrategyInput& in, Rng& rng) = 0;
   virtual void reset(Rng&) {}
+  // Internal state, for exact resume.
+  virtual void save(BlobWriter&) const {}
+  virtual void load(BlobReader&) {}
 };
 
 const std::vector<std::string>& strategy_names();

@@ -36,6 +36,10 @@ void VecEnv::write_obs(int i) {
   }
 }
 
+void VecEnv::refresh_observations() {
+  for (int i = 0; i < num_envs(); ++i) write_obs(i);
+}
+
 void VecEnv::reset() {
   auto body = [&](int b, int e, int) {
     for (int i = b; i < e; ++i) {

@@ -40,6 +40,8 @@ class VecEnv {
   int filter_obs_dim(int p) const { return fil_dim_[p]; }
 
   void reset();
+  // Rewrites the observation buffers from the games (after Env::restore).
+  void refresh_observations();
   // actions[p]: [N x action_dim(p)] proposed actions of player p; hooks[p] may
   // be null (identity).
   void step(const std::array<const float*, 2>& actions,

@@ -1,0 +1,110 @@
+// Stage-2 training settings (config section `train`), CleanRL style: every
+// hyper-parameter a named field with its default and a one-line meaning.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "backend/base/config.h"
+#include "training/safe/config.h"
+
+namespace s2c::ppo {
+
+struct PpoConfig {
+  int num_envs = 64;             // parallel games
+  int rollout_steps = 128;       // control steps per game per iteration
+  int64_t iterations = 200;      // policy iterations
+  int epochs = 4;                // passes over each rollout
+  int minibatches = 4;           // minibatches per epoch
+  double lr = 3e-4;              // Adam learning rate (annealed linearly to 0 when anneal_lr)
+  bool anneal_lr = true;
+  double gamma = 0.99;           // discount
+  double gae_lambda = 0.95;      // GAE lambda
+  double clip = 0.2;             // PPO ratio clip
+  bool clip_value = true;        // clipped value loss
+  double ent_coef = 0.0;         // entropy bonus
+  double vf_coef = 0.5;          // value loss weight
+  double max_grad_norm = 0.5;    // global gradient-norm clip
+  double adam_eps = 1e-5;
+  double target_kl = 0.0;        // stop the epoch loop above this KL (0: off)
+  std::vector<int> hidden{64, 64};  // actor and critic hidden widths
+  std::string activation = "tanh";  // elu | tanh | relu | sin
+  double init_log_std = -0.5;    // initial log standard deviation of the actions
+  int threads = 0;               // worker threads (0: one per core)
+  void visit(config::Visitor& v) {
+    v.value("num_envs", num_envs, 1, 1 << 20, "parallel games");
+    v.value("rollout_steps", rollout_steps, 1, 100000, "control steps per game per iteration");
+    v.value("iterations", iterations, int64_t(1), int64_t(1) << 40, "policy iterations");
+    v.value("epochs", epochs, 1, 1000, "passes over each rollout");
+    v.value("minibatches", minibatches, 1, 1 << 20, "minibatches per epoch");
+    v.value("lr", lr, 0, 1, "Adam learning rate");
+    v.value("anneal_lr", anneal_lr, "anneal the learning rate linearly to 0");
+    v.value("gamma", gamma, 0, 1, "discount factor");
+    v.value("gae_lambda", gae_lambda, 0, 1, "GAE lambda");
+    v.value("clip", clip, 0, 10, "PPO ratio clip");
+    v.value("clip_value", clip_value, "clipped value loss");
+    v.value("ent_coef", ent_coef, 0, 10, "entropy bonus coefficient");
+    v.value("vf_coef", vf_coef, 0, 100, "value loss coefficient");
+    v.value("max_grad_norm", max_grad_norm, 0, 1e6, "global gradient norm clip");
+    v.value("adam_eps", adam_eps, 1e-12, 1, "Adam epsilon");
+    v.value("target_kl", target_kl, 0, 10, "early stop above this approximate KL (0: off)");
+    v.value("hidden", hidden, 1, 1 << 16, "hidden layer widths of actor and critic");
+    v.value("activation", activation, {"elu", "tanh", "relu", "sin"}, "hidden activation");
+    v.value("init_log_std", init_log_std, -10, 5, "initial action log standard deviation");
+    v.value("threads", threads, 0, 1024, "worker threads (0: one per core)");
+  }
+};
+
+struct PoolConfig {
+  double prob = 0.35;    // fraction of games against a pool opponent (p in the paper)
+  int add_every = 10;    // iterations between snapshots added to the pool
+  int max_size = 32;     // members kept per seat (oldest dropped)
+  double prior = 2.0;    // pseudo-games at 50 % in each member's win estimate
+  void visit(config::Visitor& v) {
+    v.value("prob", prob, 0, 1, "share of games against a pool opponent");
+    v.value("add_every", add_every, 1, 1 << 20, "iterations between pool snapshots");
+    v.value("max_size", max_size, 1, 100000, "pool members kept per seat");
+    v.value("prior", prior, 0, 1e6, "pseudo-games at 50% in each member's win estimate");
+  }
+};
+
+struct ShapingConfig {
+  double coef = 0.5;   // dense reward per metre of progress toward the line (minus the opponent's)
+  double hold = 0.2;   // full strength until this fraction of the iterations
+  double end = 0.4;    // then linearly to zero at this fraction
+  void visit(config::Visitor& v) {
+    v.value("coef", coef, 0, 100, "dense reward per metre gained on the opponent toward the line");
+    v.value("hold", hold, 0, 1, "full shaping until this fraction of training");
+    v.value("end", end, 0, 1, "shaping reaches zero at this fraction of training");
+  }
+  double factor(double progress_frac) const {
+    if (progress_frac <= hold) return coef;
+    if (progress_frac >= end || end <= hold) return 0.0;
+    return coef * (end - progress_frac) / (end - hold);
+  }
+};
+
+struct TrainConfig {
+  std::string method = "s2c";   // s2c | et | nom | cpo | lag
+  int64_t seed = 1;
+  std::vector<std::string> players{"learn", "learn"};  // per seat: learn, or a scripted strategy
+  int checkpoint_every = 10;    // iterations between policy snapshots (selection, tournament)
+  std::string filter;           // stage-1 filter folder (method s2c); empty: from the experiment
+  PpoConfig ppo;
+  PoolConfig pool;
+  ShapingConfig shaping;
+  safe::MethodsConfig methods;
+  void visit(config::Visitor& v) {
+    v.value("method", method, {"s2c", "et", "nom", "cpo", "lag"}, "training method");
+    v.value("seed", seed, int64_t(0), int64_t(1) << 62, "random seed of the run");
+    v.value("players", players, {}, "per seat: learn, or a scripted strategy (e.g. intercept)");
+    v.value("checkpoint_every", checkpoint_every, 1, 1 << 20, "iterations between snapshots");
+    v.value("filter", filter, {}, "stage-1 filter folder used by method s2c");
+    config::section(v, "ppo", ppo, "PPO / IPPO hyper-parameters");
+    config::section(v, "pool", pool, "opponent pool (fictitious self-play with PFSP)");
+    config::section(v, "shaping", shaping, "dense locomotion shaping, annealed");
+    config::section(v, "methods", methods, "safe-RL baseline settings");
+  }
+};
+
+}  // namespace s2c::ppo

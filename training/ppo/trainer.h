@@ -1,0 +1,49 @@
+// Stage 2: IPPO for both players with an opponent pool, for every method
+// (S2C inside its filter, the baselines through their plug-ins). One call
+// trains one (method, seed) run into a folder:
+//   DIR/config.yaml          the resolved configuration
+//   DIR/log.csv              one row per iteration (metrics named below)
+//   DIR/checkpoints/iter_N.ckpt  policy snapshots of the learning seats
+//   DIR/checkpoints/index.csv    iteration, seat, self-play payoff, ... per snapshot
+//   DIR/state.ckpt           everything needed to resume bit for bit
+//   DIR/final.ckpt           the last policies;  DIR/selected.ckpt the
+//                            snapshot with the best self-play payoff per seat
+//   DIR/train.json           summary (written last: the run is complete)
+// Policies in .ckpt files live under "seat0" / "seat1" (policy::TaskPolicy).
+#pragma once
+
+#include <string>
+
+#include "backend/filter/filter.h"
+#include "backend/game/rules.h"
+#include "backend/sim/config.h"
+#include "training/ppo/config.h"
+
+namespace s2c::ppo {
+
+struct TrainSetup {
+  game::Rules rules;
+  sim::SimConfig sim;
+  TrainConfig train;
+  filter::FilterParams filter;  // how the stage-1 filter is applied (method s2c)
+  std::string out_dir;
+  bool resume = false;
+  std::string config_yaml;      // written to DIR/config.yaml
+};
+
+struct TrainSummary {
+  int64_t iterations = 0;
+  int64_t env_steps = 0;
+  double seconds = 0;
+  double steps_per_second = 0;
+  std::string selected;         // DIR/selected.ckpt
+};
+
+// Runs (or resumes) a training run. InputError for bad settings (e.g. s2c
+// without a filter), std::runtime_error for I/O failures.
+TrainSummary train(const TrainSetup& setup);
+
+// Reads DIR/train.json when the run completed (false if absent).
+bool read_summary(const std::string& dir, TrainSummary& out);
+
+}  // namespace s2c::ppo

@@ -1,0 +1,81 @@
+// The safe-RL methods of stage 2 as plug-ins of one IPPO trainer. The paper
+// trains S2C and all four baselines with the same IPPO algorithm, networks and
+// schedule; a method only decides
+//   - the game it trains in: absorbing (a violation ends the episode, +-rho:
+//     the safety-critical game itself) or continuing (violations are costs
+//     and play goes on),
+//   - whether its dynamics contain the safety filter (S2C),
+//   - how costs enter: reward penalty, Lagrange multiplier, or CPO's
+//     constrained trust-region step.
+// A method is a folder training/safe/NAME/ and one line in registry.cpp.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "backend/nn/eigen.h"
+
+#include "backend/nn/checkpoint.h"
+#include "backend/nn/mlp.h"
+#include "backend/sim/env.h"
+#include "training/safe/config.h"
+
+namespace s2c::safe {
+
+// What the trainer measured in one iteration for one player.
+struct IterationCosts {
+  double episode_cost = 0;   // mean violation steps per finished episode (J_C)
+  int episodes = 0;          // finished episodes it was measured on
+  double mean_episode_length = 1;
+};
+
+// Everything CPO needs for its actor step, over the whole batch of one player.
+struct ActorBatch {
+  nn::Mlp* actor;                    // mean network
+  Eigen::VectorXf* log_std;
+  const Eigen::MatrixXf* obs;        // normalized observations (obs_dim x B)
+  const Eigen::MatrixXf* actions;    // sampled actions (act_dim x B)
+  const Eigen::VectorXf* logp_old;
+  const Eigen::VectorXf* adv;        // reward advantages (normalized)
+  const Eigen::VectorXf* cost_adv;   // cost advantages (centred)
+  IterationCosts costs;
+};
+
+struct ActorStepStats {
+  double kl = 0;
+  int optim_case = -1;
+  int backtracks = 0;
+  bool accepted = false;
+};
+
+class SafeMethod {
+ public:
+  virtual ~SafeMethod() = default;
+  virtual std::string name() const = 0;
+  virtual sim::EnvOptions env_options() const = 0;
+  virtual bool filtered() const { return false; }
+  virtual bool uses_cost_critic() const { return false; }
+  // The reward a learner trains on, from the game reward (plus shaping) and the cost.
+  virtual double reward(double r, double /*cost*/) const { return r; }
+  // Once per iteration, before the policy update (the Lagrange multiplier update).
+  virtual void before_update(const IterationCosts&) {}
+  // Combines advantages in place into `adv` (PPO-Lagrangian).
+  virtual void combine(Eigen::VectorXf& /*adv*/, const Eigen::VectorXf& /*cost_adv*/) const {}
+  // A method with its own actor step (CPO) returns true and the trainer
+  // skips the PPO actor loss (critics still train by minibatch epochs).
+  virtual bool own_actor_step() const { return false; }
+  virtual ActorStepStats actor_step(const ActorBatch&) { return {}; }
+  // Progress-line and CSV metrics, e.g. {"lambda", "0.31"}.
+  virtual std::vector<std::pair<std::string, double>> metrics() const { return {}; }
+  virtual void save(nn::Checkpoint&, const std::string& /*prefix*/) const {}
+  virtual void load(const nn::Checkpoint&, const std::string& /*prefix*/) {}
+};
+
+const std::vector<std::string>& method_names();
+std::unique_ptr<SafeMethod> make_method(const std::string& name, const MethodsConfig& cfg);
+// Display name: S2C, ET, Nom, CPO, Lag.
+std::string display_name(const std::string& method);
+
+}  // namespace s2c::safe
