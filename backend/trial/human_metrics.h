@@ -24,6 +24,8 @@
 #include <limits>
 #include <vector>
 
+#include "backend/base/config.h"
+
 namespace s2c::trial {
 
 struct TrackSample {
@@ -42,6 +44,18 @@ struct KinematicsParams {
   double edge_s = 0.1;             // ignored at each segment end when taking peaks
   double min_segment_s = 0.3;      // shorter segments give no peaks
   double warmup_s = 0.5;           // HumanKinematics: running peaks start this long into a segment
+
+  // For embedding in a config (e.g. the console's `human_metrics:` section).
+  void visit(config::Visitor& v) {
+    v.value("position_noise_m", position_noise_m, 1e-4, 1.0, "tracker position noise, one sample (m)");
+    v.value("jerk_psd", jerk_psd, 0.01, 1e5, "white-jerk spectral density (m^2/s^5); higher follows faster, noisier");
+    v.value("gate_sigma", gate_sigma, 1.0, 100.0, "gate out samples whose innovation exceeds this many std");
+    v.value("max_rejects", max_rejects, 1, 1000, "gated samples in a row that restart the filter");
+    v.value("max_gap_s", max_gap_s, 0.01, 10.0, "a tracking gap longer than this restarts the filter (s)");
+    v.value("edge_s", edge_s, 0.0, 5.0, "ignored at both ends of a segment when taking peaks (s)");
+    v.value("min_segment_s", min_segment_s, 0.0, 60.0, "shorter segments give no peaks (s)");
+    v.value("warmup_s", warmup_s, 0.0, 10.0, "live filter: running peaks start this long into a segment (s)");
+  }
 };
 
 struct SmoothedSample {

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <functional>
 
+#include "backend/base/config.h"
+#include "backend/base/error.h"
 #include "backend/base/rng.h"
 #include "backend/trial/human_metrics.h"
 
@@ -152,4 +154,13 @@ TEST(HumanMetrics, OnlineFilterFollowsAndKeepsRunningPeaks) {
   k.reset();
   EXPECT_FALSE(k.initialized());
   EXPECT_EQ(k.peak_speed(), 0.0);
+}
+
+TEST(HumanMetrics, ParamsAreAConfigSection) {
+  KinematicsParams p;
+  config::apply_overrides({"jerk_psd=40", "max_gap_s=0.5"}, p);
+  EXPECT_DOUBLE_EQ(p.jerk_psd, 40.0);
+  EXPECT_DOUBLE_EQ(p.max_gap_s, 0.5);
+  EXPECT_THROW(config::apply_overrides({"jerk_psd=-1"}, p), InputError);
+  EXPECT_THROW(config::apply_overrides({"no_such_key=1"}, p), InputError);
 }
