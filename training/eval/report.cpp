@@ -1,0 +1,825 @@
+#include "training/eval/report.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "backend/base/csv.h"
+#include "backend/base/error.h"
+#include "backend/base/fileio.h"
+#include "training/eval/paper.h"
+#include "training/eval/plots.h"
+
+namespace s2c::eval {
+
+namespace {
+
+const char* kDash = "\u2013";  // en dash: missing value
+
+std::string fixed(double x, int digits) {
+  if (!std::isfinite(x)) return kDash;
+  char b[64];
+  std::snprintf(b, sizeof b, "%.*f", digits, x);
+  std::string s = b;
+  if (s == "-0" || s.rfind("-0.", 0) == 0) {  // no "-0.0"
+    bool zero = true;
+    for (char c : s.substr(1))
+      if (c != '0' && c != '.') zero = false;
+    if (zero) s = s.substr(1);
+  }
+  return s;
+}
+
+// A fraction as percent, mean ± std.
+std::string pct(const MeanStd& m, int digits = 1) {
+  if (!std::isfinite(m.mean)) return kDash;
+  return fixed(100 * m.mean, digits) + " ± " + fixed(100 * (std::isfinite(m.std) ? m.std : 0), digits);
+}
+std::string pct(double x, int digits = 1) { return std::isfinite(x) ? fixed(100 * x, digits) : kDash; }
+std::string plain(const MeanStd& m, int digits) {
+  if (!std::isfinite(m.mean)) return kDash;
+  return fixed(m.mean, digits) + " ± " + fixed(std::isfinite(m.std) ? m.std : 0, digits);
+}
+std::string paper_cell(const std::optional<paper::Cell>& c) {
+  if (!c) return kDash;
+  return fixed(c->mean, 1) + " ± " + fixed(c->std, 1);
+}
+std::string elo_ci(double r, const Interval& ci) {
+  if (!std::isfinite(r)) return kDash;
+  std::string s = fixed(r, 0);
+  if (std::isfinite(ci.lo)) s += " [" + fixed(ci.lo, 0) + ", " + fixed(ci.hi, 0) + "]";
+  return s;
+}
+
+// CSV number: empty when missing.
+std::string cnum(double x) {
+  if (!std::isfinite(x)) return "";
+  char b[64];
+  std::snprintf(b, sizeof b, "%.6g", x);
+  return b;
+}
+
+std::string md_row(const std::vector<std::string>& cells) {
+  std::string s = "|";
+  for (const auto& c : cells) s += " " + c + " |";
+  return s + "\n";
+}
+std::string md_table(const std::vector<std::string>& header, const std::vector<std::vector<std::string>>& rows,
+                     const std::string& align = "") {
+  std::string s = md_row(header) + "|";
+  for (size_t i = 0; i < header.size(); ++i) s += (i == 0 || align == "left") ? "---|" : "---:|";
+  s += "\n";
+  for (const auto& r : rows) s += md_row(r);
+  return s;
+}
+
+std::string game_title(const std::string& g) {
+  return g == "asymmetric" ? "Asymmetric game" : g == "symmetric" ? "Symmetric game" : g;
+}
+
+int method_index(const GameEvaluation& e, const std::string& m) {
+  auto it = std::find(e.table.methods.begin(), e.table.methods.end(), m);
+  return it == e.table.methods.end() ? -1 : int(it - e.table.methods.begin());
+}
+
+// Method indices sorted by a key, descending (NaN last).
+std::vector<int> rank_by(const std::vector<double>& key, bool descending = true) {
+  std::vector<int> idx(key.size());
+  for (size_t i = 0; i < idx.size(); ++i) idx[i] = int(i);
+  std::stable_sort(idx.begin(), idx.end(), [&](int a, int b) {
+    const double x = key[a], y = key[b];
+    if (!std::isfinite(x)) return false;
+    if (!std::isfinite(y)) return true;
+    return descending ? x > y : x < y;
+  });
+  return idx;
+}
+
+std::vector<double> method_wr(const GameEvaluation& e) {
+  std::vector<double> v;
+  for (const auto& m : e.agg.methods) v.push_back(m.all.win_rate.mean);
+  return v;
+}
+std::vector<double> method_sr(const GameEvaluation& e) {
+  std::vector<double> v;
+  for (const auto& m : e.agg.methods) v.push_back(m.all.safe_rate.mean);
+  return v;
+}
+std::vector<double> method_expl(const GameEvaluation& e) {
+  std::vector<double> v;
+  for (const auto& m : e.expl.method) v.push_back(m.mean);
+  return v;
+}
+
+std::string ordinal(int k) {
+  static const char* w[] = {"first", "second", "third", "fourth", "fifth", "sixth", "seventh", "eighth", "ninth", "tenth"};
+  return k >= 1 && k <= 10 ? w[k - 1] : std::to_string(k) + "th";
+}
+
+int rank_of(const std::vector<int>& order, int m) {
+  for (size_t i = 0; i < order.size(); ++i)
+    if (order[i] == m) return int(i) + 1;
+  return -1;
+}
+
+std::string latex_method(const std::string& m) {
+  std::string base = method_display(base_method(m)), out;
+  for (char c : base) {
+    if (c == '_' || c == '&' || c == '%' || c == '#' || c == '$') out += '\\';
+    out += c;
+  }
+  return is_filtered_variant(m) ? out + "\\dag{}" : out;
+}
+
+// Filtered-ablation pairs (base, base+f) present in a game.
+std::vector<std::pair<int, int>> ablation_pairs(const GameEvaluation& e) {
+  std::vector<std::pair<int, int>> out;
+  for (size_t m = 0; m < e.table.methods.size(); ++m) {
+    const std::string& name = e.table.methods[m];
+    if (is_filtered_variant(name)) continue;
+    int f = method_index(e, name + "+f");
+    if (f >= 0) out.emplace_back(int(m), f);
+  }
+  return out;
+}
+
+struct PairStats {
+  int64_t min = 0, max = 0;
+  int pairs = 0;
+};
+// Games per pair of distinct players that met.
+PairStats pair_stats(const PairTable& t) {
+  PairStats s;
+  for (int i = 0; i < t.size(); ++i)
+    for (int j = i + 1; j < t.size(); ++j) {
+      int64_t n = t.pair(i, j).games;
+      if (!n) continue;
+      s.min = s.pairs ? std::min(s.min, n) : n;
+      s.max = std::max(s.max, n);
+      ++s.pairs;
+    }
+  return s;
+}
+
+// Player indices in report order: by method (order_methods), then seed.
+std::vector<int> players_in_order(const PairTable& t) {
+  std::vector<int> idx(t.size());
+  for (int i = 0; i < t.size(); ++i) idx[i] = i;
+  std::stable_sort(idx.begin(), idx.end(), [&](int a, int b) {
+    return std::pair(t.method_of[a], t.players[a].seed) < std::pair(t.method_of[b], t.players[b].seed);
+  });
+  return idx;
+}
+
+std::vector<const GameEvaluation*> in_table_order(const std::vector<GameEvaluation>& evals) {
+  std::vector<const GameEvaluation*> v;
+  for (const char* g : {"asymmetric", "symmetric"})
+    for (const auto& e : evals)
+      if (e.game == g) v.push_back(&e);
+  for (const auto& e : evals)
+    if (!valid_game_name(e.game)) v.push_back(&e);
+  return v;
+}
+
+std::vector<std::string> all_methods(const std::vector<const GameEvaluation*>& evals) {
+  std::vector<std::string> ms;
+  for (const auto* e : evals) ms.insert(ms.end(), e->table.methods.begin(), e->table.methods.end());
+  return order_methods(ms);
+}
+
+}  // namespace
+
+bool valid_game_name(const std::string& g) { return g == "symmetric" || g == "asymmetric"; }
+
+std::string seat_label(const std::string& game, int seat) {
+  if (game == "asymmetric") return seat == 0 ? "attacker" : "defender";
+  return "seat " + std::to_string(seat);
+}
+
+GameEvaluation evaluate(const GameResults& r, const ReportOptions& o) {
+  if (!valid_game_name(r.game)) throw_input(r.source.empty() ? "report" : r.source, "game", r.game,
+                                            "expected symmetric|asymmetric");
+  if (r.games.empty()) throw_input(r.source.empty() ? "report" : r.source, "games", "0", "expected at least one game record");
+  GameEvaluation e;
+  e.game = r.game;
+  e.source = r.source;
+  e.table = build_pair_table(r.games);
+  e.agg = aggregate(e.table, int64_t(r.games.size()), o.aggregate);
+  e.elo = rate_pool(e.table, o.elo, o.bootstrap);
+  e.expl = exploitability(e.table);
+  e.curves = curve_bands(r.curves, o.curve_points);
+  return e;
+}
+
+// --- CSV files -----------------------------------------------------------------
+
+std::string table_csv(const std::vector<GameEvaluation>& evals) {
+  std::string s = csv_line({"game", "method", "display", "seeds", "games", "wr_mean", "wr_std", "sr_mean", "sr_std",
+                            "draw_rate_mean", "interventions_mean", "elo", "elo_lo", "elo_hi", "elo_seed_std",
+                            "exploitability_mean", "exploitability_std", "paper_wr_mean", "paper_wr_std",
+                            "paper_sr_mean", "paper_sr_std"});
+  for (const auto* e : in_table_order(evals))
+    for (size_t m = 0; m < e->table.methods.size(); ++m) {
+      const auto& ms = e->agg.methods[m];
+      auto pw = paper::win_rate(e->game, ms.method), ps = paper::safe_rate(e->game, ms.method);
+      s += csv_line({e->game, ms.method, method_display(ms.method), std::to_string(ms.seeds),
+                     std::to_string(ms.all.counts.games), cnum(ms.all.win_rate.mean), cnum(ms.all.win_rate.std),
+                     cnum(ms.all.safe_rate.mean), cnum(ms.all.safe_rate.std), cnum(ms.all.draw_rate.mean),
+                     cnum(ms.all.interventions.mean), cnum(e->elo.method_rating[m]), cnum(e->elo.method_ci[m].lo),
+                     cnum(e->elo.method_ci[m].hi), cnum(e->elo.method_seed_std[m]), cnum(e->expl.method[m].mean),
+                     cnum(e->expl.method[m].std), pw ? cnum(pw->mean / 100) : "", pw ? cnum(pw->std / 100) : "",
+                     ps ? cnum(ps->mean / 100) : "", ps ? cnum(ps->std / 100) : ""});
+    }
+  return s;
+}
+
+std::string matrix_csv(const GameEvaluation& e) {
+  std::string s = csv_line({"row_method", "col_method", "win_rate", "draw_rate", "games"});
+  const auto& w = e.agg.matrix;
+  for (size_t r = 0; r < w.methods.size(); ++r)
+    for (size_t c = 0; c < w.methods.size(); ++c)
+      s += csv_line({w.methods[r], w.methods[c], cnum(w.win_rate[r][c]), cnum(w.draw_rate[r][c]),
+                     std::to_string(w.games[r][c])});
+  return s;
+}
+
+std::string methods_csv(const GameEvaluation& e) {
+  std::vector<std::string> h = {"method", "display", "seeds", "games"};
+  const char* rates[] = {"win_rate", "safe_rate", "draw_rate", "win_share", "own_fault_rate", "opp_fault_rate",
+                         "interventions", "steps"};
+  for (const char* r : rates) {
+    h.push_back(std::string(r) + "_mean");
+    h.push_back(std::string(r) + "_std");
+  }
+  for (int s = 0; s < 2; ++s)
+    for (const char* r : {"win_rate", "safe_rate"}) {
+      h.push_back("seat" + std::to_string(s) + "_" + r + "_mean");
+      h.push_back("seat" + std::to_string(s) + "_" + r + "_std");
+    }
+  for (const char* x : {"elo", "elo_lo", "elo_hi", "elo_seed_std", "exploitability_mean", "exploitability_std"})
+    h.push_back(x);
+  std::string out = csv_line(h);
+  for (size_t m = 0; m < e.agg.methods.size(); ++m) {
+    const auto& ms = e.agg.methods[m];
+    std::vector<std::string> f = {ms.method, method_display(ms.method), std::to_string(ms.seeds),
+                                  std::to_string(ms.all.counts.games)};
+    for (const MeanStd* v : {&ms.all.win_rate, &ms.all.safe_rate, &ms.all.draw_rate, &ms.all.win_share,
+                             &ms.all.own_fault_rate, &ms.all.opp_fault_rate, &ms.all.interventions, &ms.all.steps}) {
+      f.push_back(cnum(v->mean));
+      f.push_back(cnum(v->std));
+    }
+    for (int s = 0; s < 2; ++s)
+      for (const MeanStd* v : {&ms.seat[s].win_rate, &ms.seat[s].safe_rate}) {
+        f.push_back(cnum(v->mean));
+        f.push_back(cnum(v->std));
+      }
+    for (double x : {e.elo.method_rating[m], e.elo.method_ci[m].lo, e.elo.method_ci[m].hi, e.elo.method_seed_std[m],
+                     e.expl.method[m].mean, e.expl.method[m].std})
+      f.push_back(cnum(x));
+    out += csv_line(f);
+  }
+  return out;
+}
+
+std::string players_csv(const GameEvaluation& e) {
+  std::string out = csv_line({"method", "seed", "games", "win_rate", "safe_rate", "draw_rate", "win_share",
+                              "own_fault_rate", "opp_fault_rate", "interventions", "steps", "seat0_win_rate",
+                              "seat0_safe_rate", "seat1_win_rate", "seat1_safe_rate", "elo", "elo_lo", "elo_hi",
+                              "exploitability", "exploited_by_method", "exploited_by_seed", "exploit_games"});
+  for (int i : players_in_order(e.table)) {
+    const auto& p = e.agg.players[i];
+    const auto& x = e.expl.player[i];
+    out += csv_line({p.player.method, std::to_string(p.player.seed), std::to_string(p.all.counts.games),
+                     cnum(p.all.win_rate), cnum(p.all.safe_rate), cnum(p.all.draw_rate), cnum(p.all.win_share),
+                     cnum(p.all.own_fault_rate), cnum(p.all.opp_fault_rate), cnum(p.all.interventions),
+                     cnum(p.all.steps), cnum(p.seat[0].win_rate), cnum(p.seat[0].safe_rate),
+                     cnum(p.seat[1].win_rate), cnum(p.seat[1].safe_rate), cnum(e.elo.player_rating[i]),
+                     cnum(e.elo.player_ci[i].lo), cnum(e.elo.player_ci[i].hi), cnum(x.value),
+                     x.by >= 0 ? e.table.players[x.by].method : "",
+                     x.by >= 0 ? std::to_string(e.table.players[x.by].seed) : "", std::to_string(x.games)});
+  }
+  return out;
+}
+
+// --- LaTeX ---------------------------------------------------------------------
+
+std::string table_tex(const std::vector<GameEvaluation>& evals) {
+  auto games = in_table_order(evals);
+  auto methods = all_methods(games);
+  std::ostringstream s;
+  s << "% Generated by s2c report (training/eval/report.cpp): the Table I analogue of this run.\n"
+    << "% WR and SR in %, mean +- one std over training seeds; best mean per column in bold.\n"
+    << "% Needs \\usepackage{booktabs}.\n"
+    << "\\begin{table}[t]\n\\centering\n\\footnotesize\n"
+    << "\\caption{Round-robin results in simulated touchdown games (this run).}\n"
+    << "\\label{tab:s2c-run}\n"
+    << "\\begin{tabular}{l";
+  for (size_t g = 0; g < games.size(); ++g) s << " cc";
+  s << "}\n\\toprule\n";
+  for (const auto* e : games) s << " & \\multicolumn{2}{c}{" << game_title(e->game) << "}";
+  s << " \\\\\n";
+  for (size_t g = 0; g < games.size(); ++g) s << "\\cmidrule(lr){" << 2 + 2 * g << "-" << 3 + 2 * g << "} ";
+  s << "\nMethod";
+  for (size_t g = 0; g < games.size(); ++g) s << " & WR (\\%) $\\uparrow$ & SR (\\%) $\\uparrow$";
+  s << " \\\\\n\\midrule\n";
+  // Best means per column.
+  std::vector<double> best_wr, best_sr;
+  for (const auto* e : games) {
+    double bw = -1, bs = -1;
+    for (const auto& m : e->agg.methods) {
+      if (std::isfinite(m.all.win_rate.mean)) bw = std::max(bw, m.all.win_rate.mean);
+      if (std::isfinite(m.all.safe_rate.mean)) bs = std::max(bs, m.all.safe_rate.mean);
+    }
+    best_wr.push_back(bw);
+    best_sr.push_back(bs);
+  }
+  auto cell = [](const MeanStd& v, double best) {
+    if (!std::isfinite(v.mean)) return std::string("--");
+    std::string m = fixed(100 * v.mean, 1);
+    if (fixed(100 * v.mean, 1) == fixed(100 * best, 1)) m = "\\textbf{" + m + "}";
+    return m + "\\,$\\pm$\\," + fixed(100 * (std::isfinite(v.std) ? v.std : 0), 1);
+  };
+  bool filtered_started = false;
+  for (const auto& m : methods) {
+    if (is_filtered_variant(m) && !filtered_started) {
+      s << "\\addlinespace\n";
+      filtered_started = true;
+    }
+    s << latex_method(m);
+    for (size_t g = 0; g < games.size(); ++g) {
+      int k = method_index(*games[g], m);
+      if (k < 0) {
+        s << " & -- & --";
+        continue;
+      }
+      const auto& ms = games[g]->agg.methods[k];
+      s << " & " << cell(ms.all.win_rate, best_wr[g]) << " & " << cell(ms.all.safe_rate, best_sr[g]);
+    }
+    s << " \\\\\n";
+  }
+  s << "\\bottomrule\n\\end{tabular}\n\\par\\vspace{3pt}\n\\parbox{\\columnwidth}{\\scriptsize\\raggedright\n";
+  for (const auto* e : games) {
+    int64_t per_row = 0;
+    for (const auto& m : e->agg.methods) per_row = std::max<int64_t>(per_row, m.all.counts.games);
+    s << game_title(e->game) << ": " << e->agg.games << " games; at most " << per_row
+      << " games per row (its seeds' games against other methods).\n";
+  }
+  s << "WR: win rate (draws count one half). SR: safe rate.}\n\\end{table}\n";
+  return s.str();
+}
+
+// --- the paragraph -----------------------------------------------------------------
+
+std::string findings(const std::vector<GameEvaluation>& evals) {
+  std::ostringstream s;
+  for (const auto* e : in_table_order(evals)) {
+    const auto& M = e->table.methods;
+    s << "**" << game_title(e->game) << ".** ";
+    auto elo_order = rank_by(e->elo.method_rating);
+    auto wr_order = rank_by(method_wr(*e));
+    auto sr_order = rank_by(method_sr(*e));
+    auto ex_order = rank_by(method_expl(*e), false);
+    auto D = [&](int m) { return method_display(M[m]); };
+    if (M.size() >= 2) {
+      const int a = elo_order[0], b = elo_order[1];
+      const auto &ca = e->elo.method_ci[a], &cb = e->elo.method_ci[b];
+      s << D(a) << " ranks first by Elo (" << elo_ci(e->elo.method_rating[a], ca) << "), ahead of " << D(b) << " ("
+        << elo_ci(e->elo.method_rating[b], cb) << ")";
+      if (std::isfinite(ca.lo) && std::isfinite(cb.lo)) {
+        const bool overlap = ca.lo <= cb.hi && cb.lo <= ca.hi;
+        const double p = e->elo.above[a][b];
+        s << "; their 95 % intervals " << (overlap ? "overlap" : "do not overlap") << ". In the bootstrap, which "
+          << "resamples all games together, " << D(a) << " is rated above " << D(b) << " in " << fixed(100 * p, 1)
+          << " % of the " << e->elo.replicates << " replicates";
+        if (overlap) s << (p >= 0.975 ? ", so the order of the top two is clear nonetheless"
+                                      : ", so these games do not settle the order of the top two");
+      } else {
+        s << " (no bootstrap intervals were computed)";
+      }
+      s << ". ";
+    } else if (M.size() == 1) {
+      s << "Only one method (" << D(0) << ") was evaluated, so there is no ranking. ";
+    }
+    if (!wr_order.empty() && std::isfinite(method_wr(*e)[wr_order[0]]))
+      s << "By win rate " << D(wr_order[0]) << " leads (" << pct(e->agg.methods[wr_order[0]].all.win_rate)
+        << " %), by safe rate " << D(sr_order[0]) << " (" << pct(e->agg.methods[sr_order[0]].all.safe_rate)
+        << " %). ";
+    if (!ex_order.empty() && std::isfinite(method_expl(*e)[ex_order[0]]))
+      s << D(ex_order[0]) << " is the hardest to exploit (strongest pool opponent's net win rate "
+        << plain(e->expl.method[ex_order[0]], 2) << "). ";
+    const int s2c = method_index(*e, "s2c");
+    if (s2c >= 0 && M.size() >= 2) {
+      const int re = rank_of(elo_order, s2c), rw = rank_of(wr_order, s2c), rs = rank_of(sr_order, s2c),
+                rx = rank_of(ex_order, s2c);
+      s << "S2C is " << ordinal(re) << " of " << M.size() << " by Elo, " << ordinal(rw) << " by win rate, "
+        << ordinal(rs) << " by safe rate and " << ordinal(rx) << " by exploitability (lowest first). ";
+      // The paper's claims for comparison.
+      if (e->game == "symmetric")
+        s << "The paper reports S2C first in this game (WR " << fixed(paper::table1_row("s2c")->sym_wr.mean, 1)
+          << " %, Elo " << fixed(paper::kS2cElo, 0) << " vs " << fixed(paper::kRunnerUpElo, 0)
+          << " for the runner-up Nom†, exploitability " << fixed(paper::kS2cExploitability, 2) << " vs "
+          << fixed(paper::kBaselineExploitabilityLo, 2) << "–" << fixed(paper::kBaselineExploitabilityHi, 2)
+          << " for the baselines); ";
+      else
+        s << "The paper reports S2C first by both WR (" << fixed(paper::table1_row("s2c")->asym_wr.mean, 1)
+          << " %) and SR (" << fixed(paper::table1_row("s2c")->asym_sr.mean, 1) << " %) in this game; ";
+      const bool agrees = e->game == "symmetric" ? (re == 1 && rw == 1) : (rw == 1 && rs == 1);
+      s << (agrees ? "this run agrees." : "this run does not reproduce that.") << " ";
+    } else if (s2c < 0) {
+      s << "S2C is not in this pool. ";
+    }
+    auto pairs = ablation_pairs(*e);
+    if (!pairs.empty()) {
+      double sr_lo = 1e9, sr_hi = -1e9, wr_lo = 1e9, wr_hi = -1e9;
+      for (auto [b, f] : pairs) {
+        const double dsr = 100 * (e->agg.methods[f].all.safe_rate.mean - e->agg.methods[b].all.safe_rate.mean);
+        const double dwr = 100 * (e->agg.methods[f].all.win_rate.mean - e->agg.methods[b].all.win_rate.mean);
+        if (std::isfinite(dsr)) sr_lo = std::min(sr_lo, dsr), sr_hi = std::max(sr_hi, dsr);
+        if (std::isfinite(dwr)) wr_lo = std::min(wr_lo, dwr), wr_hi = std::max(wr_hi, dwr);
+      }
+      if (sr_lo <= sr_hi && wr_lo <= wr_hi)
+        s << "Deploying the baselines behind the filter changed their safe rate by " << fixed(sr_lo, 1) << " to "
+          << fixed(sr_hi, 1) << " pp and their win rate by " << fixed(wr_lo, 1) << " to " << fixed(wr_hi, 1)
+          << " pp" << (e->game == "symmetric" ? " (paper: SR up to +22.4 pp, WR by at most 7.4 pp)" : "") << ". ";
+    }
+    // Caveats.
+    int min_seeds = 1 << 30;
+    for (const auto& m : e->agg.methods) min_seeds = std::min(min_seeds, m.seeds);
+    if (min_seeds < 2)
+      s << "Some methods have a single seed: their ± columns are 0 and say nothing about the spread over training "
+           "seeds. ";
+    auto ps = pair_stats(e->table);
+    if (ps.pairs && ps.min < 50)
+      s << "With as few as " << ps.min << " games per pair of players, every rate above is uncertain by several "
+           "points. ";
+    if (e->elo.replicates > 0)
+      s << "The Elo intervals resample games with the policies held fixed: they show how tightly these games pin "
+           "the ratings, not how much the ratings vary over training seeds (that is the seeds' std column). ";
+    if (!e->elo.converged || e->elo.unconverged_replicates > 0)
+      s << "Note: the Elo fit" << (!e->elo.converged ? " did not converge" : "") << (!e->elo.converged && e->elo.unconverged_replicates ? " and" : "")
+        << (e->elo.unconverged_replicates ? " " + std::to_string(e->elo.unconverged_replicates) + " bootstrap refits did not converge" : "")
+        << " within " << e->elo.options.max_iterations << " iterations. ";
+    s << "\n\n";
+  }
+  return s.str();
+}
+
+// --- Markdown ------------------------------------------------------------------------
+
+std::string report_markdown(const ReportInput& in, const std::vector<GameEvaluation>& evals, const ReportOptions& o) {
+  auto games = in_table_order(evals);
+  auto methods = all_methods(games);
+  std::ostringstream s;
+  s << "# " << in.title << "\n\n";
+  s << "Round-robin evaluation of the pool: every (method, seed) checkpoint against every other, in both seats. "
+       "Methods marked † are the baseline deployed behind the S2C safety filter. Rates are in %; "
+       "\"mean ± std\" is over training seeds (sample std).\n\n";
+
+  s << "## Setup\n\n";
+  if (!in.setup.empty()) s << in.setup << (in.setup.back() == '\n' ? "" : "\n") << "\n";
+  {
+    std::vector<std::vector<std::string>> rows;
+    for (const auto* e : games) {
+      int smin = 1 << 30, smax = 0;
+      for (const auto& m : e->agg.methods) smin = std::min(smin, m.seeds), smax = std::max(smax, m.seeds);
+      auto ps = pair_stats(e->table);
+      double seat_lo = 1, seat_hi = 0;
+      for (const auto& p : e->agg.players) {
+        int64_t n0 = 0, n = 0;
+        for (int j = 0; j < e->table.size(); ++j) {
+          const int i = e->table.index_of(p.player);
+          if (j == i) continue;
+          n0 += e->table.cell(i, j, 0).games;
+          n += e->table.pair(i, j).games;
+        }
+        if (n) seat_lo = std::min(seat_lo, double(n0) / n), seat_hi = std::max(seat_hi, double(n0) / n);
+      }
+      rows.push_back({game_title(e->game), e->source.empty() ? kDash : "`" + e->source + "`",
+                      std::to_string(e->agg.games), std::to_string(e->table.methods.size()),
+                      smin == smax ? std::to_string(smin) : std::to_string(smin) + "–" + std::to_string(smax),
+                      std::to_string(e->table.size()),
+                      ps.pairs ? (ps.min == ps.max ? std::to_string(ps.min)
+                                                   : std::to_string(ps.min) + "–" + std::to_string(ps.max))
+                               : kDash,
+                      seat_lo <= seat_hi ? pct(seat_lo, 0) + (seat_lo == seat_hi ? "" : "–" + pct(seat_hi, 0)) : kDash});
+    }
+    s << md_table({"Game", "Games file", "Games", "Methods", "Seeds per method", "Players", "Games per player pair",
+                   "Seat-0 share of each player's games (%)"},
+                  rows);
+    s << "\nElo: Bradley–Terry by Hunter's MM iteration, smoothing " << cnum(o.elo.smoothing) << " per pair, tolerance "
+      << cnum(o.elo.tolerance) << ", scale " << cnum(o.elo.scale) << "; a method's rating is the mean of its seeds'; "
+      << (o.elo.anchor == EloAnchor::min ? "the lowest method is at 0" : "the mean method is at 0") << ". "
+      << "Bootstrap: " << o.bootstrap.replicates << " replicates (seed " << o.bootstrap.seed << "), games resampled "
+      << "within every (player pair, seat) cell, " << fixed(100 * o.bootstrap.level, 0)
+      << " % percentile intervals.\n\n";
+  }
+
+  s << "## Results (Table I analogue)\n\n";
+  s << "Ours beside the paper's Table I (5 seeds, 31200 games per row). WR: the mean, over opponent methods, of the "
+       "share of games won against that method, draws counting one half; SR: the share of the method's games "
+       "without a safety violation (g_tot < 0) by it. Best mean per column in bold.\n\n";
+  {
+    std::vector<std::string> h = {"Method"};
+    for (const auto* e : games) {
+      const std::string g = e->game == "asymmetric" ? "Asym" : "Sym";
+      h.insert(h.end(), {g + " WR", g + " WR (paper)", g + " SR", g + " SR (paper)"});
+    }
+    std::vector<std::vector<std::string>> rows;
+    for (const auto& m : methods) {
+      std::vector<std::string> r = {method_display(m)};
+      for (const auto* e : games) {
+        int k = method_index(*e, m);
+        auto wr = method_wr(*e), sr = method_sr(*e);
+        const double bw = *std::max_element(wr.begin(), wr.end(), [](double a, double b) {
+          return (std::isfinite(a) ? a : -1) < (std::isfinite(b) ? b : -1);
+        });
+        const double bs = *std::max_element(sr.begin(), sr.end(), [](double a, double b) {
+          return (std::isfinite(a) ? a : -1) < (std::isfinite(b) ? b : -1);
+        });
+        auto bold = [](const std::string& x, bool b) { return b ? "**" + x + "**" : x; };
+        if (k < 0) {
+          r.insert(r.end(), {kDash, paper_cell(paper::win_rate(e->game, m)), kDash,
+                             paper_cell(paper::safe_rate(e->game, m))});
+          continue;
+        }
+        const auto& ms = e->agg.methods[k].all;
+        r.push_back(bold(pct(ms.win_rate), pct(ms.win_rate.mean) == pct(bw)));
+        r.push_back(paper_cell(paper::win_rate(e->game, m)));
+        r.push_back(bold(pct(ms.safe_rate), pct(ms.safe_rate.mean) == pct(bs)));
+        r.push_back(paper_cell(paper::safe_rate(e->game, m)));
+      }
+      rows.push_back(r);
+    }
+    s << md_table(h, rows) << "\n";
+  }
+
+  for (const auto* e : games) {
+    const auto& M = e->table.methods;
+    const std::string G = game_title(e->game);
+    s << "## " << G << "\n\n";
+
+    s << "### Elo\n\n";
+    s << "Fitted jointly from all " << e->agg.games << " games over the " << e->table.size()
+      << " (method, seed) players; 95 % bootstrap interval in brackets; the seeds' std is the spread of the "
+         "method's per-seed ratings."
+      << (e->game == "asymmetric" ? " (The paper reports Elo and exploitability for the symmetric game only.)" : "")
+      << "\n\n";
+    {
+      auto order = rank_by(e->elo.method_rating);
+      std::vector<std::vector<std::string>> rows;
+      int rank = 0;
+      for (int m : order) {
+        std::string paper_elo = kDash;
+        if (e->game == "symmetric" && M[m] == "s2c") paper_elo = fixed(paper::kS2cElo, 0) + " (1st)";
+        if (e->game == "symmetric" && M[m] == paper::kRunnerUpMethod)
+          paper_elo = fixed(paper::kRunnerUpElo, 0) + " (2nd)";
+        rows.push_back({std::to_string(++rank), method_display(M[m]), elo_ci(e->elo.method_rating[m], e->elo.method_ci[m]),
+                        fixed(e->elo.method_seed_std[m], 0), paper_elo});
+      }
+      s << md_table({"Rank", "Method", "Elo [95 % CI]", "Seeds' std", "Paper"}, rows) << "\n";
+      if (order.size() >= 2 && e->elo.replicates > 0)
+        s << "In the bootstrap, " << method_display(M[order[0]]) << " is rated above " << method_display(M[order[1]])
+          << " in " << fixed(100 * e->elo.above[order[0]][order[1]], 1) << " % of replicates.";
+      if (e->elo.options.anchor == EloAnchor::min && e->elo.replicates > 0)
+        s << " Every replicate is shifted so that its lowest method is at 0, so the lowest method's interval is "
+             "(nearly) degenerate and the others' are intervals of their distance to the bottom "
+             "(`--elo-anchor mean` centres the methods instead).";
+      s << "\n\n";
+    }
+
+    s << "### Empirical exploitability\n\n";
+    s << "For each (method, seed): the largest net win rate (n_win(π′) − n_win(π)) / n of any other pool member π′ "
+         "against it, both seats pooled; then mean ± std over seeds (lower is better; a lower bound on the true "
+         "exploitability). The strongest opponent of each seed is listed.\n\n";
+    {
+      std::vector<std::vector<std::string>> rows;
+      for (size_t m = 0; m < M.size(); ++m) {
+        std::string by;
+        for (int i = 0; i < e->table.size(); ++i) {
+          if (e->table.method_of[i] != int(m)) continue;
+          const auto& x = e->expl.player[i];
+          if (!by.empty()) by += ", ";
+          by += "s" + std::to_string(e->table.players[i].seed) + ": " +
+                (x.by >= 0 ? player_label(e->table.players[x.by]) + " (" + fixed(x.value, 2) + ")" : kDash);
+        }
+        std::string paper_x = kDash;
+        if (e->game == "symmetric") {
+          if (M[m] == "s2c") paper_x = fixed(paper::kS2cExploitability, 2);
+          else if (paper::table1_row(M[m]))
+            paper_x = "in " + fixed(paper::kBaselineExploitabilityLo, 2) + "–" +
+                      fixed(paper::kBaselineExploitabilityHi, 2);
+        }
+        rows.push_back({method_display(M[m]), plain(e->expl.method[m], 2), paper_x, by});
+      }
+      s << md_table({"Method", "Exploitability", "Paper", "Strongest opponent per seed (its net win rate)"}, rows)
+        << "\n";
+    }
+
+    auto pairs = ablation_pairs(*e);
+    s << "### Filtered ablation\n\n";
+    if (pairs.empty()) {
+      s << "No baseline has its † variant in this pool.\n\n";
+    } else {
+      s << "Change from each baseline to the same policy deployed behind the S2C filter (mean over seeds, "
+           "percentage points).\n\n";
+      std::vector<std::vector<std::string>> rows;
+      for (auto [b, f] : pairs) {
+        const auto &B = e->agg.methods[b].all, &F = e->agg.methods[f].all;
+        auto pb = paper::table1_row(M[b]), pf = paper::table1_row(M[f]);
+        std::string psr = kDash, pwr = kDash;
+        if (pb && pf) {
+          const bool sym = e->game == "symmetric";
+          auto sign = [](double d) { return (d >= 0 ? "+" : "") + fixed(d, 1); };
+          psr = sign(sym ? pf->sym_sr.mean - pb->sym_sr.mean : pf->asym_sr.mean - pb->asym_sr.mean);
+          pwr = sign(sym ? pf->sym_wr.mean - pb->sym_wr.mean : pf->asym_wr.mean - pb->asym_wr.mean);
+        }
+        auto delta = [](double a, double c) {
+          const double d = 100 * (c - a);
+          return std::isfinite(d) ? (d >= 0 ? "+" : "") + fixed(d, 1) : std::string(kDash);
+        };
+        rows.push_back({method_display(M[b]) + " → " + method_display(M[f]),
+                        pct(B.safe_rate.mean) + " → " + pct(F.safe_rate.mean), delta(B.safe_rate.mean, F.safe_rate.mean),
+                        psr, pct(B.win_rate.mean) + " → " + pct(F.win_rate.mean), delta(B.win_rate.mean, F.win_rate.mean),
+                        pwr, fixed(F.interventions.mean, 1)});
+      }
+      s << md_table({"Baseline → †", "SR (%)", "ΔSR (pp)", "ΔSR paper", "WR (%)", "ΔWR (pp)", "ΔWR paper",
+                     "† interventions per game"},
+                    rows)
+        << "\n";
+    }
+
+    s << "### By seat\n\n";
+    s << (e->game == "asymmetric" ? "Seat 0 attacks, seat 1 defends. " : "")
+      << "WR and SR over the games each seed played in that seat (mean ± std over seeds).\n\n";
+    {
+      std::vector<std::vector<std::string>> rows;
+      for (size_t m = 0; m < M.size(); ++m) {
+        const auto& ms = e->agg.methods[m];
+        rows.push_back({method_display(M[m]), pct(ms.seat[0].win_rate), pct(ms.seat[0].safe_rate),
+                        pct(ms.seat[1].win_rate), pct(ms.seat[1].safe_rate)});
+      }
+      const std::string a = seat_label(e->game, 0), b = seat_label(e->game, 1);
+      s << md_table({"Method", "WR as " + a, "SR as " + a, "WR as " + b, "SR as " + b}, rows) << "\n";
+    }
+
+    s << "### How games end\n\n";
+    s << "Share of each method's games (against other methods, all seeds): wins by touchdown or time-out, wins "
+         "because the opponent violated safety, draws, losses by its own violation, other losses; then the mean "
+         "filter interventions and steps per game (mean ± std over seeds).\n\n";
+    {
+      std::vector<std::vector<std::string>> rows;
+      for (size_t m = 0; m < M.size(); ++m) {
+        const auto& a = e->agg.methods[m].all;
+        const auto& c = a.counts;
+        const double n = c.games ? double(c.games) : kNaN;
+        rows.push_back({method_display(M[m]), pct((c.wins - c.opp_fault) / n), pct(c.opp_fault / n),
+                        pct(c.draws / n), pct(c.own_fault / n), pct((c.losses - c.own_fault) / n),
+                        plain(a.interventions, 1), plain(a.steps, 0)});
+      }
+      s << md_table({"Method", "Win: goal", "Win: opp. violation", "Draw", "Loss: own violation", "Loss: other",
+                     "Interventions", "Steps"},
+                    rows)
+        << "\n";
+    }
+
+    s << "### Win-rate matrix\n\n";
+    s << "Row method's mean score (%) against the column method, averaged over all pairs of training seeds, both "
+         "seats; draws count one half.\n\n";
+    {
+      std::vector<std::string> h = {"Row \\ column"};
+      for (const auto& m : M) h.push_back(method_display(m));
+      std::vector<std::vector<std::string>> rows;
+      for (size_t r = 0; r < M.size(); ++r) {
+        std::vector<std::string> row = {method_display(M[r])};
+        for (size_t c = 0; c < M.size(); ++c) row.push_back(pct(e->agg.matrix.win_rate[r][c]));
+        rows.push_back(row);
+      }
+      s << md_table(h, rows) << "\n";
+    }
+
+    s << "### Per seed\n\n";
+    {
+      std::vector<std::vector<std::string>> rows;
+      for (int i : players_in_order(e->table)) {
+        const auto& p = e->agg.players[i];
+        const auto& x = e->expl.player[i];
+        rows.push_back({player_label(p.player), std::to_string(p.all.counts.games), pct(p.all.win_rate),
+                        pct(p.all.safe_rate), pct(p.all.draw_rate), fixed(p.all.interventions, 1),
+                        elo_ci(e->elo.player_rating[i], e->elo.player_ci[i]),
+                        x.by >= 0 ? fixed(x.value, 2) + " by " + player_label(e->table.players[x.by]) : kDash});
+      }
+      s << md_table({"Player", "Games", "WR", "SR", "Draws", "Interventions", "Elo [95 % CI]", "Exploitability"}, rows)
+        << "\n";
+    }
+  }
+
+  if (o.figures) {
+    s << "## Figures\n\n";
+    for (const auto* e : games) {
+      const std::string g = e->game, G = game_title(g);
+      s << "### " << G << "\n\n";
+      s << "![" << G << ": win-rate matrix](figures/winrate_matrix_" << g << ".png)\n\n";
+      s << "![" << G << ": Elo with 95 % intervals](figures/elo_" << g << ".png)\n\n";
+      s << "![" << G << ": exploitability](figures/exploitability_" << g << ".png)\n\n";
+      s << "![" << G << ": safe rate vs win rate](figures/pareto_" << g << ".png)\n\n";
+      if (!e->curves.empty()) s << "![" << G << ": training curves](figures/training_curves_" << g << ".png)\n\n";
+      else s << "(No training logs were given for this game, so there is no training-curve figure.)\n\n";
+    }
+  }
+
+  s << "## Reading the numbers\n\n" << findings(evals);
+
+  s << "## Files\n\n"
+    << "- `table.csv`: one row per (game, method): WR, SR (fractions), Elo and interval, exploitability, the "
+       "paper's values.\n"
+    << "- `table.tex`: the Table I analogue (booktabs).\n";
+  for (const auto* e : games)
+    s << "- `matrix_" << e->game << ".csv`, `methods_" << e->game << ".csv`, `players_" << e->game
+      << ".csv`: the win-rate matrix, every per-method and per-seed number of the " << e->game << " game.\n";
+  if (o.figures) s << "- `figures/`: PNGs with the gnuplot scripts (`.gp`) and data (`.dat`) that drew them.\n";
+  s << "\nDefinitions in full: docs/EVALUATION.md.\n";
+  return s.str();
+}
+
+// --- figures and files ------------------------------------------------------------
+
+namespace {
+
+std::vector<Figure> report_figures(const std::vector<GameEvaluation>& evals) {
+  std::vector<Figure> figs;
+  for (const auto* e : in_table_order(evals)) {
+    const std::string g = e->game, G = game_title(g);
+    const auto& M = e->table.methods;
+    figs.push_back(heatmap_figure("winrate_matrix_" + g, G + ": win rate of the row method (%)", M,
+                                  e->agg.matrix.win_rate, "row method", "column (opponent) method",
+                                  "row method's win rate (%), draws count 1/2"));
+    std::vector<Bar> elo, ex;
+    std::vector<ScatterPoint> pts;
+    for (size_t m = 0; m < M.size(); ++m) {
+      elo.push_back({M[m], e->elo.method_rating[m], e->elo.method_ci[m].lo, e->elo.method_ci[m].hi});
+      const auto& x = e->expl.method[m];
+      const double sd = std::isfinite(x.std) ? x.std : 0;
+      ex.push_back({M[m], x.mean, x.mean - sd, x.mean + sd});
+      const auto& a = e->agg.methods[m].all;
+      pts.push_back({M[m], 100 * a.win_rate.mean, 100 * a.safe_rate.mean, 100 * a.win_rate.std,
+                     100 * a.safe_rate.std});
+    }
+    figs.push_back(bar_figure("elo_" + g, G + ": Elo (mean over seeds)",
+                              std::string("Elo (") +
+                                  (e->elo.options.anchor == EloAnchor::min ? "lowest method = 0" : "mean = 0") + ")",
+                              elo, e->elo.replicates > 0 ? "95% bootstrap interval" : "no interval", 0));
+    figs.push_back(bar_figure("exploitability_" + g, G + ": empirical exploitability (lower is better)",
+                              "strongest opponent's net win rate", ex, "±1 std over seeds", 2));
+    figs.push_back(scatter_figure("pareto_" + g, G + ": safe rate vs win rate (±1 std over seeds)",
+                                  "win rate (%)", "safe rate (%)", pts));
+    if (!e->curves.empty())
+      figs.push_back(curves_figure("training_curves_" + g, G + ": training (mean ± 1 std over seeds)", e->curves));
+  }
+  return figs;
+}
+
+}  // namespace
+
+ReportOutput write_report(const ReportInput& in, const ReportOptions& o, const std::string& out_dir) {
+  if (in.results.empty()) throw_input("report", "games", "0", "expected the games of at least one game");
+  std::set<std::string> seen;
+  for (const auto& r : in.results) {
+    if (!valid_game_name(r.game))
+      throw_input(r.source.empty() ? "report" : r.source, "game", r.game, "expected symmetric|asymmetric");
+    if (!seen.insert(r.game).second)
+      throw_input(r.source.empty() ? "report" : r.source, "game", r.game,
+                  "given twice; merge its games files into one set");
+  }
+  if (o.figures && !gnuplot_available(o.gnuplot))
+    throw std::runtime_error(o.gnuplot +
+                             ": cannot run it; the report's figures need gnuplot (Debian package gnuplot-nox, "
+                             "see scripts/install-deps.sh), or turn figures off (--no-figures)");
+  ReportOutput out;
+  for (const auto& r : in.results) out.evaluations.push_back(evaluate(r, o));
+  const auto& ev = out.evaluations;
+  make_dirs(out_dir);
+  // Figures first, so report.md never points at figures that failed to draw.
+  std::vector<std::string> pngs;
+  if (o.figures) pngs = render_figures(report_figures(ev), out_dir + "/figures", o.gnuplot);
+  auto put = [&](const std::string& name, const std::string& text) {
+    const std::string p = out_dir + "/" + name;
+    write_file_atomic(p, text);
+    out.files.push_back(p);
+  };
+  put("report.md", report_markdown(in, ev, o));
+  put("table.csv", table_csv(ev));
+  put("table.tex", table_tex(ev));
+  for (const auto* e : in_table_order(ev)) {
+    put("matrix_" + e->game + ".csv", matrix_csv(*e));
+    put("methods_" + e->game + ".csv", methods_csv(*e));
+    put("players_" + e->game + ".csv", players_csv(*e));
+  }
+  out.files.insert(out.files.end(), pngs.begin(), pngs.end());
+  return out;
+}
+
+}  // namespace s2c::eval

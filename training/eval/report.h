@@ -1,0 +1,91 @@
+// The experiment report (runs/NAME/report/): evaluates the tournament games of
+// each game that was run (symmetric and/or asymmetric) and writes
+//   report.md          readable on its own: setup, Table I analogue beside the
+//                      paper's numbers, Elo with 95 % intervals, exploitability,
+//                      filtered-ablation deltas, per-seat breakdown, how games
+//                      end, the win-rate matrix, per-seed rows, figures and a
+//                      paragraph generated from the numbers
+//   table.csv          one row per (game, method): WR, SR, Elo, exploitability
+//                      (rates as fractions) and the paper's values
+//   table.tex          the Table I analogue (booktabs)
+//   matrix_GAME.csv, methods_GAME.csv, players_GAME.csv   the full numbers
+//   figures/*.png      win-rate heat map, Elo bars, exploitability bars, safe
+//                      rate vs win rate, training curves (gnuplot; with the
+//                      .gp scripts and .dat files that drew them)
+// Every file is written atomically. The functions take plain data, so they
+// run without any training (tests use synthetic games).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "training/eval/aggregate.h"
+#include "training/eval/curves.h"
+#include "training/eval/elo.h"
+#include "training/eval/exploitability.h"
+#include "training/eval/games.h"
+
+namespace s2c::eval {
+
+// The games of one game variant.
+struct GameResults {
+  std::string game;                   // "symmetric" | "asymmetric"
+  std::vector<GameRecord> games;      // merged (merge_games)
+  std::vector<TrainingCurve> curves;  // optional: training logs of the pool's runs
+  std::string source;                 // where the games came from, shown in the report
+};
+
+struct ReportInput {
+  std::string title = "S2C experiment report";
+  std::string setup;                 // Markdown block from the caller: config summary, commands, timings
+  std::vector<GameResults> results;  // one per game run (at most one per game)
+};
+
+struct ReportOptions {
+  AggregateOptions aggregate;
+  EloOptions elo;
+  BootstrapOptions bootstrap;
+  bool figures = true;            // false: no PNGs (and no gnuplot needed)
+  std::string gnuplot = "gnuplot";
+  int curve_points = 100;         // grid points of the training-curve bands
+};
+
+// Everything computed for one game.
+struct GameEvaluation {
+  std::string game;
+  std::string source;
+  PairTable table;
+  Aggregate agg;
+  EloResult elo;
+  ExploitResult expl;
+  std::vector<CurveBand> curves;
+};
+
+bool valid_game_name(const std::string& game);  // symmetric | asymmetric
+// Seat labels: attacker/defender in the asymmetric game, seat 0/seat 1 otherwise.
+std::string seat_label(const std::string& game, int seat);
+
+GameEvaluation evaluate(const GameResults& r, const ReportOptions& o = {});
+
+// The report's texts from evaluations (asymmetric first, as Table I).
+std::string report_markdown(const ReportInput& in, const std::vector<GameEvaluation>& evals,
+                            const ReportOptions& o);
+std::string table_csv(const std::vector<GameEvaluation>& evals);
+std::string table_tex(const std::vector<GameEvaluation>& evals);
+std::string matrix_csv(const GameEvaluation& e);
+std::string methods_csv(const GameEvaluation& e);
+std::string players_csv(const GameEvaluation& e);
+// The paragraph "Reading the numbers" (Markdown), generated from the numbers.
+std::string findings(const std::vector<GameEvaluation>& evals);
+
+struct ReportOutput {
+  std::vector<GameEvaluation> evaluations;
+  std::vector<std::string> files;  // every file written, report.md first
+};
+
+// Evaluates every game and writes the report into out_dir. Throws InputError
+// for bad input (no games, unknown or repeated game name) and
+// std::runtime_error when gnuplot is missing or fails (with figures on).
+ReportOutput write_report(const ReportInput& in, const ReportOptions& o, const std::string& out_dir);
+
+}  // namespace s2c::eval
