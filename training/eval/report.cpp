@@ -547,9 +547,9 @@ std::string report_markdown(const ReportInput& in, const std::vector<GameEvaluat
           continue;
         }
         const auto& ms = e->agg.methods[k].all;
-        r.push_back(bold(pct(ms.win_rate), pct(ms.win_rate.mean) == pct(bw)));
+        r.push_back(bold(pct(ms.win_rate), std::isfinite(ms.win_rate.mean) && pct(ms.win_rate.mean) == pct(bw)));
         r.push_back(paper_cell(paper::win_rate(e->game, m)));
-        r.push_back(bold(pct(ms.safe_rate), pct(ms.safe_rate.mean) == pct(bs)));
+        r.push_back(bold(pct(ms.safe_rate), std::isfinite(ms.safe_rate.mean) && pct(ms.safe_rate.mean) == pct(bs)));
         r.push_back(paper_cell(paper::safe_rate(e->game, m)));
       }
       rows.push_back(r);
