@@ -7,4 +7,10 @@ include(${PROJECT_SOURCE_DIR}/tests/tools/lcm-netns.cmake)
 
 s2c_add_test(test_hardware
   SOURCES test_go2_crc.cpp test_go2_layout.cpp test_go2_joint_map.cpp test_go2_bridge_core.cpp
+          test_go2_dds.cpp
   LIBS s2c_hardware)
+
+add_test(NAME hardware_dds_in_netns
+         COMMAND ${S2C_LCM_NETNS_EXE} -- $<TARGET_FILE:test_hardware> --gtest_filter=Go2Dds.*)
+set_tests_properties(hardware_dds_in_netns PROPERTIES LABELS lcm TIMEOUT 180
+                     ENVIRONMENT S2C_REQUIRE_NETNS=1)

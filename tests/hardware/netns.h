@@ -1,0 +1,40 @@
+// Where DDS may run in tests: only in a network namespace whose sole
+// interface is loopback (tests/tools/lcm-netns, ctest label `lcm`). Outside
+// one a DDS test skips, or fails when S2C_REQUIRE_NETNS=1 says it should
+// have been inside.
+#pragma once
+
+#include <gtest/gtest.h>
+#include <net/if.h>
+
+#include <cstdlib>
+#include <string>
+
+namespace s2c::test {
+
+inline bool only_loopback() {
+  struct if_nameindex* ifs = if_nameindex();
+  if (!ifs) return false;
+  bool ok = true;
+  for (auto* p = ifs; p->if_index != 0 || p->if_name != nullptr; ++p)
+    if (std::string(p->if_name) != "lo") ok = false;
+  if_freenameindex(ifs);
+  return ok;
+}
+
+inline bool netns_required() {
+  const char* v = std::getenv("S2C_REQUIRE_NETNS");
+  return v && std::string(v) == "1";
+}
+
+}  // namespace s2c::test
+
+// First statement of every test that opens DDS or udpm://.
+#define S2C_REQUIRE_LOOPBACK_ONLY()                                                          \
+  do {                                                                                       \
+    if (!::s2c::test::only_loopback()) {                                                     \
+      if (::s2c::test::netns_required())                                                     \
+        FAIL() << "S2C_REQUIRE_NETNS=1 but this namespace has real interfaces";              \
+      GTEST_SKIP() << "DDS runs only inside tests/tools/lcm-netns (ctest -L lcm)";           \
+    }                                                                                        \
+  } while (0)
