@@ -14,6 +14,8 @@ void add_config_options(CLI::App* cmd, ConfigOptions& o, const std::string& what
 // One line per subcommand (declaration here, definition in app/cmd_NAME.cpp).
 void add_config_command(CLI::App& app);
 void add_sim_command(CLI::App& app);
+void add_go2_bridge_command(CLI::App& app);
+void add_go2_sim_port_command(CLI::App& app);
 void add_report_command(CLI::App& app);
 void add_bench_command(CLI::App& app);
 void add_trials_command(CLI::App& app);
@@ -22,6 +24,8 @@ void add_all_commands(CLI::App& app) {
   add_bench_command(app);
   add_sim_command(app);
   add_config_command(app);
+  add_go2_bridge_command(app);
+  add_go2_sim_port_command(app);
   add_report_command(app);
   add_trials_command(app);
 }

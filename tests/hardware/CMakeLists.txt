@@ -14,3 +14,13 @@ add_test(NAME hardware_dds_in_netns
          COMMAND ${S2C_LCM_NETNS_EXE} -- $<TARGET_FILE:test_hardware> --gtest_filter=Go2Dds.*)
 set_tests_properties(hardware_dds_in_netns PROPERTIES LABELS lcm TIMEOUT 180
                      ENVIRONMENT S2C_REQUIRE_NETNS=1)
+
+# `s2c go2-bridge` / `s2c go2-sim-port` as processes: bad input (anywhere),
+# and the multi-process DDS + udpm:// path (inside the wrapper).
+s2c_add_test(test_hardware_cli SOURCES test_go2_cli.cpp LIBS s2c_comm LABELS e2e)
+target_compile_definitions(test_hardware_cli PRIVATE S2C_EXE="$<TARGET_FILE:s2c>")
+add_dependencies(test_hardware_cli s2c)
+add_test(NAME hardware_cli_in_netns
+         COMMAND ${S2C_LCM_NETNS_EXE} -- $<TARGET_FILE:test_hardware_cli> --gtest_filter=Go2CliNetns.*)
+set_tests_properties(hardware_cli_in_netns PROPERTIES LABELS lcm TIMEOUT 180
+                     ENVIRONMENT S2C_REQUIRE_NETNS=1)
