@@ -29,6 +29,7 @@ Go2Bridge::Go2Bridge(const Go2BridgeOptions& o, const Go2BridgeConfig& cfg,
   sub_ = bus_.subscribe<s2c_lcm::robot_cmd_t>(
       comm::channel::kRobotCmd,
       [this](const s2c_lcm::robot_cmd_t& m, const comm::MessageInfo&) {
+        std::lock_guard<std::mutex> lock(core_mu_);
         return core_.on_command(m, mono_us());
       });
 }
@@ -45,13 +46,17 @@ void Go2Bridge::take_states(int64_t now_us) {
   int n = states_->take([&](const LowState& s, const dds_sample_info_t&) { newest = s; });
   if (n == 0) return;
   const RobotSample s = read_lowstate(newest, JointMap::standard());
-  core_.on_state(s.q, s.dq, now_us);
+  int8_t mode;
+  {
+    std::lock_guard<std::mutex> lock(core_mu_);
+    core_.on_state(s.q, s.dq, now_us);
+    mode = core_.robot_state_mode();
+  }
   bool publish = last_state_pub_us_ < 0 ||
                  double(now_us - last_state_pub_us_) >= 1e6 / cfg_.state_hz - 100.0;
   int64_t published = 0;
   if (publish) {
-    auto msg = robot_state_from_lowstate(newest, JointMap::standard(), wall_us(),
-                                         core_.robot_state_mode());
+    auto msg = robot_state_from_lowstate(newest, JointMap::standard(), wall_us(), mode);
     if (bus_.publish(comm::channel::kRobotState, msg)) published = 1;
     last_state_pub_us_ = now_us;
   }
@@ -65,15 +70,20 @@ bool Go2Bridge::wait_for_state(const std::atomic<bool>& stop) {
   const int64_t limit = int64_t(cfg_.startup_wait_s * 1e6);
   while (!stop.load() && mono_us() - t0 <= limit) {
     take_states(mono_us());
-    if (core_.has_state()) return true;
+    if (has_state()) return true;
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
+  return has_state();
+}
+
+bool Go2Bridge::has_state() const {
+  std::lock_guard<std::mutex> lock(core_mu_);
   return core_.has_state();
 }
 
-void Go2Bridge::print_frame(std::FILE* out, const LowCmd& f, int64_t now_us) {
+void Go2Bridge::print_frame(std::FILE* out, const LowCmd& f, BridgeMode mode, int64_t now_us) {
   std::fprintf(out, "dry-run t=%.3f mode=%s crc=0x%08" PRIX32, double(now_us - start_us_) * 1e-6,
-               mode_name(core_.mode()), f.crc);
+               mode_name(mode), f.crc);
   const char* fields[5] = {"q", "dq", "kp", "kd", "tau"};
   for (int k = 0; k < 5; ++k) {
     std::fprintf(out, " %s=[", fields[k]);
@@ -91,7 +101,17 @@ void Go2Bridge::print_frame(std::FILE* out, const LowCmd& f, int64_t now_us) {
 void Go2Bridge::one_tick(int64_t now_us, std::FILE* dry_out) {
   bus_.drain();
   take_states(now_us);
-  auto joints = core_.tick(now_us);
+  std::optional<JointCommand> joints;
+  BridgeStats stats;
+  BridgeMode mode;
+  DampingCause cause;
+  {
+    std::lock_guard<std::mutex> lock(core_mu_);
+    joints = core_.tick(now_us);
+    stats = core_.stats();
+    mode = core_.mode();
+    cause = core_.damping_cause();
+  }
   int64_t sent = 0, failed = 0, printed = 0;
   if (joints) {
     LowCmd frame;
@@ -101,15 +121,15 @@ void Go2Bridge::one_tick(int64_t now_us, std::FILE* dry_out) {
       else failed = 1;
     } else if (dry_out && (last_print_us_ < 0 || double(now_us - last_print_us_) >=
                                                      1e6 / cfg_.dry_run_print_hz - 100.0)) {
-      print_frame(dry_out, frame, now_us);
+      print_frame(dry_out, frame, mode, now_us);
       last_print_us_ = now_us;
       printed = 1;
     }
   }
   std::lock_guard<std::mutex> lock(mu_);
-  report_.core = core_.stats();
-  report_.mode = core_.mode();
-  report_.cause = core_.damping_cause();
+  report_.core = stats;
+  report_.mode = mode;
+  report_.cause = cause;
   report_.frames_sent += sent;
   report_.write_failures += failed;
   report_.frames_printed += printed;
@@ -143,7 +163,10 @@ void Go2Bridge::run(const std::atomic<bool>& stop, std::FILE* dry_out) {
       opt_.duration_s > 0 ? start_us_ + int64_t(opt_.duration_s * 1e6) : INT64_MAX;
   loop([&] { return !stop.load() && mono_us() < end_us; });
   // Leaving: the robot is left damped, whatever the console last asked.
-  core_.shutdown();
+  {
+    std::lock_guard<std::mutex> lock(core_mu_);
+    core_.shutdown();
+  }
   const int64_t exit_end = mono_us() + int64_t(cfg_.exit_damping_s * 1e6);
   loop([&] { return mono_us() < exit_end; });
 }

@@ -6,7 +6,9 @@
 //                         stand/sit) --> rt/lowcmd at command_hz, CRC sealed
 //
 // The DDS participant is restricted to one interface; the LCM bus is the
-// caller's (so a console can share an in-process memq:// bus with it).
+// caller's (so a console can share an in-process memq:// bus with it). The
+// bridge drains the bus every tick; ROBOT_CMD handled on the bus's own
+// receive thread, if the caller started one, is safe too.
 //
 //   go2::Go2Bridge bridge(opts, cfg.go2_bridge, go2::go2_model_limits(cfg.sim, cfg.game), bus);
 //   if (!bridge.wait_for_state(stop)) ...;   // refuse: no rt/lowstate
@@ -66,12 +68,14 @@ class Go2Bridge {
  private:
   void take_states(int64_t now_us);
   void one_tick(int64_t now_us, std::FILE* dry_out);
-  void print_frame(std::FILE* out, const LowCmd& f, int64_t now_us);
+  void print_frame(std::FILE* out, const LowCmd& f, BridgeMode mode, int64_t now_us);
+  bool has_state() const;
 
   Go2BridgeOptions opt_;
   Go2BridgeConfig cfg_;
   comm::Bus& bus_;
   comm::Bus::SubscriptionId sub_ = 0;
+  mutable std::mutex core_mu_;  // ROBOT_CMD may arrive on the bus's receive thread
   Go2BridgeCore core_;
   std::unique_ptr<DdsParticipant> participant_;
   std::unique_ptr<DdsReader<LowState>> states_;

@@ -24,3 +24,8 @@ add_test(NAME hardware_cli_in_netns
          COMMAND ${S2C_LCM_NETNS_EXE} -- $<TARGET_FILE:test_hardware_cli> --gtest_filter=Go2CliNetns.*)
 set_tests_properties(hardware_cli_in_netns PROPERTIES LABELS lcm TIMEOUT 180
                      ENVIRONMENT S2C_REQUIRE_NETNS=1)
+
+# Hook for the console's full round over the hardware path (console ->
+# ROBOT_CMD -> go2-bridge -> DDS -> `s2c twin --dds`): add it here as
+# another Go2CliNetns.* case once the twin serves DDS (hardware/go2/
+# dds_robot_port.h, docs/HARDWARE.md "The twin speaks DDS too").
