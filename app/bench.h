@@ -22,7 +22,8 @@ namespace s2c::app {
 // One measured benchmark (the median when repetitions were asked for).
 struct BenchResult {
   std::string name;                         // e.g. "nn/step_b4096/threads:1"
-  double seconds = 0;                       // real time per iteration
+  double seconds = 0;                       // real (wall-clock) time per iteration
+  double cpu_seconds = 0;                   // CPU time of the benchmark's own thread per iteration
   double iterations = 0;
   std::map<std::string, double> counters;   // user counters (e.g. "GFLOP/s")
 };
@@ -45,5 +46,7 @@ struct BenchSuite {
 
 // Suites (one line per suite; each defined in app/bench_NAME.cpp).
 BenchSuite bench_nn();
+BenchSuite bench_render();
+BenchSuite bench_console();
 
 }  // namespace s2c::app

@@ -7,6 +7,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <memory>
 
 #include "app/bench.h"
@@ -167,19 +168,19 @@ void eigen_gemm_step(benchmark::State& st, int batch) {
 void print_line(const char* what, const BenchResult* ours, const BenchResult* ref, const char* goal, double goal_s,
                 const char* ref_name) {
   if (!ours) return;
-  const double t = ours->seconds;
-  const bool us = t < 1e-3;
-  std::printf("  %-30s %9.2f %s", what, us ? t * 1e6 : t * 1e3, us ? "us" : "ms");
+  const bool us = ours->seconds < 1e-3;
+  const double unit = us ? 1e6 : 1e3;
+  std::printf("  %-28s %8.2f %s (cpu %7.2f)", what, ours->seconds * unit, us ? "us" : "ms", ours->cpu_seconds * unit);
   if (goal_s > 0)
-    std::printf("  goal < %-6s %-4s", goal, t < goal_s ? "met" : "MISS");
+    std::printf("  goal < %-5s %-4s", goal, ours->seconds < goal_s ? "met" : "MISS");
   else
-    std::printf("  %-16s", "");
+    std::printf("  %-15s", "");
   const auto g = ours->counters.find("GFLOP/s");
-  if (g != ours->counters.end()) std::printf("  %7.1f GFLOP/s", g->second);
+  if (g != ours->counters.end()) std::printf("  %6.1f GFLOP/s", g->second);
   if (ref && g != ours->counters.end()) {
     const auto rg = ref->counters.find("GFLOP/s");
     if (rg != ref->counters.end() && rg->second > 0)
-      std::printf(" = %.2f x %s (%.1f GFLOP/s)", g->second / rg->second, ref_name, rg->second);
+      std::printf(" = %.2f x %s (%.1f)", g->second / rg->second, ref_name, rg->second);
   }
   std::printf("\n");
 }
@@ -188,6 +189,11 @@ void summarize(const BenchResults& res, int batch) {
   const nn::MlpSpec s = paper_spec();
   std::printf("\nnn summary: network %s (float32), %lld parameters, hardware threads %d\n", s.describe().c_str(),
               static_cast<long long>(nn::Mlp(s).num_params()), ThreadPool::hardware_threads());
+  double load[1] = {0};
+  if (getloadavg(load, 1) == 1 && load[0] > 0.75 * ThreadPool::hardware_threads())
+    std::printf("  machine busy (load average %.1f on %d hardware threads): wall times are inflated; the\n"
+                "  ratios to the reference (measured in this run) and the cpu times say more.\n",
+                load[0], ThreadPool::hardware_threads());
   const std::string b = std::to_string(batch);
   print_line("batch-1 inference", find_result(res, "nn/infer_b1"), find_result(res, "nn/eigen_gemv_b1"), "10 us",
              10e-6, "raw Eigen GEMV");
@@ -203,8 +209,9 @@ void summarize(const BenchResults& res, int batch) {
   const BenchResult* s1 = find_result(res, "nn/step_b" + b + "/threads:1");
   const BenchResult* s2 = find_result(res, "nn/step_b" + b + "/threads:2");
   if (s1 && s2) std::printf("  2-thread speed-up of the step: %.2fx\n", s1->seconds / s2->seconds);
-  std::printf("  (\"step\" = forward + backward + grad-norm clip + Adam; the reference is the raw matrix\n"
-              "   products of the same step, split over the same threads, measured in this run.)\n");
+  std::printf("  (wall time per call; cpu = CPU time of the calling thread. \"step\" = forward + backward +\n"
+              "   grad-norm clip + Adam; the reference is the raw matrix products of one step, split over the\n"
+              "   same threads, measured in this run; GFLOP/s count matrix products only.)\n");
 }
 
 }  // namespace

@@ -18,6 +18,8 @@ namespace {
 // Every suite, in the order `s2c bench --help` lists them.
 const std::vector<BenchSuite (*)()> kSuites = {
     bench_nn,
+    bench_render,
+    bench_console,
 };
 
 struct BenchFlags {
@@ -42,6 +44,7 @@ class CapturingReporter : public benchmark::ConsoleReporter {
       BenchResult res;
       res.name = r.run_name.str();
       res.seconds = r.GetAdjustedRealTime() / benchmark::GetTimeUnitMultiplier(r.time_unit);
+      res.cpu_seconds = r.GetAdjustedCPUTime() / benchmark::GetTimeUnitMultiplier(r.time_unit);
       res.iterations = double(r.iterations);
       for (const auto& [k, c] : r.counters) res.counters[k] = c.value;
       // The first repetition stands in until the median of all arrives.
