@@ -73,8 +73,7 @@ std::shared_ptr<SafetyNetworks> SafetyNetworks::load(const std::string& dir) {
   n->critic2 = nn::make_mlp(ck, "critic2");
   n->fallback = nn::make_mlp(ck, "fallback");
   n->adversary = nn::make_mlp(ck, "adversary");
-  n->norm = nn::RunningNormalizer(n->meta.obs_dim);
-  nn::load_normalizer(ck, "obs_norm", n->norm);
+  n->norm = nn::make_normalizer(ck, "obs_norm", n->meta.obs_dim);
   n->norm.set_frozen(true);
   n->validate(dir + "/networks.ckpt");
   return n;

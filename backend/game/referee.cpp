@@ -84,7 +84,6 @@ Verdict adjudicate(const Rules& r, const StepMargins& m, const std::array<bool, 
   }
   if (time_up) {
     v.terminal = true;
-    v.truncated = true;
     v.cause = Cause::TimeOut;
     if (r.kind() == Variant::Asymmetric) {
       v.winner = 1;  // the defender holds

@@ -57,7 +57,9 @@ struct Verdict {
   int winner = -1;           // 0 or 1; -1: draw or not terminal
   int fault = -1;            // the player at fault for a violation; -1 none
   Cause cause = Cause::None;
-  bool truncated = false;    // ended by the time limit
+  // The episode was cut by a horizon that is not part of the game (stage-1
+  // episodes); a game's own time out is a terminal outcome, never truncated.
+  bool truncated = false;
   double reward0 = 0;        // r-bar: player 0's reward; player 1 receives -reward0
 };
 
@@ -99,6 +101,8 @@ class Referee {
   int steps() const { return steps_; }
   const std::array<double, 2>& ema() const { return ema_; }
   void set_ema(const std::array<double, 2>& e) { ema_ = e; }
+  // Starts the clock at `steps` (staggered episode starts in training).
+  void set_steps(int steps) { steps_ = steps; }
   // Resumes an episode from a snapshot.
   void restore(const std::array<double, 2>& ema, int steps) {
     ema_ = ema;

@@ -64,11 +64,9 @@ void Rules::validate(const std::string& where) const {
       throw_input(where, "game spawn of player " + std::to_string(p),
                   std::to_string(s.x) + ", " + std::to_string(s.y),
                   "spawn must lie inside the field");
+    // A line may lie beyond the boundary: then only a violation reaches it
+    // (the safe-RL tests use that to make reward and safety conflict).
     if (goal_direction(p) != 0) {
-      double g = goal_x(p);
-      if (g <= xmin() || g >= xmax())
-        throw_input(where, "game touchdown line of player " + std::to_string(p), std::to_string(g),
-                    "line must lie inside the field");
       if (crossed_goal(p, {s.x, s.y}))
         throw_input(where, "game spawn of player " + std::to_string(p), std::to_string(s.x),
                     "spawn is already past the touchdown line");

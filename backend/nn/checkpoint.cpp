@@ -423,6 +423,16 @@ void load_normalizer(const Checkpoint& ck, const std::string& prefix, RunningNor
   n.set_state(count, mean, var);
 }
 
+RunningNormalizer make_normalizer(const Checkpoint& ck, const std::string& prefix, int dim) {
+  double config[2] = {0, 0};
+  ck.read_f64(prefix + "/config", std::span<double>(config, 2), {2});
+  if (!(config[0] > 0) || !std::isfinite(config[0])) entry_error(ck, prefix + "/config", "clip must be > 0");
+  if (!(config[1] >= 0) || !std::isfinite(config[1])) entry_error(ck, prefix + "/config", "eps must be >= 0");
+  RunningNormalizer n(dim, config[0], config[1]);
+  load_normalizer(ck, prefix, n);
+  return n;
+}
+
 void save_adam(Checkpoint& ck, const std::string& prefix, const Adam& opt) {
   ck.put_f32(prefix + "/m", std::span<const float>(opt.m().data(), size_t(opt.size())));
   ck.put_f32(prefix + "/v", std::span<const float>(opt.v().data(), size_t(opt.size())));

@@ -110,6 +110,9 @@ void save_normalizer(Checkpoint& ck, const std::string& prefix, const RunningNor
 // Restores count, mean, var (dimension must match); clip and eps stay as
 // constructed; the frozen flag is untouched.
 void load_normalizer(const Checkpoint& ck, const std::string& prefix, RunningNormalizer& norm);
+// A new normalizer of `dim` dimensions with the stored clip and eps, then the
+// stored statistics: the same normalization that was saved.
+RunningNormalizer make_normalizer(const Checkpoint& ck, const std::string& prefix, int dim);
 
 // prefix/m, prefix/v (f32), prefix/step (i64), prefix/config = [lr, β₁, β₂, eps, wd] (f64).
 void save_adam(Checkpoint& ck, const std::string& prefix, const Adam& opt);

@@ -66,8 +66,7 @@ TaskPolicy TaskPolicy::load(const nn::Checkpoint& ck, const std::string& p) {
   std::vector<float> ls = ck.f32(p + "/log_std");
   if (int(ls.size()) != m.act_dim)
     throw InputError(ck.source() + ": " + p + "/log_std has the wrong size");
-  nn::RunningNormalizer norm(m.obs_dim);
-  nn::load_normalizer(ck, p + "/obs_norm", norm);
+  nn::RunningNormalizer norm = nn::make_normalizer(ck, p + "/obs_norm", m.obs_dim);
   return TaskPolicy(m, std::move(actor), Eigen::Map<Eigen::VectorXf>(ls.data(), m.act_dim), norm);
 }
 

@@ -130,6 +130,8 @@ void Env::step(const std::array<const double*, 2>& executed,
     v = game::Verdict{};
     if (time_up) v = game::adjudicate(rules, game::StepMargins{}, {false, false}, true);
   }
+  if (v.terminal && v.cause == game::Cause::TimeOut && options_.time_limit_truncates)
+    v.truncated = true;
   summary_.steps = referee_.steps();
   for (int p = 0; p < 2; ++p) {
     if (report_.margins.violated[p]) {
@@ -144,6 +146,10 @@ void Env::step(const std::array<const double*, 2>& executed,
     done_ = true;
     summary_.verdict = v;
   }
+}
+
+void Env::set_clock(int steps) {
+  referee_.set_steps(std::clamp(steps, 0, world_->rules().episode_steps() - 1));
 }
 
 void Env::note_decision(int player, const ActionDecision& d) {

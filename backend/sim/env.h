@@ -20,6 +20,11 @@ struct EnvOptions {
   bool absorbing_violations = true;
   // false: touchdowns do not end the episode (the safety game of stage 1).
   bool end_on_touchdown = true;
+  // true: reaching the time limit truncates the episode (bootstrap its value)
+  // instead of being the game's time-out outcome. The task game's 10 s limit
+  // is a rule (the asymmetric defender wins by it; policies observe the time
+  // left), so it is terminal; stage-1 safety episodes are truncated.
+  bool time_limit_truncates = false;
 };
 
 // The safety filter's verdict on one action (filled by an ActionHook).
@@ -47,6 +52,11 @@ class Env {
 
   // New episode at the rules' spawns (jittered when randomization is on).
   void reset();
+  // Advances the episode clock without simulating (the first episodes of a
+  // training run start at random times so parallel games do not stay in lockstep).
+  void set_clock(int steps);
+  // Restarts the game's random stream (then reset(): a game defined by its seed).
+  void reseed(uint64_t seed) { rng_.reseed(seed); }
   // New episode at given poses and planar velocities (stage-1 state sampling, tests).
   void reset_to(const std::array<game::Pose2, 2>& poses,
                 const std::array<game::Vec2, 2>& velocities = {});

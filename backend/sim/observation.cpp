@@ -21,7 +21,10 @@ void build_policy_obs(const ObsInput& in, float* out) {
   out[n++] = float(std::sin(e.yaw));
   out[n++] = float(in.rules->distance_to_goal(in.player, e.pos));
   out[n++] = float(in.time_left_frac);
-  game::wall_margins(*in.rules, e, in.cfg->wall_clamp, buf);
+  // Unclamped: a clamped margin is constant for most of the field and its
+  // running variance near zero, so the first time it moves the normalized
+  // input would jump by many standard deviations.
+  game::wall_margins(*in.rules, e, 1e30, buf);
   for (int i = 0; i < game::kWallDim; ++i) out[n++] = float(buf[i]);
   game::opponent_block(e, *in.opp, in.cfg->opponent_dmax, 1e30, buf);
   for (int i = 0; i < game::kOpponentDim; ++i) out[n++] = float(buf[i]);

@@ -5,7 +5,7 @@
 //   [robot policy proprio (P)] [last proposed action (A)]
 //   [own x, y, cos yaw, sin yaw, distance to own goal line (0 for a defender),
 //    fraction of the episode left] (6)
-//   [wall margins +x -x +y -y, clamped (4)]
+//   [wall margins +x -x +y -y, unclamped (4)]
 //   [opponent block, never blanked (8)]
 //   [opponent position in the ego frame (2), opponent's distance to its goal (1)]
 //   go2: 30 + 12 + 21 = 63; planar: 3 + 3 + 21 = 27.

@@ -42,6 +42,8 @@ class VecEnv {
   void reset();
   // Rewrites the observation buffers from the games (after Env::restore).
   void refresh_observations();
+  // Rewrites one game's observation rows (after resetting it by hand).
+  void refresh_observations(int i) { write_obs(i); }
   // actions[p]: [N x action_dim(p)] proposed actions of player p; hooks[p] may
   // be null (identity).
   void step(const std::array<const float*, 2>& actions,

@@ -145,7 +145,7 @@ TEST(Referee, TimeOutSymmetricDrawAsymmetricDefenderWins) {
   Verdict v;
   for (int i = 0; i < 5; ++i) v = ref.step(at(-1, 0), at(1, 0, M_PI)).verdict;
   EXPECT_EQ(v.cause, Cause::TimeOut);
-  EXPECT_TRUE(v.truncated);
+  EXPECT_FALSE(v.truncated) << "the time limit is part of the game: a terminal outcome";
   EXPECT_EQ(v.winner, -1);
   Rules a = asym();
   a.episode_s = 0.1;

@@ -5,7 +5,7 @@
 namespace s2c::ppo {
 
 Agent::Agent(int obs, int act, const PpoConfig& c, bool cost, Rng& rng)
-    : obs_dim(obs), act_dim(act), has_cost_critic(cost), norm(obs) {
+    : obs_dim(obs), act_dim(act), has_cost_critic(cost), norm(obs, 10.0, c.obs_norm_eps) {
   auto a = nn::parse_activation(c.activation, "train.ppo.activation");
   actor = nn::Mlp(nn::MlpSpec::make(obs, c.hidden, act, a));
   actor.init_orthogonal(rng, std::sqrt(2.0), 0.01);

@@ -30,6 +30,9 @@ struct PpoConfig {
   std::vector<int> hidden{64, 64};  // actor and critic hidden widths
   std::string activation = "tanh";  // elu | tanh | relu | sin
   double init_log_std = -0.5;    // initial log standard deviation of the actions
+  double obs_norm_eps = 1e-2;    // variance floor of the observation normalizer
+  bool norm_reward = true;       // scale rewards by the running std of the discounted return
+  bool stagger_starts = true;    // first episodes start at random points of the clock
   int threads = 0;               // worker threads (0: one per core)
   void visit(config::Visitor& v) {
     v.value("num_envs", num_envs, 1, 1 << 20, "parallel games");
@@ -51,6 +54,13 @@ struct PpoConfig {
     v.value("hidden", hidden, 1, 1 << 16, "hidden layer widths of actor and critic");
     v.value("activation", activation, {"elu", "tanh", "relu", "sin"}, "hidden activation");
     v.value("init_log_std", init_log_std, -10, 5, "initial action log standard deviation");
+    v.value("obs_norm_eps", obs_norm_eps, 0, 10,
+            "added to the running variance before normalizing (limits the gain of near-constant inputs)");
+    v.value("norm_reward", norm_reward,
+            "divide rewards by the running std of the discounted return (CleanRL's NormalizeReward); "
+            "costs are never scaled, budgets keep their units");
+    v.value("stagger_starts", stagger_starts,
+            "start each game's first episode at a random time, so games do not stay in lockstep");
     v.value("threads", threads, 0, 1024, "worker threads (0: one per core)");
   }
 };
@@ -69,14 +79,15 @@ struct PoolConfig {
 };
 
 struct ShapingConfig {
-  double coef = 0.5;   // dense reward per metre of progress toward the line (minus the opponent's)
-  double hold = 0.2;   // full strength until this fraction of the iterations
-  double end = 0.4;    // then linearly to zero at this fraction
+  double coef = 2.0;   // dense reward per metre of progress toward the line (minus the opponent's)
+  double hold = 0.5;   // full strength until this fraction of the iterations
+  double end = 1.0;    // then linearly to zero at this fraction
   void visit(config::Visitor& v) {
     v.value("coef", coef, 0, 100, "dense reward per metre gained on the opponent toward the line");
     v.value("hold", hold, 0, 1, "full shaping until this fraction of training");
     v.value("end", end, 0, 1, "shaping reaches zero at this fraction of training");
   }
+  // Coefficient at a fraction of training (hold, then linear to zero at end).
   double factor(double progress_frac) const {
     if (progress_frac <= hold) return coef;
     if (progress_frac >= end || end <= hold) return 0.0;

@@ -96,9 +96,12 @@ class Trainer {
       rng_update_[p] = Rng(derive_seed(seed, 5, p));
       act_[p].assign(size_t(N_) * A_[p], 0.f);
       ep_ret_[p].assign(size_t(N_), 0.0);
+      disc_ret_[p].assign(size_t(N_), 0.0);
       alloc_buffers(p);
     }
     rng_pool_ = Rng(derive_seed(seed, 3));
+    ret_batch_.assign(size_t(N_), 0.f);
+    boot_.assign(size_t(N_), 0.f);
     for (int i = 0; i < N_; ++i) rng_mode_.emplace_back(derive_seed(seed, 4, i));
     mode_.assign(size_t(N_), EnvMode{});
     use_pool_ = learner_[0] && learner_[1] && s.train.pool.prob > 0;
@@ -116,9 +119,20 @@ class Trainer {
       iteration();
       elapsed_ = elapsed0 + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       log_row();
+      const bool stop = s_.stop_after > 0 && it_ + 1 == s_.stop_after && it_ + 1 < total;
       if ((it_ + 1) % tc_.checkpoint_every == 0 || it_ + 1 == total) snapshot(it_ + 1);
+      else if (stop)
+        save_state(it_ + 1);
       prog.update(long(it_ + 1), progress_metrics(), double(env_steps_ - env_steps_at_start_),
                   "steps");
+      if (stop) {
+        ++it_;
+        TrainSummary partial;
+        partial.iterations = it_;
+        partial.env_steps = env_steps_;
+        partial.seconds = elapsed_;
+        return partial;
+      }
     }
     prog.finish();
     return finish();
@@ -159,6 +173,12 @@ class Trainer {
     for (const char* f : {"/log.csv", "/checkpoints/index.csv", "/train.json"})
       if (file_exists(dir_ + f)) fs::remove(dir_ + f);
     for (int i = 0; i < N_; ++i) new_mode(i);
+    if (pc_.stagger_starts) {
+      Rng r(derive_seed(uint64_t(tc_.seed), 8));
+      const int steps = s_.rules.episode_steps();
+      for (int i = 0; i < N_; ++i) ve_->env(i).set_clock(int(r.below(uint64_t(steps))));
+      ve_->refresh_observations();
+    }
     env_steps_at_start_ = 0;
   }
 
@@ -189,6 +209,9 @@ class Trainer {
     Map<const MatrixXf> raw(ve_->policy_obs(p), D, N_);
     Map<MatrixXf>(b.raw.data() + off * D, D, N_) = raw;
     Map<MatrixXf> X(b.obs.data() + off * D, D, N_);
+    // Running statistics follow every step (gym's NormalizeObservation, as
+    // CleanRL): the observations this learner acts on update them first.
+    update_normalizer(p, raw);
     ag.norm.normalize(raw, X);
     const MatrixXf& mean = ag.actor.forward(X, ws_);
     Map<MatrixXf> a(b.act.data() + off * A, A, N_);
@@ -278,16 +301,27 @@ class Trainer {
         double rew = r[i] + shaping_ * (pr[i] - po[i]);
         rew = method_[p]->reward(rew, c[i]);
         ep_ret_[p][size_t(i)] += rew;
+        if (pc_.norm_reward) {
+          disc_ret_[p][size_t(i)] = disc_ret_[p][size_t(i)] * pc_.gamma + rew;
+          ret_batch_[size_t(i)] = float(disc_ret_[p][size_t(i)]);
+        }
         double cost = c[i];
+        boot_[size_t(i)] = 0.f;
         if (ve_->truncated()[i]) {
-          // Time-out is not a terminal state: bootstrap from the final observation.
+          // A truncated episode did not end: bootstrap from its final observation
+          // (in the critic's units, added after reward scaling).
           const float* fo = ve_->final_policy_obs(p) + size_t(i) * D_[p];
-          rew += gamma * value_of(p, fo, false);
+          boot_[size_t(i)] = float(gamma * value_of(p, fo, false));
           if (agent_[p].has_cost_critic) cost += gamma * value_of(p, fo, true);
         }
         b.rew[off + i] = float(rew);
         b.cost[off + i] = float(cost);
         b.done[off + i] = ve_->done()[i] ? 1.f : 0.f;
+      }
+      if (pc_.norm_reward) scale_rewards(p, off);
+      for (int i = 0; i < N_; ++i) {
+        b.rew[off + i] += boot_[size_t(i)];
+        if (ve_->done()[i]) disc_ret_[p][size_t(i)] = 0.0;
       }
     }
     for (const auto& [i, sum] : ve_->finished()) {
@@ -368,7 +402,32 @@ class Trainer {
     costs.mean_episode_length = st.mean(st.steps, st.episodes, 1.0);
     method_[p]->before_update(costs);
     upd_[p] = ppo_update(ag, batch, pc_, lr_, *method_[p], costs, rng_update_[p]);
-    ag.norm.update(raw);
+  }
+
+  // gym's NormalizeReward: divide by the running std of the discounted return
+  // of the games this learner controls.
+  void scale_rewards(int p, size_t off) {
+    int n = 0;
+    for (int i = 0; i < N_; ++i) n += controls(p, i);
+    MatrixXf sel(1, n);
+    for (int i = 0, j = 0; i < N_; ++i)
+      if (controls(p, i)) sel(0, j++) = ret_batch_[size_t(i)];
+    ret_norm_[p].update(sel);
+    const float inv = float(1.0 / std::sqrt(ret_norm_[p].var()[0] + 1e-8));
+    for (int i = 0; i < N_; ++i) buf_[p].rew[off + i] *= inv;
+  }
+
+  void update_normalizer(int p, const Map<const MatrixXf>& raw) {
+    int n = 0;
+    for (int i = 0; i < N_; ++i) n += controls(p, i);
+    if (n == N_) {
+      agent_[p].norm.update(raw);
+      return;
+    }
+    MatrixXf sel(raw.rows(), n);
+    for (int i = 0, j = 0; i < N_; ++i)
+      if (controls(p, i)) sel.col(j++) = raw.col(i);
+    agent_[p].norm.update(sel);
   }
 
   // ------------------------------------------------------------ outputs
@@ -481,7 +540,7 @@ class Trainer {
                fmt(s.mean(s.safe, s.episodes, 1.0)), fmt(s.episodes), iter_name(iteration)});
       window_stats_[p].clear();
     }
-    save_state();
+    save_state(iteration);
   }
 
   TrainSummary finish() {
@@ -518,6 +577,7 @@ class Trainer {
     sum.seconds = elapsed_;
     sum.steps_per_second = double(env_steps_ - env_steps_at_start_) / std::max(1e-9, elapsed_ - elapsed_at_start_);
     sum.selected = dir_ + "/selected.ckpt";
+    sum.complete = true;
     nlohmann::json j = {{"method", tc_.method}, {"seed", tc_.seed}, {"iterations", it_},
                         {"env_steps", env_steps_}, {"seconds", elapsed_},
                         {"steps_per_second", sum.steps_per_second}, {"selected", selected}};
@@ -526,9 +586,10 @@ class Trainer {
   }
 
   // ------------------------------------------------------------ resume
-  void save_state() {
+  // `completed`: iterations done (the resumed run starts with iteration `completed`).
+  void save_state(int64_t completed) {
     nn::Checkpoint ck;
-    std::vector<int64_t> head = {it_, env_steps_, N_, T_};
+    std::vector<int64_t> head = {completed, env_steps_, N_, T_};
     ck.put_i64("trainer/head", head);
     ck.put_f64("trainer/elapsed", std::vector<double>{elapsed_});
     for (int p = 0; p < 2; ++p) {
@@ -547,6 +608,8 @@ class Trainer {
                                                     ws.pool_score, ws.self_episodes, ws.self_payoff,
                                                     ws.safe, ws.cost, ws.steps, ws.interventions});
       ck.put_f64(q + "/ep_ret", ep_ret_[p]);
+      ck.put_f64(q + "/disc_ret", disc_ret_[p]);
+      nn::save_normalizer(ck, q + "/ret_norm", ret_norm_[p]);
     }
     pool_.save(ck, "pool");
     nn::save_rng(ck, "trainer/rng_pool", rng_pool_);
@@ -596,6 +659,8 @@ class Trainer {
                      &ws.interventions};
       for (size_t k = 0; k < 11; ++k) *f[k] = wv.at(k);
       ep_ret_[p] = ck.f64(q + "/ep_ret");
+      disc_ret_[p] = ck.f64(q + "/disc_ret");
+      nn::load_normalizer(ck, q + "/ret_norm", ret_norm_[p]);
     }
     pool_.load(ck, "pool");
     nn::load_rng(ck, "trainer/rng_pool", rng_pool_);
@@ -642,7 +707,9 @@ class Trainer {
   std::array<std::unique_ptr<FilterHook>, 2> hook_;
   std::array<Buf, 2> buf_;
   std::array<std::vector<float>, 2> act_;
-  std::array<std::vector<double>, 2> ep_ret_;
+  std::array<std::vector<double>, 2> ep_ret_, disc_ret_;
+  std::array<nn::RunningNormalizer, 2> ret_norm_{nn::RunningNormalizer(1), nn::RunningNormalizer(1)};
+  std::vector<float> ret_batch_, boot_;
   std::array<Rng, 2> rng_act_, rng_update_;
   Rng rng_pool_;
   std::vector<Rng> rng_mode_;
@@ -674,6 +741,7 @@ bool read_summary(const std::string& dir, TrainSummary& out) {
     out.seconds = j.at("seconds");
     out.steps_per_second = j.at("steps_per_second");
     out.selected = dir + "/selected.ckpt";
+    out.complete = true;
     return true;
   } catch (const std::exception&) {
     return false;

@@ -29,6 +29,9 @@ struct TrainSetup {
   std::string out_dir;
   bool resume = false;
   std::string config_yaml;      // written to DIR/config.yaml
+  // Stop after this many iterations with the resume state saved, as an
+  // interruption would (tests, schedulers that run in slices); -1: run to the end.
+  int64_t stop_after = -1;
 };
 
 struct TrainSummary {
@@ -37,6 +40,7 @@ struct TrainSummary {
   double seconds = 0;
   double steps_per_second = 0;
   std::string selected;         // DIR/selected.ckpt
+  bool complete = false;        // false when stopped early (stop_after)
 };
 
 // Runs (or resumes) a training run. InputError for bad settings (e.g. s2c

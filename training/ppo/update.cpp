@@ -145,7 +145,9 @@ UpdateStats ppo_update(Agent& ag, const Batch& b, const PpoConfig& c, double lr,
         gather(b.cost_returns, idx, b0, mb, cret);
         g_cost.setZero();
         const MatrixXf& cv = ag.cost_critic.forward(X, ws_cc);
-        st.cost_value_loss += value_loss(cv.row(0), cvold, cret, c.clip, c.clip_value, c.vf_coef, dv);
+        // Not clipped: cost returns keep their units (violation steps), and a
+        // clip of `clip` per update would make the cost critic lag far behind.
+        st.cost_value_loss += value_loss(cv.row(0), cvold, cret, c.clip, false, c.vf_coef, dv);
         ag.cost_critic.backward_into(ws_cc, dv, g_cost.data());
         nn::clip_grad_norm(g_cost, float(c.max_grad_norm > 0 ? c.max_grad_norm : 1e30));
         ag.cost_opt.step(ag.cost_critic.params(), g_cost);

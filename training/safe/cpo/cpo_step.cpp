@@ -11,7 +11,10 @@ CpoStep cpo_direction(const Eigen::VectorXd& g, const Eigen::VectorXd& b, double
   CpoStep out;
   const double eps = 1e-8;
   const double q = g.dot(x);
-  const double r = g.dot(p);
+  // The reference formulas take g as the gradient of the loss (the negative
+  // reward surrogate): in that convention r = -g'H^-1 b. With our ascent g the
+  // step keeps its form (x - nu p) / lambda.
+  const double r = -g.dot(p);
   const double s = b.dot(p);
   if (b.dot(b) <= eps && c < 0) {
     out.optim_case = 4;

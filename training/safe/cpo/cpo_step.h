@@ -5,7 +5,8 @@
 // surrogate, c = J_C - budget (in the surrogate's units), delta = target KL,
 // and the products x = H^-1 g, p = H^-1 b (conjugate gradient). With
 //   q = g'x, r = g'p, s = b'p, A = q - r^2/s, B = 2 delta - c^2/s
-// the step direction is
+// (r written with g the loss gradient, as the reference; with the ascent g here
+// r = -g'p) the step direction is
 //   case 4  c < 0 and b'b tiny   feasible, no cost gradient: TRPO step sqrt(2 delta/q) x
 //   case 3  c < 0 and B < 0      the whole trust region is feasible: TRPO step
 //   case 2  B >= 0, c < 0        lambda*, nu* from the dual; step (x - nu* p)/lambda*

@@ -1,5 +1,7 @@
 #include "backend/sim/robots/go2/go2.h"
 
+#include "backend/sim/robots/go2/action_law.h"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -21,21 +23,12 @@ int need(const mjModel* m, int type, const std::string& name) {
 // Rotation matrix (row-major) of quaternion w, x, y, z.
 void quat_to_mat(const double* q, double* R) { mju_quat2Mat(R, q); }
 
-std::array<double, kJ> default_pose(const Go2Params& p) {
-  std::array<double, kJ> q{};
-  for (int l = 0; l < 4; ++l) {
-    bool left = l == 0 || l == 2, front = l < 2;
-    q[3 * l + 0] = left ? p.hip_default : -p.hip_default;
-    q[3 * l + 1] = front ? p.front_thigh_default : p.rear_thigh_default;
-    q[3 * l + 2] = p.calf_default;
-  }
-  return q;
-}
+std::array<double, kJ> default_pose(const Go2Params& p) { return go2_default_pose(p); }
 
 class Go2Robot final : public Robot {
  public:
   Go2Robot(const mjModel* m, const std::string& prefix, const Go2Params& p, game::Hull hull)
-      : p_(p), hull_(hull), default_(default_pose(p)) {
+      : p_(p), hull_(hull), default_(default_pose(p)), law_(go2_action_law(p, m, prefix)) {
     trunk_ = need(m, mjOBJ_BODY, prefix + "trunk");
     int root = need(m, mjOBJ_JOINT, prefix + "root");
     qroot_ = m->jnt_qposadr[root];
@@ -48,10 +41,6 @@ class Go2Robot final : public Robot {
         qadr_[i] = m->jnt_qposadr[j];
         dadr_[i] = m->jnt_dofadr[j];
         act_[i] = need(m, mjOBJ_ACTUATOR, prefix + kLegs[l] + "_" + part[k]);
-        double lo = m->jnt_range[2 * j], hi = m->jnt_range[2 * j + 1];
-        double mid = 0.5 * (lo + hi), half = 0.5 * (hi - lo) * p.soft_limit;
-        soft_lo_[i] = mid - half;
-        soft_hi_[i] = mid + half;
         tau_max_[i] = m->actuator_ctrlrange[2 * act_[i] + 1];
       }
       foot_[l] = need(m, mjOBJ_GEOM, prefix + kLegs[l] + "_foot");
@@ -95,12 +84,7 @@ class Go2Robot final : public Robot {
 
   void set_action(const double* a) override {
     prev_target_ = target_;
-    for (int i = 0; i < kJ; ++i) {
-      double u = std::isfinite(a[i]) ? std::clamp(a[i], -1.0, 1.0) : 0.0;
-      double step = std::clamp(p_.increment_scale * u, -p_.max_step, p_.max_step);
-      double cand = std::clamp(target_[i] + step, soft_lo_[i], soft_hi_[i]);
-      target_[i] += p_.smoothing * (cand - target_[i]);
-    }
+    law_.step(target_, a);
   }
 
   void before_substep(const mjModel*, mjData* d, int substep) override {
@@ -171,7 +155,8 @@ class Go2Robot final : public Robot {
  private:
   Go2Params p_;
   game::Hull hull_;
-  std::array<double, kJ> default_, target_{}, prev_target_{}, soft_lo_{}, soft_hi_{}, tau_max_{};
+  std::array<double, kJ> default_, target_{}, prev_target_{}, tau_max_{};
+  Go2ActionLaw law_;
   std::array<int, kJ> qadr_{}, dadr_{}, act_{};
   std::array<int, 4> foot_{};
   std::vector<int> geoms_;
@@ -244,6 +229,43 @@ const std::array<const char*, 12>& go2_joint_names() {
 
 std::unique_ptr<RobotModel> make_go2_model(const Go2Params& p) {
   return std::make_unique<Go2Model>(p);
+}
+
+Go2Joints go2_default_pose(const Go2Params& p) {
+  Go2Joints q{};
+  for (int l = 0; l < 4; ++l) {
+    bool left = l == 0 || l == 2, front = l < 2;
+    q[3 * l + 0] = left ? p.hip_default : -p.hip_default;
+    q[3 * l + 1] = front ? p.front_thigh_default : p.rear_thigh_default;
+    q[3 * l + 2] = p.calf_default;
+  }
+  return q;
+}
+
+void Go2ActionLaw::step(Go2Joints& target, const double* a) const {
+  for (int i = 0; i < kGo2Joints; ++i) {
+    double u = std::isfinite(a[i]) ? std::clamp(a[i], -1.0, 1.0) : 0.0;
+    double step = std::clamp(increment_scale * u, -max_step, max_step);
+    double cand = std::clamp(target[i] + step, soft_lo[i], soft_hi[i]);
+    target[i] += smoothing * (cand - target[i]);
+  }
+}
+
+Go2ActionLaw go2_action_law(const Go2Params& p, const mjModel* m, const std::string& prefix) {
+  Go2ActionLaw law;
+  law.increment_scale = p.increment_scale;
+  law.max_step = p.max_step;
+  law.smoothing = p.smoothing;
+  law.default_pose = go2_default_pose(p);
+  const auto& names = go2_joint_names();
+  for (int i = 0; i < kGo2Joints; ++i) {
+    int j = need(m, mjOBJ_JOINT, prefix + names[size_t(i)]);
+    double lo = m->jnt_range[2 * j], hi = m->jnt_range[2 * j + 1];
+    double mid = 0.5 * (lo + hi), half = 0.5 * (hi - lo) * p.soft_limit;
+    law.soft_lo[size_t(i)] = mid - half;
+    law.soft_hi[size_t(i)] = mid + half;
+  }
+  return law;
 }
 
 }  // namespace s2c::sim

@@ -31,9 +31,9 @@ class PlanarRobot final : public Robot {
   void before_substep(const mjModel* m, mjData* d, int substep) override {
     const auto& c = substep < latency_ ? prev_cmd_ : cmd_;
     double yaw = d->qpos[body_.qyaw];
-    double fwd = c[0] >= 0 ? c[0] * p_.max_forward : c[0] * p_.max_backward;
-    game::Vec2 v_ref = game::rotate({fwd, c[1] * p_.max_lateral}, yaw);
-    body_.track(m, d, v_ref, c[2] * p_.max_yaw_rate, p_.max_accel, p_.max_yaw_accel, p_.track_tau);
+    PlanarCommand pc = planar_command(p_, c.data());
+    game::Vec2 v_ref = game::rotate({pc.forward, pc.lateral}, yaw);
+    body_.track(m, d, v_ref, pc.yaw_rate, p_.max_accel, p_.max_yaw_accel, p_.track_tau);
     push_.apply(d, body_.body);
   }
   void measure(const mjModel* m, const mjData* d, Measurement& out) const override {
@@ -99,6 +99,24 @@ class PlanarModel final : public RobotModel {
 
 std::unique_ptr<RobotModel> make_planar_model(const PlanarParams& p) {
   return std::make_unique<PlanarModel>(p);
+}
+
+PlanarCommand planar_command(const PlanarParams& p, const double* a) {
+  double u[3];
+  for (int i = 0; i < 3; ++i) u[i] = std::isfinite(a[i]) ? std::clamp(a[i], -1.0, 1.0) : 0.0;
+  PlanarCommand c;
+  c.forward = u[0] >= 0 ? u[0] * p.max_forward : u[0] * p.max_backward;
+  c.lateral = u[1] * p.max_lateral;
+  c.yaw_rate = u[2] * p.max_yaw_rate;
+  return c;
+}
+
+void planar_action(const PlanarParams& p, const PlanarCommand& c, double* a) {
+  auto ratio = [](double x, double scale) { return scale > 0 && std::isfinite(x) ? x / scale : 0.0; };
+  a[0] = c.forward >= 0 ? ratio(c.forward, p.max_forward) : ratio(c.forward, p.max_backward);
+  a[1] = ratio(c.lateral, p.max_lateral);
+  a[2] = ratio(c.yaw_rate, p.max_yaw_rate);
+  for (int i = 0; i < 3; ++i) a[i] = std::clamp(a[i], -1.0, 1.0);
 }
 
 }  // namespace s2c::sim

@@ -28,4 +28,15 @@ struct PlanarParams {
 
 std::unique_ptr<RobotModel> make_planar_model(const PlanarParams& p);
 
+// The velocity command a normalized action means (shared by the simulated
+// robot and the console, which sends it in ROBOT_CMD): forward (m/s, scaled by
+// max_forward ahead and max_backward behind), lateral (m/s), yaw rate (rad/s).
+struct PlanarCommand {
+  double forward = 0, lateral = 0, yaw_rate = 0;
+};
+// `a`: 3 normalized values (non-finite count as 0, the rest clipped to [-1, 1]).
+PlanarCommand planar_command(const PlanarParams& p, const double* a);
+// The inverse (a velocity robot such as the twin receiving ROBOT_CMD), clipped to [-1, 1].
+void planar_action(const PlanarParams& p, const PlanarCommand& c, double* a);
+
 }  // namespace s2c::sim
