@@ -72,6 +72,14 @@ void run_sim(const SimOptions& o) {
     for (int p = 0; p < 2; ++p)
       for (int k = 0; k < A[p]; ++k) h.push_back("a" + std::to_string(p) + "_" + std::to_string(k));
     h.push_back("event");
+    // Appended for `s2c render --trajectory`: orientation and joint angles
+    // (to pose a go2), then the game and the player models.
+    for (int p = 0; p < 2; ++p) {
+      for (auto f : {"qw", "qx", "qy", "qz"}) h.push_back("p" + std::to_string(p) + "_" + f);
+      for (int k = 0; k < world->robot(p).joint_dim(); ++k)
+        h.push_back("p" + std::to_string(p) + "_j" + std::to_string(k));
+    }
+    for (auto f : {"game", "p0_model", "p1_model"}) h.push_back(f);
     if (file_exists(o.record)) std::remove(o.record.c_str());
     rec = std::make_unique<CsvAppender>(o.record, h);
   }
@@ -105,6 +113,13 @@ void run_sim(const SimOptions& o) {
       for (int p = 0; p < 2; ++p)
         for (int k = 0; k < A[p]; ++k) row.push_back(std::to_string(ve.executed(p)[k]));
       row.push_back(ended ? game::cause_name(ve.finished()[0].second.verdict.cause) : "");
+      for (int p = 0; p < 2; ++p) {
+        const auto& ms = e.measurement(p);
+        for (double q : ms.quat) row.push_back(ended ? "" : std::to_string(q));
+        for (int k = 0; k < world->robot(p).joint_dim(); ++k)
+          row.push_back(ended || size_t(k) >= ms.q.size() ? "" : std::to_string(ms.q[size_t(k)]));
+      }
+      for (const std::string& f : {c.game.variant, c.sim.player0, c.sim.player1}) row.push_back(f);
       rec->row(row);
       if (ended) ++rec_episode;
     }

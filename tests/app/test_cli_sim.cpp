@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 
@@ -45,8 +46,11 @@ TEST(Cli, SimPrintsOutcomesByCauseAndRecords) {
   auto rows = s2c::csv_parse(s2c::read_file(csv));
   ASSERT_GT(rows.size(), 10u);
   EXPECT_EQ(rows[0][0], "episode");
+  // The event column by name: later columns are appended (orientation, joints, models).
+  const size_t ev = size_t(std::find(rows[0].begin(), rows[0].end(), "event") - rows[0].begin());
+  ASSERT_LT(ev, rows[0].size());
   int ends = 0;
-  for (auto& row : rows) ends += !row.back().empty() && row.back() != "event";
+  for (size_t i = 1; i < rows.size(); ++i) ends += rows[i].size() > ev && !rows[i][ev].empty();
   EXPECT_EQ(ends, 6) << "one terminal row per episode of game 0";
   // Same seed, same counts.
   auto a = run("sim --policy random --episodes 8 --seed 9"), b = run("sim --policy random --episodes 8 --seed 9");
