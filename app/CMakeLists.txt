@@ -5,3 +5,4 @@ target_sources(s2c PRIVATE cmd_go2_bridge.cpp cmd_go2_sim_port.cpp)  # Go2 drive
 find_package(benchmark REQUIRED)
 target_sources(s2c PRIVATE cmd_bench.cpp bench_nn.cpp)
 target_link_libraries(s2c PRIVATE benchmark::benchmark)
+target_sources(s2c PRIVATE cmd_ui.cpp cmd_ctl.cpp cmd_render.cpp bench_render.cpp)  # operator UI: s2c ui / ctl / render, bench render (ui/)

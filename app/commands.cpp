@@ -19,6 +19,7 @@ void add_go2_sim_port_command(CLI::App& app);
 void add_report_command(CLI::App& app);
 void add_bench_command(CLI::App& app);
 void add_trials_command(CLI::App& app);
+void add_ui_commands(CLI::App& app);  // ui, ctl, render (app/cmd_ui.cpp)
 
 void add_all_commands(CLI::App& app) {
   add_bench_command(app);
@@ -28,6 +29,7 @@ void add_all_commands(CLI::App& app) {
   add_go2_sim_port_command(app);
   add_report_command(app);
   add_trials_command(app);
+  add_ui_commands(app);
 }
 
 }  // namespace s2c::app

@@ -1,0 +1,193 @@
+#include "ui/skin.h"
+
+#include <assimp/Importer.hpp>
+#include <assimp/material.h>
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+#include <tinyxml2.h>
+
+#include <cmath>
+#include <cstring>
+#include <functional>
+#include <sstream>
+
+#include "backend/base/error.h"
+#include "backend/base/fileio.h"
+
+namespace s2c::ui {
+namespace {
+
+std::string num(double x) {
+  std::ostringstream s;
+  s.precision(7);
+  s << x;
+  return s.str();
+}
+
+void check_size(const SkinSpec& spec, const char* field, const std::vector<double>& v,
+                std::vector<size_t> allowed) {
+  for (size_t n : allowed)
+    if (v.size() == n) return;
+  std::string want;
+  for (size_t i = 0; i < allowed.size(); ++i)
+    want += (i ? " or " : "") + std::to_string(allowed[i]);
+  throw_input("skin " + spec.file, field, std::to_string(v.size()) + " numbers",
+              "expected " + want + " numbers");
+}
+
+// Rotation matrix (row-major) of intrinsic XYZ Euler angles in degrees.
+std::array<double, 9> euler_xyz(const std::vector<double>& deg) {
+  const double k = M_PI / 180.0;
+  double cx = std::cos(deg[0] * k), sx = std::sin(deg[0] * k);
+  double cy = std::cos(deg[1] * k), sy = std::sin(deg[1] * k);
+  double cz = std::cos(deg[2] * k), sz = std::sin(deg[2] * k);
+  // R = Rx * Ry * Rz
+  return {cy * cz,
+          -cy * sz,
+          sy,
+          sx * sy * cz + cx * sz,
+          -sx * sy * sz + cx * cz,
+          -sx * cy,
+          -cx * sy * cz + sx * sz,
+          cx * sy * sz + sx * cz,
+          cx * cy};
+}
+
+}  // namespace
+
+MeshData load_mesh(const SkinSpec& spec) {
+  if (spec.file.empty()) throw InputError("skin: file = '': expected a mesh file");
+  if (!file_exists(spec.file))
+    throw InputError(spec.file + ": skin mesh file not found");
+  check_size(spec, "scale", spec.scale, {1, 3});
+  check_size(spec, "offset", spec.offset, {3});
+  check_size(spec, "rotation", spec.rotation, {3});
+  if (!spec.rgba.empty()) check_size(spec, "rgba", spec.rgba, {3, 4});
+
+  Assimp::Importer importer;
+  const aiScene* scene = importer.ReadFile(
+      spec.file, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices |
+                     aiProcess_PreTransformVertices | aiProcess_SortByPType |
+                     aiProcess_FindDegenerates);
+  if (!scene || !scene->mRootNode)
+    throw InputError(spec.file + ": assimp cannot read the mesh: " +
+                     std::string(importer.GetErrorString()));
+  MeshData out;
+  const double s[3] = {spec.scale[0], spec.scale.size() == 3 ? spec.scale[1] : spec.scale[0],
+                       spec.scale.size() == 3 ? spec.scale[2] : spec.scale[0]};
+  const auto R = euler_xyz(spec.rotation);
+  for (unsigned mi = 0; mi < scene->mNumMeshes; ++mi) {
+    const aiMesh* mesh = scene->mMeshes[mi];
+    if (!(mesh->mPrimitiveTypes & aiPrimitiveType_TRIANGLE)) continue;
+    const int base = out.vertex_count();
+    for (unsigned v = 0; v < mesh->mNumVertices; ++v) {
+      const aiVector3D& p = mesh->mVertices[v];
+      double q[3] = {p.x * s[0], p.y * s[1], p.z * s[2]};
+      for (int r = 0; r < 3; ++r)
+        out.vertices.push_back(
+            float(R[3 * r] * q[0] + R[3 * r + 1] * q[1] + R[3 * r + 2] * q[2] + spec.offset[r]));
+    }
+    for (unsigned f = 0; f < mesh->mNumFaces; ++f) {
+      const aiFace& face = mesh->mFaces[f];
+      if (face.mNumIndices != 3) continue;
+      for (int k = 0; k < 3; ++k) out.faces.push_back(base + int(face.mIndices[k]));
+    }
+    if (!out.has_material_color && mesh->mMaterialIndex < scene->mNumMaterials) {
+      aiColor4D c;
+      if (aiGetMaterialColor(scene->mMaterials[mesh->mMaterialIndex], AI_MATKEY_COLOR_DIFFUSE,
+                             &c) == AI_SUCCESS) {
+        out.rgba = {c.r, c.g, c.b, c.a > 0 ? c.a : 1.f};
+        out.has_material_color = true;
+      }
+    }
+  }
+  if (out.face_count() == 0 || out.vertex_count() < 4)
+    throw InputError(spec.file + ": skin mesh has no triangles (need at least 4 vertices)");
+  if (!spec.rgba.empty()) {
+    for (size_t i = 0; i < spec.rgba.size(); ++i) out.rgba[i] = float(spec.rgba[i]);
+    if (spec.rgba.size() == 3) out.rgba[3] = 1.f;
+  }
+  return out;
+}
+
+std::string skin_body(const SkinSpec& spec, int robot_player) {
+  if (spec.target == "venue") return "";
+  int p = 0;
+  if (spec.target == "robot") p = robot_player;
+  else if (spec.target == "human") p = 1 - robot_player;
+  else if (spec.target == "player0") p = 0;
+  else if (spec.target == "player1") p = 1;
+  else
+    throw_input("skin " + spec.file, "target", spec.target,
+                "expected robot, human, venue, player0 or player1");
+  return (p == 0 ? "p0_" : "p1_") + std::string("trunk");
+}
+
+std::string apply_skins(const std::string& world_xml, const std::vector<SkinSpec>& skins,
+                        int robot_player) {
+  if (skins.empty()) return world_xml;
+  tinyxml2::XMLDocument doc;
+  if (doc.Parse(world_xml.c_str(), world_xml.size()) != tinyxml2::XML_SUCCESS)
+    throw std::runtime_error("apply_skins: the world MJCF does not parse");
+  tinyxml2::XMLElement* root = doc.RootElement();
+  tinyxml2::XMLElement* asset = root->FirstChildElement("asset");
+  if (!asset) asset = root->InsertNewChildElement("asset");
+  tinyxml2::XMLElement* worldbody = root->FirstChildElement("worldbody");
+
+  // Finds <body name=NAME> anywhere below `e`.
+  std::function<tinyxml2::XMLElement*(tinyxml2::XMLElement*, const std::string&)> find_body =
+      [&](tinyxml2::XMLElement* e, const std::string& name) -> tinyxml2::XMLElement* {
+    for (auto* c = e->FirstChildElement("body"); c; c = c->NextSiblingElement("body")) {
+      const char* n = c->Attribute("name");
+      if (n && name == n) return c;
+      if (auto* r = find_body(c, name)) return r;
+    }
+    return nullptr;
+  };
+
+  for (size_t k = 0; k < skins.size(); ++k) {
+    const SkinSpec& spec = skins[k];
+    const std::string body_name = skin_body(spec, robot_player);
+    tinyxml2::XMLElement* body = worldbody;
+    if (!body_name.empty()) {
+      body = find_body(worldbody, body_name);
+      if (!body)
+        throw_input("skin " + spec.file, "target", spec.target,
+                    "the world has no body '" + body_name + "'");
+    }
+    MeshData mesh = load_mesh(spec);
+    std::string mesh_name = "ui_skin_" + std::to_string(k);
+    std::ostringstream vs, fs;
+    vs.precision(7);
+    for (size_t i = 0; i < mesh.vertices.size(); ++i) vs << (i ? " " : "") << mesh.vertices[i];
+    for (size_t i = 0; i < mesh.faces.size(); ++i) fs << (i ? " " : "") << mesh.faces[i];
+    auto* m = asset->InsertNewChildElement("mesh");
+    m->SetAttribute("name", mesh_name.c_str());
+    m->SetAttribute("vertex", vs.str().c_str());
+    m->SetAttribute("face", fs.str().c_str());
+
+    if (spec.hide_primitives && !body_name.empty())
+      for (auto* g = body->FirstChildElement("geom"); g; g = g->NextSiblingElement("geom"))
+        g->SetAttribute("group", kHiddenGroup);
+
+    auto* g = body->InsertNewChildElement("geom");
+    g->SetAttribute("name", mesh_name.c_str());
+    g->SetAttribute("type", "mesh");
+    g->SetAttribute("mesh", mesh_name.c_str());
+    g->SetAttribute("contype", 0);
+    g->SetAttribute("conaffinity", 0);
+    g->SetAttribute("group", 1);
+    g->SetAttribute("mass", 0);
+    g->SetAttribute("rgba", (num(mesh.rgba[0]) + " " + num(mesh.rgba[1]) + " " +
+                             num(mesh.rgba[2]) + " " + num(mesh.rgba[3]))
+                                .c_str());
+    // Geoms inherit a childclass default from the robot template; keep the
+    // skin independent of it.
+    if (body->Attribute("childclass")) g->SetAttribute("class", "main");
+  }
+  tinyxml2::XMLPrinter printer;
+  doc.Print(&printer);
+  return printer.CStr();
+}
+
+}  // namespace s2c::ui
