@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <memory>
 #include <unistd.h>
@@ -189,8 +190,10 @@ double fps_of(const BenchResults& res, const std::string& name) {
 }
 
 void summarize(const BenchResults& res) {
-  std::printf("\nrender: %s, robot %s, %ld cores\n", gl().renderer().c_str(), g_opt.robot.c_str(),
-              sysconf(_SC_NPROCESSORS_ONLN));
+  double load[3] = {0, 0, 0};
+  getloadavg(load, 3);
+  std::printf("\nrender: %s, robot %s, %ld cores, load average %.2f\n", gl().renderer().c_str(),
+              g_opt.robot.c_str(), sysconf(_SC_NPROCESSORS_ONLN), load[0]);
   std::printf("  %-10s %10s %10s %11s %13s %12s\n", "size", "full fps", "plain fps", "full/plain",
               "shadows fps", "record fps");
   for (const char* sz : {"640x480", "1280x720"}) {
@@ -199,8 +202,16 @@ void summarize(const BenchResults& res) {
     const double sh = fps_of(res, std::string("render/full_shadows/") + sz);
     const double rec = fps_of(res, std::string("render/full_record/") + sz);
     if (full < 0 && plain < 0 && sh < 0 && rec < 0) continue;
-    std::printf("  %-10s %10.1f %10.1f %11.2f %13.1f %12.1f\n", sz, full, plain,
-                plain > 0 ? full / plain : 0.0, sh, rec);
+    auto num = [](double v, int w, const char* f) {
+      char b[32];
+      if (v < 0) std::snprintf(b, sizeof b, "%*s", w, "-");
+      else std::snprintf(b, sizeof b, f, w, v);
+      return std::string(b);
+    };
+    std::printf("  %-10s %s %s %s %s %s\n", sz, num(full, 10, "%*.1f").c_str(),
+                num(plain, 10, "%*.1f").c_str(),
+                num(full > 0 && plain > 0 ? full / plain : -1, 11, "%*.2f").c_str(),
+                num(sh, 13, "%*.1f").c_str(), num(rec, 12, "%*.1f").c_str());
   }
   const double goal = fps_of(res, "render/full/640x480");
   if (goal >= 0)

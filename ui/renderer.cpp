@@ -88,7 +88,7 @@ Renderer::Renderer(FieldScene& scene, const UiConfig& cfg, int width, int height
                                 std::to_string(height) + " is too small");
   // Text grows with the frame, so the overlays keep their share of it.
   const double grow = std::min(width / 640.0, height / 480.0);
-  font_scale_ = grow < 1.4 ? mjFONTSCALE_100 : grow < 1.9 ? mjFONTSCALE_150 : mjFONTSCALE_200;
+  font_scale_ = grow < 1.6 ? mjFONTSCALE_100 : grow < 2.4 ? mjFONTSCALE_150 : mjFONTSCALE_200;
   scene_.set_offscreen_size(width, height);
   mjv_defaultScene(&scn_);
   mjv_defaultOption(&opt_);
@@ -431,26 +431,27 @@ void Renderer::draw_overlays(const LiveState& live, mjrRect vp, const FrameInfo&
       titles += (titles.empty() ? "" : "\n") + a;
       values += (values.empty() ? "" : "\n") + b;
     };
-    auto link = [&](const s2c_lcm::link_health_t& l, const char* who) {
+    // Operator commands come when the operator acts: no rate to keep up.
+    auto link = [&](const s2c_lcm::link_health_t& l) {
       std::string age = l.age_ms < 0 ? "never" : fmt("%.0f ms", l.age_ms);
-      bool stale = l.age_ms < 0 || l.age_ms > 500;
-      row(l.channel, fmt("%5.1f Hz  %s %s%s", l.rate_hz, age.c_str(), who, stale ? "  !" : ""));
+      const bool sporadic = l.channel == "OPERATOR_CMD" || l.channel == "ROUND_EVENT";
+      const double limit_ms = l.channel == "CONSOLE_STATUS" ? 2500 : 500;  // 1 Hz vs tick rate
+      const bool stale = !sporadic && (l.age_ms < 0 || l.age_ms > limit_ms);
+      row(l.channel, fmt("%5.1f Hz %7s%s", l.rate_hz, age.c_str(), stale ? " !" : ""));
     };
     for (const auto& l : live.ui_links(info.now_us))
-      if (l.channel != "ROUND_EVENT") link(l, "(ui)");
+      if (l.channel != "ROUND_EVENT") link(l);
     if (live.has_status()) {
       const auto& s = live.status();
-      for (const auto& l : s.links) link(l, "");
-      row("Loop", fmt("med %.0f  p99 %.0f  max %.0f us", s.tick_median_us, s.tick_p99_us,
-                      s.tick_max_us));
-      row("Jitter", fmt("%.0f us  overruns %d", s.period_jitter_us, s.overruns));
-      row("Commands", fmt("%d ok  %d rejected%s", s.commands_accepted, s.commands_rejected,
-                          s.hmac_required ? "  (HMAC)" : ""));
-      row("Console", s.state + (s.twin ? "  twin" : "  hardware"));
-      for (const auto& j : s.jobs) {
-        row(fmt("Job %d %s", j.job_id, j.kind.c_str()),
-            fmt("%s %3.0f%%  %s", j.state.c_str(), 100.0 * j.progress, j.line.substr(0, 40).c_str()));
-      }
+      for (const auto& l : s.links) link(l);
+      row("Loop us", fmt("%.0f/%.0f/%.0f  jit %.0f  late %d", s.tick_median_us, s.tick_p99_us,
+                         s.tick_max_us, s.period_jitter_us, s.overruns));
+      row("Console", s.state + (s.twin ? " twin" : " hw") +
+                         fmt("  cmds %d/%d%s", s.commands_accepted, s.commands_rejected,
+                             s.hmac_required ? " HMAC" : ""));
+      for (const auto& j : s.jobs)
+        row(fmt("Job %d", j.job_id),
+            fmt("%s %s %3.0f%%", j.kind.c_str(), j.state.c_str(), 100.0 * j.progress));
     }
     mjr_overlay(mjFONT_NORMAL, mjGRID_TOPRIGHT, vp, titles.c_str(), values.c_str(), &con_);
   }
