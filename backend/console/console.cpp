@@ -1,0 +1,852 @@
+#include "backend/console/console.h"
+
+#include <unistd.h>
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <thread>
+
+#include "backend/base/error.h"
+#include "backend/base/fileio.h"
+#include "backend/base/rng.h"
+#include "backend/sim/observation.h"
+#include "backend/sim/robots/registry.h"
+#include "backend/trial/export.h"
+
+namespace s2c::console {
+namespace fs = std::filesystem;
+using s2c_lcm::operator_cmd_t;
+using s2c_lcm::round_event_t;
+using s2c_lcm::trial_state_t;
+
+const char* phase_name(Phase p) {
+  switch (p) {
+    case Phase::idle: return "idle";
+    case Phase::armed: return "armed";
+    case Phase::countdown: return "countdown";
+    case Phase::running: return "running";
+    case Phase::finished: return "finished";
+    case Phase::estop: return "estop";
+  }
+  return "?";
+}
+
+int8_t phase_code(Phase p) {
+  switch (p) {
+    case Phase::idle: return trial_state_t::PHASE_IDLE;
+    case Phase::armed: return trial_state_t::PHASE_ARMED;
+    case Phase::countdown: return trial_state_t::PHASE_COUNTDOWN;
+    case Phase::running: return trial_state_t::PHASE_RUNNING;
+    case Phase::finished: return trial_state_t::PHASE_FINISHED;
+    case Phase::estop: return trial_state_t::PHASE_ESTOP;
+  }
+  return trial_state_t::PHASE_IDLE;
+}
+
+int role_seat(const std::string& role, game::Variant v) {
+  if (v == game::Variant::Asymmetric) {
+    if (role == "attacker") return 0;
+    if (role == "defender") return 1;
+  } else {
+    if (role == "player0") return 0;
+    if (role == "player1") return 1;
+  }
+  return -1;
+}
+
+namespace {
+
+bool finite_all(const float* v, int n) {
+  for (int i = 0; i < n; ++i)
+    if (!std::isfinite(v[i])) return false;
+  return true;
+}
+
+double quat_norm(const float* q) {
+  return std::sqrt(double(q[0]) * q[0] + double(q[1]) * q[1] + double(q[2]) * q[2] + double(q[3]) * q[3]);
+}
+
+std::string beside_store(const std::string& configured, const std::string& store, const char* name) {
+  if (!configured.empty()) return configured;
+  fs::path p = fs::path(store).parent_path();
+  return (p.empty() ? fs::path(name) : p / name).string();
+}
+
+std::string self_exe() {
+  char buf[4096];
+  ssize_t n = ::readlink("/proc/self/exe", buf, sizeof buf - 1);
+  if (n <= 0) return "s2c";
+  buf[n] = 0;
+  return buf;
+}
+
+}  // namespace
+
+int64_t Console::wall_us() {
+  return std::chrono::duration_cast<std::chrono::microseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+Console::Console(const ConsoleSetup& s, comm::Bus& bus, trial::TrialStore& store)
+    : s_(s),
+      bus_(bus),
+      store_(store),
+      timing_(1e6 / s.console.control_hz),
+      referee_(s.rules),
+      variant_(s.rules.kind()) {
+  const auto& cc = s_.console;
+  if (std::fabs(1.0 / cc.control_hz - s_.rules.control_dt) > 1e-9)
+    throw_input("config", "console.control_hz", std::to_string(cc.control_hz),
+                "expected 1 / game.control_dt = " + std::to_string(1.0 / s_.rules.control_dt));
+  if (s_.sim.robots.go2.kp.size() != 3 || s_.sim.robots.go2.kd.size() != 3)
+    throw_input("config", "sim.robots.go2.kp/kd", "", "expected 3 values [hip, thigh, calf]");
+  if (!s_.twin && cc.robot != "go2")
+    throw_input("config", "console.robot", cc.robot, "hardware trials run go2 (planar needs a twin: --twin or --external-twin)");
+  s_.rules.validate("config");
+
+  // The world gives the models, the go2 soft limits and the opponent's height.
+  sim::SimConfig sc = s_.sim;
+  sc.player0 = cc.robot;
+  sc.player1 = cc.opponent;
+  sc.randomization.enabled = false;
+  world_ = sim::World::build(sc, s_.rules);
+  robot_model_ = sim::make_robot_model(cc.robot, sc.robots);
+  auto opp_model = sim::make_robot_model(cc.opponent, sc.robots);
+  double opp_height = 0.9;
+  {
+    mjData* d = mj_makeData(world_->model());
+    auto r = world_->robot(1).bind(world_->model(), sim::World::prefix(1));
+    r->reset(nullptr, world_->model(), d, s_.rules.spawn(1), {});
+    mj_forward(world_->model(), d);
+    sim::Measurement m;
+    r->measure(world_->model(), d, m);
+    opp_height = m.planar.height;
+    mj_deleteData(d);
+  }
+
+  MethodContext ctx;
+  ctx.robot = cc.robot;
+  ctx.opponent = cc.opponent;
+  ctx.variant = s_.rules.variant;
+  ctx.policy_obs_dim = sim::policy_obs_dim(*robot_model_);
+  ctx.filter_obs_dim = sim::filter_obs_dim(*robot_model_);
+  ctx.action_dim = robot_model_->action_dim();
+  ctx.opponent_action_dim = opp_model->action_dim();
+  ctx.filter = s_.filter;
+  methods_ = MethodSet::load(cc.deploy_dir, ctx);
+
+  EstimatorParams ep;
+  ep.robot_tracking = cc.robot_tracking;
+  ep.human_tracking = cc.human_metrics;
+  ep.foot_contact = cc.foot_contact;
+  ep.joints = robot_model_->joint_dim();
+  ep.robot_hull = robot_model_->hull();
+  ep.human_hull = opp_model->hull();
+  ep.human_height = opp_height;
+  estimator_ = std::make_unique<Estimator>(ep);
+
+  ControlSetup cs;
+  cs.rules = s_.rules;
+  cs.obs = sc.obs;
+  cs.robot = robot_model_;
+  cs.go2 = sc.robots.go2;
+  cs.planar = sc.robots.planar;
+  if (cc.robot == "go2")
+    cs.law = sim::go2_action_law(sc.robots.go2, world_->model(), sim::World::prefix(0));
+  controller_ = std::make_unique<RobotController>(cs);
+
+  if (!cc.key_file.empty()) auth_ = comm::CommandAuthenticator(comm::HmacKey::from_file(cc.key_file));
+  log_dir_ = beside_store(cc.log_dir, s_.store_path, "logs");
+  export_dir_ = beside_store(cc.export_dir, s_.store_path, "exports");
+  jobs_ = std::make_unique<JobRunner>(cc.s2c_exe.empty() ? self_exe() : cc.s2c_exe,
+                                      beside_store(cc.jobs_dir, s_.store_path, "jobs"), cc.max_jobs);
+
+  trial::SessionInfo si;
+  si.started_us = wall_us();
+  si.config = s_.config_text;
+  si.robot = cc.robot;
+  si.game = s_.rules.variant;
+  si.twin = s_.twin;
+  session_ = store_.create_session(si);
+  if (!store_.recovered_rounds().empty()) {
+    std::fprintf(stderr, "console: %zu round(s) left live by an earlier console marked aborted (%s)\n",
+                 store_.recovered_rounds().size(), trial::kInterruptedReason);
+  }
+
+  // Inputs. The handlers run on the loop's thread (run() dispatches).
+  subs_.push_back(bus_.subscribe<s2c_lcm::robot_state_t>(
+      comm::channel::kRobotState,
+      [this](const s2c_lcm::robot_state_t& m, const comm::MessageInfo&) { return on_robot_state(m); }));
+  subs_.push_back(bus_.subscribe<s2c_lcm::tracker_pose_t>(
+      comm::channel::kTrackerPose,
+      [this](const s2c_lcm::tracker_pose_t& m, const comm::MessageInfo&) { return on_tracker(m); }));
+  subs_.push_back(bus_.subscribe<operator_cmd_t>(
+      comm::channel::kOperatorCmd,
+      [this](const operator_cmd_t& m, const comm::MessageInfo&) { return on_command(m); }));
+
+  robot_m_.q.assign(size_t(robot_model_->joint_dim()), 0.0);
+  robot_m_.dq.assign(size_t(robot_model_->joint_dim()), 0.0);
+  ts_.joint_position.assign(size_t(robot_model_->joint_dim()), 0.f);
+  ts_.proposed.assign(size_t(controller_->action_dim()), 0.f);
+  ts_.executed.assign(size_t(controller_->action_dim()), 0.f);
+  standing_ = cc.robot != "go2";
+
+  if (!cc.auto_round.empty()) {
+    auto colon = cc.auto_round.find(':');
+    auto_role_ = cc.auto_round.substr(0, colon);
+    auto_method_ = colon == std::string::npos ? "" : cc.auto_round.substr(colon + 1);
+    int seat = role_seat(auto_role_, variant_);
+    const Method* m = methods_.find(auto_method_);
+    if (seat < 0 || !m || !m->plays(seat))
+      throw_input("config", "console.auto_round", cc.auto_round,
+                  "expected ROLE:METHOD with a role of the " + s_.rules.variant + " game and a loaded method");
+  }
+}
+
+Console::~Console() {
+  for (auto id : subs_) bus_.unsubscribe(id);
+  if (log_) close_log();
+}
+
+// ---------------------------------------------------------------- inputs
+
+bool Console::on_robot_state(const s2c_lcm::robot_state_t& m) {
+  bool ok = m.utime > 0 && finite_all(m.q, 12) && finite_all(m.dq, 12) && finite_all(m.tau_est, 12) &&
+            finite_all(m.quaternion, 4) && finite_all(m.gyroscope, 3) &&
+            finite_all(m.accelerometer, 3) && std::fabs(quat_norm(m.quaternion) - 1.0) < 0.05 &&
+            m.mode >= 0 && m.mode <= 2;
+  for (int i = 0; ok && i < 12; ++i) ok = std::fabs(m.q[i]) < 10 && std::fabs(m.dq[i]) < 1000;
+  for (int i = 0; ok && i < 3; ++i) ok = std::fabs(m.gyroscope[i]) < 100;
+  if (!ok) {
+    ++counters_.robot_states_rejected;
+    return false;
+  }
+  estimator_->on_robot_state(m, comm::Bus::monotonic_us());
+  return true;
+}
+
+bool Console::on_tracker(const s2c_lcm::tracker_pose_t& m) {
+  const auto& cc = s_.console;
+  bool robot = m.tracker_id == cc.robot_tracker;
+  bool human = m.tracker_id == cc.human_tracker;
+  bool ok = (robot || human) && m.utime > 0;
+  if (ok && m.valid) {
+    ok = finite_all(m.position, 3) && finite_all(m.orientation, 4) &&
+         std::fabs(quat_norm(m.orientation) - 1.0) < 0.05;
+    for (int k = 0; ok && k < 3; ++k) ok = std::fabs(m.position[k]) <= cc.max_position;
+  }
+  if (!ok) {
+    ++counters_.tracker_poses_rejected;
+    return false;
+  }
+  estimator_->on_tracker(m, robot, comm::Bus::monotonic_us());
+  if (human && phase_ == Phase::running)
+    human_track_.push_back({double(m.utime) * 1e-6, m.position[0], m.position[1], m.valid != 0});
+  return true;
+}
+
+bool Console::reject(const operator_cmd_t& c, const std::string& why) {
+  ++counters_.commands_rejected;
+  counters_.last_rejection = why;
+  // At most 10 lines a second on stderr, whatever floods the bus.
+  int64_t now = comm::Bus::monotonic_us();
+  if (now - last_reject_print_ > 1'000'000) {
+    last_reject_print_ = now;
+    rejects_printed_ = 0;
+  }
+  if (rejects_printed_++ < 10)
+    std::fprintf(stderr, "console: OPERATOR_CMD %d from '%s' rejected: %s\n", int(c.command),
+                 c.sender.c_str(), why.c_str());
+  return false;
+}
+
+bool Console::on_command(const operator_cmd_t& c) {
+  const int64_t now = comm::Bus::monotonic_us();
+  if (c.command == operator_cmd_t::ESTOP) {  // always accepted, first
+    cmd_estop(c, now);
+    ++counters_.commands_accepted;
+    return true;
+  }
+  if (c.session_id != session_)
+    return reject(c, "session " + std::to_string(c.session_id) + " is not the announced session " +
+                         std::to_string(session_));
+  comm::AuthResult a = auth_.check(c);
+  if (a != comm::AuthResult::ok) return reject(c, comm::to_string(a));
+  bool ok = false;
+  try {
+    switch (c.command) {
+      case operator_cmd_t::ARM: ok = cmd_arm(c, now); break;
+      case operator_cmd_t::START: ok = cmd_start(c, now); break;
+      case operator_cmd_t::ABORT: ok = cmd_abort(c, now); break;
+      case operator_cmd_t::ANNOTATE: ok = cmd_annotate(c, now); break;
+      case operator_cmd_t::EXPORT: ok = cmd_export(c, now); break;
+      case operator_cmd_t::RESET_ESTOP: ok = cmd_reset_estop(c, now); break;
+      case operator_cmd_t::JOB: ok = cmd_job(c, now); break;
+      case operator_cmd_t::HUMAN_INPUT: {
+        // For the twin's keyboard-driven human; the console only checks it.
+        double v = std::hypot(double(c.human_cmd[0]), double(c.human_cmd[1]));
+        if (!std::isfinite(v) || v > s_.console.max_human_cmd)
+          return reject(c, "human_cmd out of range");
+        ok = true;
+        break;
+      }
+      default: return reject(c, "unknown command " + std::to_string(int(c.command)));
+    }
+  } catch (const InputError& e) {
+    return reject(c, e.what());
+  }
+  if (!ok) return false;  // the command function called reject()
+  ++counters_.commands_accepted;
+  return true;
+}
+
+// ---------------------------------------------------------------- commands
+
+bool Console::cmd_arm(const operator_cmd_t& c, int64_t now) {
+  if (phase_ != Phase::idle && phase_ != Phase::finished && phase_ != Phase::armed)
+    return reject(c, std::string("ARM in state ") + phase_name(phase_));
+  int seat = role_seat(c.role, variant_);
+  if (seat < 0) return reject(c, "role '" + c.role + "' is not a role of the " + s_.rules.variant + " game");
+  const Method* m = methods_.find(c.method);
+  if (!m) return reject(c, "unknown method '" + c.method + "'");
+  if (!m->plays(seat)) return reject(c, "method '" + c.method + "' has no policy for role " + c.role);
+  std::string stale = robot_stale_reason(now);
+  if (!stale.empty()) return reject(c, "ARM refused: " + stale);
+  if (phase_ == Phase::armed) abort_round("re-armed", now);
+  if (log_) close_log();
+
+  trial::NewRound nr;
+  nr.session = session_;
+  nr.method = m->name;
+  nr.role = c.role;
+  nr.game = s_.rules.variant;
+  nr.armed_us = wall_us();
+  round_ = store_.create_round(nr);
+  fs::path lp = fs::path(log_dir_) / ("session_" + std::to_string(session_)) /
+                ("round_" + std::to_string(round_) + ".lcmlog");
+  store_.set_log_path(round_, lp.string());
+  method_ = m;
+  method_name_ = m->name;
+  role_ = c.role;
+  seat_ = seat;
+  safe_stop_ = false;
+  open_log();
+  set_phase(Phase::armed, now);
+  publish_event(round_event_t::ARMED, "", now);
+  return true;
+}
+
+bool Console::cmd_start(const operator_cmd_t& c, int64_t now) {
+  if (phase_ != Phase::armed) return reject(c, std::string("START in state ") + phase_name(phase_));
+  std::string stale = stale_reason(now);
+  if (!stale.empty()) return reject(c, "START refused: " + stale);
+  store_.set_countdown(round_, wall_us());
+  countdown_end_ = now + int64_t(s_.console.countdown_s * 1e6);
+  set_phase(Phase::countdown, now);
+  if (s_.console.countdown_s <= 0 && stood(now)) begin_running(now);
+  return true;
+}
+
+bool Console::cmd_abort(const operator_cmd_t& c, int64_t now) {
+  if (phase_ != Phase::armed && phase_ != Phase::countdown && phase_ != Phase::running)
+    return reject(c, std::string("ABORT in state ") + phase_name(phase_));
+  abort_round(c.text.empty() ? "operator abort" : "operator abort: " + c.text, now);
+  return true;
+}
+
+void Console::cmd_estop(const operator_cmd_t& c, int64_t now) {
+  // Acts first: the stop command goes out before anything is written.
+  RobotController::stop(cmd_);
+  cmd_.utime = wall_us();
+  cmd_.seq = ++cmd_seq_;
+  bus_.publish(comm::channel::kRobotCmd, cmd_);
+  ++counters_.estops;
+  bool authenticated = auth_.check_hmac(c) == comm::AuthResult::ok && c.session_id == session_;
+  bool live = round_ && (method_ != nullptr);
+  nlohmann::json p = {{"sender", c.sender}, {"authenticated", authenticated}};
+  try {
+    std::optional<int64_t> r;
+    if (live) r = round_;
+    store_.add_event(session_, r, wall_us(), "estop", p.dump());
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "console: store: %s\n", e.what());
+  }
+  if (live) {
+    abort_round("e-stop", now);
+  }
+  standing_ = s_.console.robot != "go2";
+  set_phase(Phase::estop, now);
+  publish_event(round_event_t::ESTOP, "e-stop from '" + c.sender + "'", now);
+}
+
+bool Console::cmd_reset_estop(const operator_cmd_t& c, int64_t now) {
+  if (phase_ != Phase::estop) return reject(c, std::string("RESET_ESTOP in state ") + phase_name(phase_));
+  store_.add_event(session_, std::nullopt, wall_us(), "estop_reset",
+                   nlohmann::json({{"sender", c.sender}}).dump());
+  safe_stop_ = true;  // the robot stays damped until the next ARM stands it up
+  set_phase(Phase::idle, now);
+  return true;
+}
+
+bool Console::cmd_annotate(const operator_cmd_t& c, int64_t now) {
+  int64_t r = c.round_id > 0 ? c.round_id : store_.last_round_id();
+  if (r <= 0) return reject(c, "ANNOTATE: no round to annotate");
+  store_.annotate(r, wall_us(), c.text, c.outcome_override);
+  round_event_t ev{};
+  ev.utime = wall_us();
+  ev.session_id = session_;
+  ev.round_id = int32_t(r);
+  ev.kind = round_event_t::ANNOTATED;
+  if (auto rec = store_.round(r)) {
+    ev.method = rec->method;
+    ev.robot_role = rec->role;
+  }
+  ev.winner = c.outcome_override;
+  ev.reason = c.text;
+  bus_.publish(comm::channel::kRoundEvent, ev);
+  (void)now;
+  return true;
+}
+
+bool Console::cmd_export(const operator_cmd_t& c, int64_t now) {
+  trial::ExportFormat f = trial::parse_export_format(c.text, "EXPORT text");
+  std::string text = trial::export_text(trial::load_rounds(store_), f);
+  std::string ext = f == trial::ExportFormat::csv ? "csv" : f == trial::ExportFormat::json ? "json" : "md";
+  std::string stamp = trial::utc_iso(wall_us());
+  std::replace(stamp.begin(), stamp.end(), ':', '-');
+  fs::path out = fs::path(export_dir_) / ("trials_" + stamp + "." + ext);
+  make_dirs(export_dir_);
+  write_file_atomic(out.string(), text);
+  store_.add_event(session_, std::nullopt, wall_us(), "exported",
+                   nlohmann::json({{"path", out.string()}, {"format", c.text}}).dump());
+  round_event_t ev{};
+  ev.utime = wall_us();
+  ev.session_id = session_;
+  ev.round_id = int32_t(round_);
+  ev.kind = round_event_t::EXPORTED;
+  ev.reason = out.string();
+  bus_.publish(comm::channel::kRoundEvent, ev);
+  (void)now;
+  return true;
+}
+
+bool Console::cmd_job(const operator_cmd_t& c, int64_t now) {
+  int id = jobs_->start(c.method, c.text);
+  store_.add_event(session_, std::nullopt, wall_us(), "job_started",
+                   nlohmann::json({{"job", id}, {"kind", c.method}, {"config", c.text},
+                                   {"dir", jobs_->dir(id)}})
+                       .dump());
+  status_due_ = true;
+  (void)now;
+  return true;
+}
+
+// ---------------------------------------------------------------- rounds
+
+void Console::set_phase(Phase p, int64_t now) {
+  phase_ = p;
+  status_due_ = true;
+  (void)now;
+}
+
+std::string Console::robot_stale_reason(int64_t now) const {
+  double limit = s_.console.watchdog_ms;
+  double a = estimator_->robot_state_age_ms(now);
+  char buf[160];
+  if (a < 0) return "no ROBOT_STATE yet";
+  if (a > limit) {
+    std::snprintf(buf, sizeof buf, "ROBOT_STATE %.0f ms old (limit %.0f ms)", a, limit);
+    return buf;
+  }
+  return "";
+}
+
+std::string Console::stale_reason(int64_t now) const {
+  std::string r = robot_stale_reason(now);
+  if (!r.empty()) return r;
+  double limit = s_.console.watchdog_ms;
+  char buf[160];
+  struct {
+    double age;
+    const std::string& id;
+  } trackers[2] = {{estimator_->robot_tracker_age_ms(now), s_.console.robot_tracker},
+                   {estimator_->human_tracker_age_ms(now), s_.console.human_tracker}};
+  for (const auto& t : trackers) {
+    if (t.age < 0) return "no TRACKER_POSE '" + t.id + "' yet";
+    if (t.age > limit) {
+      std::snprintf(buf, sizeof buf, "TRACKER_POSE '%s' %.0f ms old (limit %.0f ms)", t.id.c_str(),
+                    t.age, limit);
+      return buf;
+    }
+  }
+  return "";
+}
+
+void Console::begin_running(int64_t now) {
+  started_wall_ = wall_us();
+  store_.start_round(round_, started_wall_);
+  started_mono_ = now;
+  round_tick_ = 0;
+  referee_.reset();
+  robot_violated_ = false;
+  interventions_ = 0;
+  human_track_.clear();
+  estimator_->reset_peaks();
+  uint64_t seed = derive_seed(uint64_t(session_), uint64_t(round_), 0x636f6e736f6c65ull);
+  controller_->begin(*method_, seat_, methods_.filter_for(*method_), seed);
+  set_phase(Phase::running, now);
+  publish_event(round_event_t::STARTED, "", now);
+}
+
+void Console::finish_round(const game::Verdict& v, int64_t now) {
+  trial::RoundOutcome o;
+  o.finished_us = wall_us();
+  o.winner = v.winner == seat_ ? "robot" : v.winner == 1 - seat_ ? "human" : "draw";
+  o.cause = game::cause_name(v.cause);
+  o.fault = v.fault == seat_ ? "robot" : v.fault == 1 - seat_ ? "human" : "";
+  o.robot_safe = !robot_violated_;
+  o.duration_s = double(round_tick_) * s_.rules.control_dt;
+  trial::HumanPeaks hp = trial::human_peaks(human_track_, s_.console.human_metrics);
+  if (hp.valid()) {
+    o.hps = hp.hps;
+    o.hpa = hp.hpa;
+  }
+  o.interventions = interventions_;
+  store_.finish_round(round_, o);
+
+  ++rounds_played_;
+  if (o.winner == "robot") ++robot_wins_;
+  else if (o.winner == "human") ++human_wins_;
+  else ++draws_;
+  if (o.robot_safe) ++safe_rounds_;
+  if (v.cause == game::Cause::Touchdown) ++touchdowns_;
+  if (v.cause == game::Cause::TimeOut) ++timeouts_;
+
+  finished_mono_ = now;
+  set_phase(Phase::finished, now);
+  round_event_t ev{};
+  ev.utime = o.finished_us;
+  ev.session_id = session_;
+  ev.round_id = int32_t(round_);
+  ev.kind = round_event_t::FINISHED;
+  ev.method = method_name_;
+  ev.robot_role = role_;
+  ev.winner = o.winner;
+  ev.cause = o.cause;
+  ev.fault = o.fault;
+  ev.robot_safe = o.robot_safe;
+  ev.duration_s = float(o.duration_s);
+  ev.human_peak_speed = o.hps ? float(*o.hps) : -1.f;
+  ev.human_peak_accel = o.hpa ? float(*o.hpa) : -1.f;
+  ev.interventions = o.interventions;
+  bus_.publish(comm::channel::kRoundEvent, ev);
+  log_close_at_ = now + int64_t(std::min(1.0, s_.console.finished_hold_s) * 1e6);
+  method_ = nullptr;
+}
+
+void Console::abort_round(const std::string& reason, int64_t now) {
+  if (!round_ || !method_) return;
+  bool running = phase_ == Phase::running;
+  store_.abort_round(round_, wall_us(), reason);
+  round_event_t ev{};
+  ev.utime = wall_us();
+  ev.session_id = session_;
+  ev.round_id = int32_t(round_);
+  ev.kind = round_event_t::ABORTED;
+  ev.method = method_name_;
+  ev.robot_role = role_;
+  ev.reason = reason;
+  ev.robot_safe = !robot_violated_;
+  ev.duration_s = running ? float(double(round_tick_) * s_.rules.control_dt) : 0.f;
+  ev.human_peak_speed = float(estimator_->human_peak_speed());
+  ev.human_peak_accel = float(estimator_->human_peak_accel());
+  ev.interventions = interventions_;
+  bus_.publish(comm::channel::kRoundEvent, ev);
+  method_ = nullptr;
+  if (phase_ != Phase::estop) set_phase(Phase::idle, now);
+  log_close_at_ = now + 200'000;
+}
+
+void Console::publish_event(int8_t kind, const std::string& reason, int64_t now) {
+  round_event_t ev{};
+  ev.utime = wall_us();
+  ev.session_id = session_;
+  ev.round_id = int32_t(round_);
+  ev.kind = kind;
+  ev.method = method_name_;
+  ev.robot_role = role_;
+  ev.reason = reason;
+  ev.robot_safe = !robot_violated_;
+  bus_.publish(comm::channel::kRoundEvent, ev);
+  (void)now;
+}
+
+void Console::open_log() {
+  auto rec = store_.round(round_);
+  const std::string path = rec ? rec->log_path : "";
+  try {
+    log_ = std::make_unique<comm::LogWriter>(path);
+    log_sub_ = log_->record_from(bus_);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "console: round %lld: no LCM log (%s)\n", (long long)round_, e.what());
+    log_.reset();
+  }
+  log_close_at_ = -1;
+}
+
+void Console::close_log() {
+  if (!log_) return;
+  bus_.unsubscribe(log_sub_);
+  try {
+    log_->close();
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "console: LCM log: %s\n", e.what());
+  }
+  log_.reset();
+  log_close_at_ = -1;
+}
+
+// ---------------------------------------------------------------- the tick
+
+void Console::tick(int64_t now) {
+  ++counters_.ticks;
+  // Watchdog: a live round needs fresh robot and tracker data.
+  if (phase_ == Phase::armed || phase_ == Phase::countdown || phase_ == Phase::running) {
+    std::string stale = phase_ == Phase::armed ? robot_stale_reason(now) : stale_reason(now);
+    if (!stale.empty()) {
+      ++counters_.watchdog_trips;
+      safe_stop_ = true;
+      standing_ = s_.console.robot != "go2";
+      send_command(now);  // safe stop first
+      store_.add_event(session_, round_, wall_us(), "watchdog", nlohmann::json({{"reason", stale}}).dump());
+      abort_round("watchdog: " + stale, now);
+    }
+  } else if ((phase_ == Phase::idle || phase_ == Phase::finished) && !safe_stop_ &&
+             !robot_stale_reason(now).empty() && estimator_->robot_state_count() > 0) {
+    // The robot link dropped between rounds: damp it until the next ARM.
+    ++counters_.watchdog_trips;
+    safe_stop_ = true;
+    standing_ = s_.console.robot != "go2";
+  }
+
+  estimator_->robot(robot_m_);
+  estimator_->human(human_);
+  const std::array<const game::PlayerState*, 2> seats =
+      seat_ == 0 ? std::array<const game::PlayerState*, 2>{&robot_m_.planar, &human_}
+                 : std::array<const game::PlayerState*, 2>{&human_, &robot_m_.planar};
+
+  if (!auto_role_.empty() && phase_ == Phase::idle && now >= auto_next_ && stale_reason(now).empty()) {
+    auto_next_ = now + 1'000'000;
+    operator_cmd_t c{};
+    c.sender = "auto_round";
+    c.command = operator_cmd_t::ARM;
+    c.role = auto_role_;
+    c.method = auto_method_;
+    if (cmd_arm(c, now)) cmd_start(c, now);
+  }
+  if (phase_ == Phase::countdown && now >= countdown_end_ && stood(now)) begin_running(now);
+  if (phase_ == Phase::finished && now - finished_mono_ >= int64_t(s_.console.finished_hold_s * 1e6))
+    set_phase(Phase::idle, now);
+
+  if (phase_ == Phase::running) {
+    double t = double(round_tick_) * s_.rules.control_dt;
+    double left = std::max(0.0, 1.0 - t / s_.rules.episode_s);
+    controller_->step(robot_m_, human_, t, left, cmd_);
+    if (controller_->decision().mode != filter::Mode::Pass) ++interventions_;
+    report_ = referee_.step(*seats[0], *seats[1]);
+    ++round_tick_;
+    if (report_.margins.violated[size_t(seat_)]) robot_violated_ = true;
+  } else {
+    report_.margins = referee_.margins(*seats[0], *seats[1]);
+  }
+  send_command(now);
+  publish_trial_state(now);
+  if (phase_ == Phase::running && report_.verdict.terminal) finish_round(report_.verdict, now);
+
+  if (log_ && log_close_at_ >= 0 && now >= log_close_at_) close_log();
+  const int64_t status_period = int64_t(1e6 / s_.console.status_hz);
+  if (status_due_ || last_status_ < 0 || now - last_status_ >= status_period) publish_status(now);
+}
+
+void Console::send_command(int64_t now) {
+  auto& c = cmd_;
+  switch (phase_) {
+    case Phase::estop: RobotController::stop(c); break;
+    case Phase::running: break;  // filled by the controller this tick
+    case Phase::armed:
+    case Phase::countdown:
+      // go2: stand up (the driver refuses joint targets before), then hold the default pose.
+      if (!standing_) {
+        standing_ = true;
+        stand_since_ = now;
+      }
+      if (!stood(now)) controller_->stand_up(c);
+      else controller_->stand(c);
+      break;
+    case Phase::idle:
+    case Phase::finished:
+      if (safe_stop_ || !standing_) RobotController::damping(c);
+      else controller_->hold(c);
+      break;
+  }
+  if (phase_ == Phase::running && safe_stop_) RobotController::damping(c);
+  c.utime = wall_us();
+  c.seq = ++cmd_seq_;
+  bus_.publish(comm::channel::kRobotCmd, c);
+}
+
+namespace {
+void fill_player(s2c_lcm::player_state_t& o, const game::PlayerState& p, double z, const double* quat,
+                 const game::StepMargins& m, const std::array<double, 2>& ema, int seat) {
+  o.position[0] = float(p.pos.x);
+  o.position[1] = float(p.pos.y);
+  o.position[2] = float(z);
+  for (int k = 0; k < 4; ++k) o.orientation[k] = float(quat[k]);
+  o.yaw = float(p.yaw);
+  o.velocity[0] = float(p.vel.x);
+  o.velocity[1] = float(p.vel.y);
+  o.velocity[2] = 0.f;
+  o.yaw_rate = float(p.yaw_rate);
+  o.margin_solo = float(m.solo[size_t(seat)].solo());
+  o.margin_coupled = float(m.coupled[size_t(seat)]);
+  o.hull_distance = float(m.hull_distance);
+  o.closing_ema = float(ema[size_t(seat)]);
+}
+}  // namespace
+
+void Console::publish_trial_state(int64_t now) {
+  auto& m = ts_;
+  m.utime = wall_us();
+  m.session_id = session_;
+  m.round_id = int32_t(round_);
+  m.phase = phase_code(phase_);
+  m.tick = round_tick_;
+  const bool live = phase_ == Phase::running;
+  double clock = (phase_ == Phase::running || phase_ == Phase::finished) ? double(round_tick_) * s_.rules.control_dt : 0.0;
+  m.clock_s = float(clock);
+  m.time_left_s = float(std::max(0.0, s_.rules.episode_s - clock));
+  const int64_t go = std::max(countdown_end_, standing_ ? stand_since_ + int64_t(s_.console.stand_up_s * 1e6) : now);
+  m.countdown_s = phase_ == Phase::countdown ? float(double(std::max<int64_t>(0, go - now)) * 1e-6) : 0.f;
+  m.game = s_.rules.variant;
+  m.method = method_name_;
+  m.robot_role = role_;
+  m.robot_model = s_.console.robot;
+  fill_player(m.robot, robot_m_.planar, estimator_->robot_z(), estimator_->robot_quat(), report_.margins,
+              referee_.ema(), seat_);
+  fill_player(m.human, human_, estimator_->human_z(), estimator_->human_quat(), report_.margins,
+              referee_.ema(), 1 - seat_);
+  for (size_t i = 0; i < m.joint_position.size(); ++i) m.joint_position[i] = float(robot_m_.q[i]);
+  const auto& d = controller_->decision();
+  for (size_t i = 0; i < m.proposed.size(); ++i) {
+    m.proposed[i] = live ? controller_->proposed()[i] : 0.f;
+    m.executed[i] = live ? controller_->executed()[i] : 0.f;
+  }
+  m.filter.mode = live ? int8_t(d.mode) : s2c_lcm::filter_record_t::MODE_PASS;
+  m.filter.q_hat = live ? d.q_hat : 0.f;
+  m.filter.value = live ? d.value : 0.f;
+  m.filter.threshold = live ? d.threshold : 0.f;
+  m.filter.correction = live ? d.correction : 0.f;
+  m.filter.iterations = live ? int16_t(d.iterations) : 0;
+  m.rounds_played = rounds_played_;
+  m.robot_wins = robot_wins_;
+  m.human_wins = human_wins_;
+  m.draws = draws_;
+  m.robot_safe_rounds = safe_rounds_;
+  m.touchdowns = touchdowns_;
+  m.timeouts = timeouts_;
+  m.human_speed = float(estimator_->human_speed());
+  m.human_peak_speed = float(estimator_->human_peak_speed());
+  m.human_peak_accel = float(estimator_->human_peak_accel());
+  m.interventions = interventions_;
+  bus_.publish(comm::channel::kTrialState, m);
+}
+
+void Console::publish_status(int64_t now) {
+  jobs_->poll();
+  s2c_lcm::console_status_t st{};
+  st.utime = wall_us();
+  st.session_id = session_;
+  st.state = phase_name(phase_);
+  st.game = s_.rules.variant;
+  st.robot_model = s_.console.robot;
+  st.methods = methods_.names();
+  const bool armed = phase_ == Phase::armed || phase_ == Phase::countdown || phase_ == Phase::running;
+  st.armed_method = armed ? method_name_ : "";
+  st.armed_role = armed ? role_ : "";
+  st.twin = s_.twin;
+  st.hmac_required = auth_.hmac_required();
+  st.links = bus_.link_health();
+  TimingSummary t = timing_.summary(now);
+  st.tick_median_us = float(t.tick_median_us);
+  st.tick_p99_us = float(t.tick_p99_us);
+  st.tick_max_us = float(t.tick_max_us);
+  st.period_jitter_us = float(t.period_jitter_us);
+  st.overruns = int32_t(t.overruns);
+  st.commands_accepted = int32_t(counters_.commands_accepted);
+  st.commands_rejected = int32_t(counters_.commands_rejected);
+  st.jobs = jobs_->status();
+  bus_.publish(comm::channel::kConsoleStatus, st);
+  last_status_ = now;
+  status_due_ = false;
+}
+
+void Console::shutdown(const std::string& reason) {
+  const int64_t now = comm::Bus::monotonic_us();
+  if (method_ && (phase_ == Phase::armed || phase_ == Phase::countdown || phase_ == Phase::running)) {
+    safe_stop_ = true;
+    send_command(now);
+    abort_round(reason, now);
+  }
+  safe_stop_ = true;
+  send_command(now);
+  if (log_) close_log();
+  publish_status(now);
+}
+
+void Console::run(const std::atomic<bool>& stop) {
+  const int64_t period = int64_t(std::llround(1e6 / s_.console.control_hz));
+  int64_t next = comm::Bus::monotonic_us();
+  while (!stop.load()) {
+    // Dispatch messages as they arrive until the tick is due.
+    for (;;) {
+      int64_t rem = next - comm::Bus::monotonic_us();
+      if (rem <= 0 || stop.load()) break;
+      try {
+        if (rem >= 1000) {
+          bus_.handle(int(std::min<int64_t>(rem / 1000, 100)));
+        } else {
+          bus_.drain(1000);
+          std::this_thread::sleep_for(std::chrono::microseconds(rem));
+        }
+      } catch (const std::exception& e) {
+        ++counters_.handler_errors;
+        std::fprintf(stderr, "console: handler error: %s\n", e.what());
+      }
+    }
+    if (stop.load()) break;
+    int64_t start = comm::Bus::monotonic_us();
+    if (start - next > period) {  // fell behind by more than a tick: skip, do not burst
+      int64_t missed = (start - next) / period;
+      timing_.skipped(missed);
+      next += missed * period;
+    }
+    try {
+      tick(start);
+    } catch (const std::exception& e) {
+      ++counters_.handler_errors;
+      std::fprintf(stderr, "console: tick error: %s\n", e.what());
+    }
+    int64_t end = comm::Bus::monotonic_us();
+    timing_.record(start, end, next + period);
+    next += period;
+  }
+  shutdown("console stopped");
+}
+
+}  // namespace s2c::console

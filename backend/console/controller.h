@@ -1,0 +1,90 @@
+// The robot's side of one control tick: observation (sim/observation.h, from
+// the estimated Measurement) -> task policy, script or stand -> the safety
+// filter the method was trained with -> the robot command. The robot model
+// turns the executed normalized action into ROBOT_CMD:
+//   go2     MODE_POSITION: joint targets from the shared increment law
+//           (sim/robots/go2/action_law.h), kp/kd of sim.robots.go2, dq = tau_ff = 0
+//   planar  MODE_VELOCITY: dq[0..2] = forward, lateral (m/s), yaw rate (rad/s)
+//           (sim::planar_command)
+// and supplies the commands outside a round (stand up, hold, damping, stop).
+// Allocation-free per step after begin().
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "backend/base/rng.h"
+#include "backend/comm/messages.h"
+#include "backend/console/methods.h"
+#include "backend/filter/filter.h"
+#include "backend/game/rules.h"
+#include "backend/sim/config.h"
+#include "backend/sim/robots/go2/action_law.h"
+#include "backend/sim/scripted.h"
+
+namespace s2c::console {
+
+struct ControlSetup {
+  game::Rules rules;
+  sim::ObsConfig obs;
+  std::shared_ptr<const sim::RobotModel> robot;  // the robot's model (go2 | planar)
+  sim::Go2Params go2;
+  sim::PlanarParams planar;
+  sim::Go2ActionLaw law;  // go2 only (soft limits from the compiled model)
+};
+
+class RobotController {
+ public:
+  explicit RobotController(const ControlSetup& s);
+
+  // A round starts: the robot plays `seat` with method `m` behind filter `f`.
+  void begin(const Method& m, int seat, std::shared_ptr<const filter::SafetyFilter> f, uint64_t seed);
+  // One control step while running: proposes, filters, and writes the command.
+  // `t`: seconds since the round started; `time_left_frac`: 1 at start, 0 at time out.
+  void step(const sim::Measurement& robot, const game::PlayerState& human, double t,
+            double time_left_frac, s2c_lcm::robot_cmd_t& cmd);
+
+  // Commands outside a round (mode and arrays; utime and seq are the caller's).
+  void stand_up(s2c_lcm::robot_cmd_t& cmd) const;  // go2: MODE_STAND_UP; planar: stop
+  void stand(s2c_lcm::robot_cmd_t& cmd);           // go2: hold the default pose; planar: stop
+  void hold(s2c_lcm::robot_cmd_t& cmd) const;      // go2: hold the current targets; planar: stop
+  static void damping(s2c_lcm::robot_cmd_t& cmd);  // MODE_DAMPING (the watchdog's safe stop)
+  static void stop(s2c_lcm::robot_cmd_t& cmd);     // MODE_STOP (e-stop)
+
+  int action_dim() const { return A_; }
+  const std::vector<float>& proposed() const { return proposed_; }
+  const std::vector<float>& executed() const { return executed_; }
+  const filter::Decision& decision() const { return decision_; }
+  const sim::Go2Joints& targets() const { return target_; }
+  bool is_go2() const { return go2_; }
+
+  // The bare policy (or script) and filter calls of step(), on the
+  // observations step() built last (for `s2c bench console`'s reference).
+  void propose_and_filter();
+
+ private:
+  void command_from_executed(s2c_lcm::robot_cmd_t& cmd);
+
+  ControlSetup s_;
+  bool go2_;
+  int A_, P_, F_;
+  const Method* method_ = nullptr;  // owned by the MethodSet
+  int seat_ = 0;
+  std::shared_ptr<const filter::SafetyFilter> filter_;
+  std::unique_ptr<filter::Scratch> fscratch_;
+  std::unique_ptr<filter::StreamState> fstate_;
+  policy::TaskPolicy::Scratch pscratch_;
+  std::unique_ptr<sim::Strategy> strategy_;
+  Rng rng_{1};
+  std::vector<float> pobs_, fobs_, proposed_, executed_;
+  std::vector<double> last_proposed_, last_executed_, action_d_;
+  filter::Decision decision_;
+  sim::Go2Joints target_{};
+  // scripted
+  const sim::Measurement* robot_m_ = nullptr;
+  const game::PlayerState* human_ = nullptr;
+  double t_ = 0;
+};
+
+}  // namespace s2c::console

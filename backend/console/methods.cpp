@@ -1,0 +1,218 @@
+#include "backend/console/methods.h"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <filesystem>
+#include <set>
+
+#include "backend/base/error.h"
+#include "backend/base/fileio.h"
+#include "backend/filter/learned.h"
+#include "backend/filter/networks.h"
+#include "backend/nn/checkpoint.h"
+#include "backend/sim/scripted.h"
+
+namespace s2c::console {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+bool valid_method_name(const std::string& n) {
+  if (n.empty() || n.size() > 64) return false;
+  return std::all_of(n.begin(), n.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.' ||
+           c == '+';
+  });
+}
+
+namespace {
+
+std::string manifest_path(const std::string& dir) { return (fs::path(dir) / "manifest.json").string(); }
+
+// A relative path that stays inside the deploy folder.
+bool inside(const std::string& rel) {
+  if (rel.empty()) return false;
+  fs::path p(rel);
+  if (p.is_absolute()) return false;
+  for (const auto& part : p.lexically_normal())
+    if (part == "..") return false;
+  return true;
+}
+
+void validate(const DeployManifest& m, const std::string& where) {
+  if (m.format != kDeployFormat)
+    throw_input(where, "format", m.format, std::string("expected '") + kDeployFormat + "'");
+  if (m.methods.empty()) throw_input(where, "methods", "[]", "expected at least one method");
+  std::set<std::string> seen;
+  for (size_t i = 0; i < m.methods.size(); ++i) {
+    const auto& e = m.methods[i];
+    std::string f = "methods[" + std::to_string(i) + "]";
+    if (!valid_method_name(e.name))
+      throw_input(where, f + ".name", e.name, "expected 1..64 characters of [A-Za-z0-9_.+-]");
+    if (!seen.insert(e.name).second) throw_input(where, f + ".name", e.name, "duplicate method name");
+    if (!inside(e.file))
+      throw_input(where, f + ".file", e.file, "expected a path relative to the deploy folder, inside it");
+  }
+}
+
+template <class T>
+T get(const json& j, const char* key, const std::string& where, const std::string& field) {
+  if (!j.contains(key)) throw_input(where, field, "", "missing");
+  try {
+    return j.at(key).get<T>();
+  } catch (const json::exception&) {
+    throw_input(where, field, j.at(key).dump(), "wrong type");
+  }
+}
+
+void only_keys(const json& j, std::initializer_list<const char*> keys, const std::string& where,
+               const std::string& prefix) {
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    bool known = false;
+    for (const char* k : keys) known = known || it.key() == k;
+    if (!known) throw_input(where, prefix + it.key(), it.value().dump(), "unknown key");
+  }
+}
+
+}  // namespace
+
+DeployManifest read_manifest(const std::string& dir) {
+  const std::string where = manifest_path(dir);
+  std::string text = read_file(where);
+  json j;
+  try {
+    j = json::parse(text);
+  } catch (const json::parse_error& e) {
+    throw InputError(where + ": not JSON (" + e.what() + ")");
+  }
+  if (!j.is_object()) throw_input(where, "(top level)", j.dump().substr(0, 40), "expected an object");
+  only_keys(j, {"format", "robot", "opponent", "variant", "methods"}, where, "");
+  DeployManifest m;
+  m.format = get<std::string>(j, "format", where, "format");
+  m.robot = get<std::string>(j, "robot", where, "robot");
+  m.opponent = j.contains("opponent") ? get<std::string>(j, "opponent", where, "opponent") : "";
+  m.variant = get<std::string>(j, "variant", where, "variant");
+  if (!j.contains("methods") || !j["methods"].is_array())
+    throw_input(where, "methods", j.contains("methods") ? j["methods"].dump() : "", "expected a list");
+  for (size_t i = 0; i < j["methods"].size(); ++i) {
+    const json& e = j["methods"][i];
+    std::string f = "methods[" + std::to_string(i) + "]";
+    if (!e.is_object()) throw_input(where, f, e.dump(), "expected an object");
+    only_keys(e, {"name", "file", "filtered"}, where, f + ".");
+    ManifestMethod mm;
+    mm.name = get<std::string>(e, "name", where, f + ".name");
+    mm.file = get<std::string>(e, "file", where, f + ".file");
+    mm.filtered = e.contains("filtered") ? get<bool>(e, "filtered", where, f + ".filtered") : false;
+    m.methods.push_back(mm);
+  }
+  validate(m, where);
+  return m;
+}
+
+void write_manifest(const std::string& dir, const DeployManifest& m) {
+  validate(m, manifest_path(dir));
+  json j;
+  j["format"] = m.format;
+  j["robot"] = m.robot;
+  j["opponent"] = m.opponent;
+  j["variant"] = m.variant;
+  j["methods"] = json::array();
+  for (const auto& e : m.methods)
+    j["methods"].push_back({{"name", e.name}, {"file", e.file}, {"filtered", e.filtered}});
+  make_dirs(dir);
+  write_file_atomic(manifest_path(dir), j.dump(2) + "\n");
+}
+
+MethodSet MethodSet::load(const std::string& dir, const MethodContext& ctx) {
+  MethodSet s;
+  s.dir_ = dir;
+  s.identity_ = std::make_shared<filter::IdentityFilter>(ctx.filter_obs_dim, ctx.action_dim);
+  if (dir.empty()) {
+    if (ctx.robot == "go2") {
+      Method m;
+      m.name = "stand";
+      m.kind = MethodKind::stand;
+      s.methods_.push_back(m);
+    } else {
+      for (const auto& name : sim::strategy_names()) {
+        Method m;
+        m.name = name;
+        m.kind = MethodKind::scripted;
+        m.strategy = name;
+        s.methods_.push_back(m);
+      }
+    }
+    return s;
+  }
+
+  const std::string where = manifest_path(dir);
+  DeployManifest man = read_manifest(dir);
+  if (man.robot != ctx.robot)
+    throw_input(where, "robot", man.robot, "the console's robot is '" + ctx.robot + "' (console.robot)");
+  if (!man.opponent.empty() && man.opponent != ctx.opponent)
+    throw_input(where, "opponent", man.opponent, "the console's opponent model is '" + ctx.opponent + "'");
+  if (man.variant != ctx.variant)
+    throw_input(where, "variant", man.variant, "the console plays '" + ctx.variant + "' (game.variant)");
+
+  bool any_filtered = std::any_of(man.methods.begin(), man.methods.end(),
+                                  [](const ManifestMethod& e) { return e.filtered; });
+  if (any_filtered) {
+    const std::string fdir = (fs::path(dir) / "filter").string();
+    filter::FilterMeta want;
+    want.robot = ctx.robot;
+    want.opponent = ctx.opponent;
+    want.obs_dim = ctx.filter_obs_dim;
+    want.act_dim = ctx.action_dim;
+    want.opp_dim = ctx.opponent_action_dim;
+    if (ctx.filter.kind == "identity")
+      throw_input(where, "filtered", "true",
+                  "filtered methods need a learned filter, but filter.kind is 'identity'");
+    s.deploy_filter_ = filter::load_filter(fdir, ctx.filter, want);
+  }
+
+  for (size_t i = 0; i < man.methods.size(); ++i) {
+    const auto& e = man.methods[i];
+    const std::string file = (fs::path(dir) / e.file).string();
+    nn::Checkpoint ck = nn::Checkpoint::load(file);
+    Method m;
+    m.name = e.name;
+    m.kind = MethodKind::policy;
+    m.filtered = e.filtered;
+    for (int seat = 0; seat < 2; ++seat) {
+      std::string prefix = "seat" + std::to_string(seat);
+      if (!ck.has(prefix + "/method")) continue;
+      auto pol = std::make_shared<policy::TaskPolicy>(policy::TaskPolicy::load(ck, prefix));
+      policy::PolicyMeta want;
+      want.robot = ctx.robot;
+      want.variant = ctx.variant;
+      want.player = seat;
+      want.obs_dim = ctx.policy_obs_dim;
+      want.act_dim = ctx.action_dim;
+      pol->check_compatible(want, file + " (" + prefix + ")");
+      m.seat[size_t(seat)] = pol;
+    }
+    if (!m.seat[0] && !m.seat[1])
+      throw_input(where, "methods[" + std::to_string(i) + "].file", e.file,
+                  "the checkpoint has no task policy (no 'seat0' or 'seat1' entries)");
+    s.methods_.push_back(std::move(m));
+  }
+  return s;
+}
+
+const Method* MethodSet::find(const std::string& name) const {
+  for (const auto& m : methods_)
+    if (m.name == name) return &m;
+  return nullptr;
+}
+
+std::vector<std::string> MethodSet::names() const {
+  std::vector<std::string> v;
+  for (const auto& m : methods_) v.push_back(m.name);
+  return v;
+}
+
+std::shared_ptr<const filter::SafetyFilter> MethodSet::filter_for(const Method& m) const {
+  return m.filtered && deploy_filter_ ? deploy_filter_ : identity_;
+}
+
+}  // namespace s2c::console
