@@ -20,6 +20,9 @@ void add_report_command(CLI::App& app);
 void add_bench_command(CLI::App& app);
 void add_trials_command(CLI::App& app);
 void add_ui_commands(CLI::App& app);  // ui, ctl, render (app/cmd_ui.cpp)
+void add_console_command(CLI::App& app);
+void add_twin_command(CLI::App& app);
+void add_deploy_command(CLI::App& app);
 
 void add_all_commands(CLI::App& app) {
   add_bench_command(app);
@@ -30,6 +33,9 @@ void add_all_commands(CLI::App& app) {
   add_report_command(app);
   add_trials_command(app);
   add_ui_commands(app);
+  add_console_command(app);
+  add_twin_command(app);
+  add_deploy_command(app);
 }
 
 }  // namespace s2c::app
