@@ -116,8 +116,10 @@ Twin::Twin(const TwinSetup& s, comm::Bus& bus) : s_(s), bus_(bus), rng_(uint64_t
   place(0);
   mode_ = go2_ ? "damping" : "stopped";
 
+  // With --dds the robot's commands come over DDS (the bridge turns ROBOT_CMD into rt/lowcmd).
   for (const char* ch : {comm::channel::kRobotCmd, comm::channel::kRoundEvent, comm::channel::kOperatorCmd})
-    subs_.push_back(bus_.subscribe_raw(ch, [this](const comm::RawMessage& m) { handle_raw(m); }));
+    if (!(port_ && std::string(ch) == comm::channel::kRobotCmd))
+      subs_.push_back(bus_.subscribe_raw(ch, [this](const comm::RawMessage& m) { handle_raw(m); }));
 }
 
 Twin::~Twin() {

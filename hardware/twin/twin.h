@@ -74,7 +74,7 @@ struct TwinStats {
   int64_t robot_states = 0;         // ROBOT_STATE (or rt/lowstate) published
   int64_t tracker_poses = 0;        // TRACKER_POSE published
   int64_t dropped = 0;              // samples lost on purpose (dropout, cut streams)
-  int64_t commands = 0;             // ROBOT_CMD received
+  int64_t commands = 0;             // ROBOT_CMD received (none with --dds: the driver's frames come over DDS)
   int64_t commands_refused = 0;     // malformed, or refused by the robot's logic
   int64_t human_inputs = 0;         // HUMAN_INPUT received
   int64_t resets = 0;               // placements on ARMED

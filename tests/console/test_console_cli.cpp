@@ -366,3 +366,56 @@ TEST(ConsoleUdpm, ConsoleAndTwinAsSeparateProcesses) {
   EXPECT_NEAR(*row->duration_s, fin.duration_s, 1e-4);
   EXPECT_TRUE(fs::exists(row->log_path)) << row->log_path;
 }
+
+// The whole hardware path with the twin as the robot: console -> ROBOT_CMD ->
+// `s2c go2-bridge` -> rt/lowcmd (DDS, CRC) -> `s2c twin --dds` -> rt/lowstate
+// -> bridge -> ROBOT_STATE -> console; trackers and the human from the twin.
+TEST(ConsoleUdpm, HardwarePathThroughGo2BridgeAndDdsTwin) {
+  if (!only_loopback()) {
+    const char* req = std::getenv("S2C_REQUIRE_NETNS");
+    if (req && std::string(req) == "1") FAIL() << "S2C_REQUIRE_NETNS=1 but this namespace has real interfaces";
+    GTEST_SKIP() << "udpm:// and DDS run only inside tests/tools/lcm-netns (ctest -L lcm)";
+  }
+  auto dir = temp_dir();
+  const std::string store = (dir / "trials.db").string();
+  const std::vector<std::string> sets = {"--set", "game.variant=asymmetric", "--set", "game.episode_s=2",
+                                         "--set", "console.countdown_s=0.3"};
+  auto with = [&](std::vector<std::string> a) {
+    a.insert(a.end(), sets.begin(), sets.end());
+    return a;
+  };
+  comm::Bus ui(kUdpm);
+  std::mutex mu;
+  double min_z = 1e9, running = 0;
+  ui.subscribe<s2c_lcm::trial_state_t>(comm::channel::kTrialState,
+                                       [&](const s2c_lcm::trial_state_t& m, const comm::MessageInfo&) {
+                                         if (m.phase != s2c_lcm::trial_state_t::PHASE_RUNNING) return;
+                                         std::lock_guard<std::mutex> l(mu);
+                                         min_z = std::min(min_z, double(m.robot.position[2]));
+                                         ++running;
+                                       });
+  ui.start_receive_thread();
+  Child twin(with({"twin", "--dds", "--iface", "lo", "--lcm", kUdpm}), (dir / "twin.log").string());
+  Child bridge(with({"go2-bridge", "--iface", "lo", "--lcm", kUdpm}), (dir / "bridge.log").string());
+  Child con(with({"console", "--external-twin", "--lcm", kUdpm, "--store", store, "--auto", "defender:stand"}),
+            (dir / "console.log").string());
+  bool finished = wait_until([&] {
+    for (const auto& r : rounds_of(store))
+      if (r.state == trial::RoundState::finished) return true;
+    return false;
+  }, 60);
+  ui.stop_receive_thread();
+  EXPECT_EQ(con.stop(SIGTERM), 0) << con.output();
+  EXPECT_EQ(bridge.stop(SIGTERM), 0) << bridge.output();
+  EXPECT_EQ(twin.stop(SIGTERM), 0) << twin.output();
+  ASSERT_TRUE(finished) << con.output() << bridge.output() << twin.output();
+  auto rs = rounds_of(store);
+  EXPECT_EQ(rs[0].method, "stand");
+  EXPECT_EQ(rs[0].state, trial::RoundState::finished);
+  // The Go2 stood through the round: the driver obeyed the console's stand-up
+  // and joint targets over DDS.
+  std::lock_guard<std::mutex> l(mu);
+  EXPECT_GT(running, 10);
+  EXPECT_GT(min_z, 0.2) << "the robot sank while running";
+  EXPECT_NE(bridge.output().find("0 refused"), std::string::npos) << bridge.output();
+}
