@@ -2,10 +2,13 @@
 // shows the panel and the field), `s2c render` of a `s2c sim --record`
 // trajectory, and the exit codes of bad input for ui / render / ctl.
 #include <gtest/gtest.h>
+#include <net/if.h>
+#include <signal.h>
 
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <thread>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 
@@ -142,6 +145,71 @@ TEST(UiCli, WindowUnderXvfbShowsThePanelAndTheField) {
       green += p[1] > p[2] + 15 && p[1] > p[0] + 15;
     }
   EXPECT_GT(green, field / 4) << "turf";
+}
+
+// True when this process's network namespace has no interface but loopback.
+bool only_loopback() {
+  struct if_nameindex* ifs = if_nameindex();
+  if (!ifs) return false;
+  bool ok = true;
+  for (auto* p = ifs; p->if_index != 0 || p->if_name != nullptr; ++p)
+    if (std::string(p->if_name) != "lo") ok = false;
+  if_freenameindex(ifs);
+  return ok;
+}
+
+// The real thing over udpm:// inside tests/tools/lcm-netns (label `lcm`): the
+// console with its twin, the UI headless and s2c ctl as three processes.
+TEST(UiLive, ConsoleUiAndCtlOverUdpm) {
+  if (!only_loopback()) {
+    const char* req = std::getenv("S2C_REQUIRE_NETNS");
+    if (req && std::string(req) == "1") FAIL() << "S2C_REQUIRE_NETNS=1 but this namespace has real interfaces";
+    GTEST_SKIP() << "udpm:// runs only inside tests/tools/lcm-netns (ctest -L lcm)";
+  }
+  Dir d;
+  const std::string url = "'udpm://239.255.76.67:7667?ttl=0'";
+  const std::string exe = S2C_EXE;
+  // Background processes; their pids go to files so the test ends exactly them.
+  auto spawn = [&](const std::string& args, const std::string& name) {
+    std::string cmd = "(" + exe + " " + args + " > " + d / (name + ".log") + " 2>&1 & echo $! > " +
+                      d / (name + ".pid") + ")";
+    EXPECT_EQ(std::system(cmd.c_str()), 0);
+  };
+  auto pid_of = [&](const std::string& name) { return std::stoi(read_file(d / (name + ".pid"))); };
+  spawn("console --twin --lcm " + url + " --store " + d / "trials.db" + " --duration 30", "console");
+  spawn("ui --headless --lcm " + url + " --duration 10 --width 320 --height 240 --screenshot " +
+            d / "live.png",
+        "ui");
+  // ARM needs fresh ROBOT_STATE from the twin, which starts with the console:
+  // retry while the console refuses.
+  test::Run arm;
+  for (int i = 0; i < 10; ++i) {
+    arm = run("ctl arm --lcm " + url + " --role player0 --method stand --timeout 10");
+    if (arm.code != 1) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  }
+  EXPECT_EQ(arm.code, 0) << arm.out << read_file(d / "console.log");
+  EXPECT_NE(arm.out.find("ARMED"), std::string::npos) << arm.out;
+  test::Run start = run("ctl start --lcm " + url + " --timeout 10");
+  EXPECT_EQ(start.code, 0) << start.out;
+  EXPECT_NE(start.out.find("STARTED"), std::string::npos) << start.out;
+  test::Run bad = run("ctl arm --lcm " + url + " --role attacker --method stand --timeout 10");
+  EXPECT_EQ(bad.code, 2) << "symmetric game: no attacker role\n" << bad.out;
+
+  // The UI ends by itself after 10 s; then stop the console.
+  const int ui_pid = pid_of("ui");
+  for (int i = 0; i < 200 && ::kill(ui_pid, 0) == 0; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  ::kill(pid_of("console"), SIGTERM);
+  const std::string ui_log = read_file(d / "ui.log");
+  long states = 0;
+  if (auto p = ui_log.find("frames, "); p != std::string::npos) states = std::stol(ui_log.substr(p + 8));
+  EXPECT_GT(states, 100) << ui_log;
+  cv::Mat img = cv::imread(d / "live.png");
+  ASSERT_FALSE(img.empty()) << ui_log;
+  EXPECT_EQ(img.cols, 320);
+  for (int i = 0; i < 100 && ::kill(pid_of("console"), 0) == 0; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
 }
 
 }  // namespace
