@@ -33,12 +33,12 @@ void run(const RenderCmdOptions& o) {
   if (!o.game.empty()) flags.push_back("game.variant=" + o.game);
   if (!o.robot.empty()) flags.push_back("sim.player0=" + o.robot);
   if (!o.opponent.empty()) flags.push_back("sim.player1=" + o.opponent);
-  ui::WithUi<Config> c;
+  Config c;
   load_config(o.cfg, c, flags);
 
   ui::RenderOptions r;
-  r.rules = c.app.game;
-  r.sim = c.app.sim;
+  r.rules = c.game;
+  r.sim = c.sim;
   r.ui = c.ui;
   for (const auto& s : o.skins) r.ui.skins.push_back(ui::parse_skin_flag(s));
   r.width = o.width;

@@ -29,7 +29,7 @@ void run(const UiCmdOptions& o) {
     throw_input("--height", "height", std::to_string(o.height), "expected 64..4096");
   if (o.duration < 0) throw_input("--duration", "duration", std::to_string(o.duration), "expected >= 0 s");
   if (o.frames < 0) throw_input("--frames", "frames", std::to_string(o.frames), "expected >= 0");
-  ui::WithUi<Config> c;
+  Config c;
   load_config(o.cfg, c);
   ui::UiOptions u;
   u.lcm_url = o.lcm;
@@ -42,8 +42,8 @@ void run(const UiCmdOptions& o) {
   u.frames = o.frames;
   u.sender = o.sender;
   if (!o.key.empty()) u.key = comm::HmacKey::from_file(o.key);
-  u.rules = c.app.game;
-  u.sim = c.app.sim;
+  u.rules = c.game;
+  u.sim = c.sim;
   u.ui = c.ui;
   for (const auto& s : o.skins) u.ui.skins.push_back(ui::parse_skin_flag(s));
   comm::Bus bus(o.lcm);

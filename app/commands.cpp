@@ -14,9 +14,12 @@ void add_config_options(CLI::App* cmd, ConfigOptions& o, const std::string& what
 // One line per subcommand (declaration here, definition in app/cmd_NAME.cpp).
 void add_config_command(CLI::App& app);
 void add_sim_command(CLI::App& app);
+void add_train_command(CLI::App& app);
+void add_synthesize_command(CLI::App& app);
+void add_filter_eval_command(CLI::App& app);
+void add_report_command(CLI::App& app);
 void add_go2_bridge_command(CLI::App& app);
 void add_go2_sim_port_command(CLI::App& app);
-void add_report_command(CLI::App& app);
 void add_bench_command(CLI::App& app);
 void add_trials_command(CLI::App& app);
 void add_ui_commands(CLI::App& app);  // ui, ctl, render (app/cmd_ui.cpp)
@@ -27,10 +30,13 @@ void add_deploy_command(CLI::App& app);
 void add_all_commands(CLI::App& app) {
   add_bench_command(app);
   add_sim_command(app);
+  add_synthesize_command(app);
+  add_filter_eval_command(app);
+  add_train_command(app);
   add_config_command(app);
+  add_report_command(app);
   add_go2_bridge_command(app);
   add_go2_sim_port_command(app);
-  add_report_command(app);
   add_trials_command(app);
   add_ui_commands(app);
   add_console_command(app);

@@ -8,26 +8,35 @@
 #include "backend/game/rules.h"
 #include "backend/filter/filter.h"
 #include "backend/sim/config.h"
+#include "training/ppo/config.h"
+#include "training/synthesis/config.h"
 #include "hardware/go2/config.h"
 #include "backend/console/config.h"
 #include "hardware/twin/config.h"
+#include "ui/config.h"
 
 namespace s2c::app {
 
 struct Config {
   game::Rules game;
   sim::SimConfig sim;
+  synthesis::SynthesisConfig synthesis;
   filter::FilterParams filter;
+  ppo::TrainConfig train;
   go2::Go2BridgeConfig go2_bridge;
   console::ConsoleConfig console;
   twin::TwinConfig twin;
+  ui::UiConfig ui;
   void visit(config::Visitor& v) {
     config::section(v, "game", game, "the touchdown game: field, lines, spawns, rules");
     config::section(v, "sim", sim, "MuJoCo simulation: robots, physics, randomization");
+    config::section(v, "synthesis", synthesis, "stage 1: robust safety filter synthesis (adversarial SAC)");
     config::section(v, "filter", filter, "the deployed safety filter (stage 2, tournament, console)");
+    config::section(v, "train", train, "stage 2: IPPO task policies and safe-RL baselines");
     config::section(v, "go2_bridge", go2_bridge, "Unitree Go2 low-level driver and its sim port");
     config::section(v, "console", console, "the live console: rounds at the control rate over LCM");
     config::section(v, "twin", twin, "the simulated twin: robot, trackers and human over LCM");
+    config::section(v, "ui", ui, "operator UI and videos: camera, quality, overlays, colours");
   }
 };
 

@@ -124,8 +124,8 @@ struct UiConfig {
   }
 };
 
-// A command's whole config: the application's sections plus `ui`, so one
-// YAML file serves the console and the UI (ui::WithUi<app::Config>).
+// The application's sections plus `ui`, for programs whose config schema has
+// no `ui` section of its own (app::Config has one; `s2c ui` uses that).
 template <class AppConfig>
 struct WithUi {
   AppConfig app;

@@ -36,7 +36,7 @@ struct FilterParams {
   double eta = 0.2;              // Q-CBF: gradient step length (normalized action units)
   int steps = 25;                // Q-CBF: N gradient steps
   int bisections = 12;           // Q-CBF: M bisections toward the proposal
-  double epsilon = 0.0;          // shield: pass when Q^(x, u) > epsilon
+  double epsilon = 0.0;          // shield: pass when Q^(x, u) > epsilon; qcbf: tau >= epsilon
   int latch_window = 5;          // latched: median window (control steps)
   double latch_margin = 0.15;    // latched: engage at raw V <= eps - margin, release above eps + margin
   double release_speed = 0.4;    // latched: release only below this planar speed (m/s)
@@ -46,7 +46,8 @@ struct FilterParams {
     v.value("eta", eta, 1e-4, 2.0, "Q-CBF: gradient step length");
     v.value("steps", steps, 0, 1000, "Q-CBF: gradient steps N");
     v.value("bisections", bisections, 0, 100, "Q-CBF: bisections M toward the proposal");
-    v.value("epsilon", epsilon, -10, 10, "shield: pass when Q^(x,u) > epsilon");
+    v.value("epsilon", epsilon, -10, 10,
+            "shield: pass when Q^(x,u) > epsilon; qcbf: certify Q^(x,u) >= max(kappa V, epsilon)");
     v.value("latch_window", latch_window, 1, 100, "latched shield: median window (steps)");
     v.value("latch_margin", latch_margin, 0, 10, "latched shield: hysteresis margin");
     v.value("release_speed", release_speed, 0, 10, "latched shield: release below this speed (m/s)");

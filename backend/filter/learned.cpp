@@ -141,14 +141,16 @@ class QcbfFilter final : public LearnedFilter {
     s.rv.set_obs(obs);
     d.q_hat = s.rv.q_hat(proposed);
     d.value = s.rv.value(s.safe.data());
-    const float tau = float(p_.kappa) * d.value;
+    // tau = kappa V, raised to a robustness margin epsilon when given (a learned
+    // critic is least reliable near its zero level).
+    const float tau = std::max(float(p_.kappa) * d.value, float(p_.epsilon));
     d.threshold = tau;
     // 1. Certified as proposed.
     if (d.q_hat >= tau) {
       std::copy(proposed, proposed + A, executed);
       return d;
     }
-    // 2. Nothing certified here (V < kappa V, i.e. V < 0): fallback.
+    // 2. Nothing certified here (V < tau: V < 0, or V below the margin): fallback.
     if (d.value < tau) return fallback(s, proposed, executed, obs, d);
     // 3. Gradient ascent on Q^ from the proposal.
     std::copy(proposed, proposed + A, s.u.begin());

@@ -1,7 +1,9 @@
 // Filters built on a stage-1 critic (networks.h): the value shield, its
 // latched deployment variant, and the Q-CBF projection cascade.
 //
-// Q-CBF (ALGORITHMS.md section 4), threshold tau = kappa V(x):
+// Q-CBF (ALGORITHMS.md section 4), threshold tau = max(kappa V(x), epsilon)
+// (epsilon = 0: the reference cascade; a positive margin keeps away from the
+// critic's zero level, where a learned critic is least reliable):
 //   1. Q^(u_task) >= tau                -> pass u_task
 //   2. V(x) < tau (nothing certified)    -> fallback pi_safe(x)
 //   3. u = u_task; up to N times: stop when Q^(u) >= tau; g = dQ^/du;

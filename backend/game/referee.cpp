@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace s2c::game {
 
@@ -21,6 +22,10 @@ const char* cause_name(Cause c) {
 SoloMargins solo_margins(const Rules& r, const PlayerState& p) {
   SoloMargins m;
   m.boundary = rect_inside_distance(p.pos, r.xmin(), r.xmax(), r.ymin(), r.ymax());
+  if (!p.can_fall) {
+    m.fall = std::numeric_limits<double>::infinity();
+    return m;
+  }
   double tilt = p.cos_tilt - std::cos(r.max_tilt_deg * M_PI / 180.0);
   double height = p.height - r.min_height;
   m.fall = std::min(tilt, height);

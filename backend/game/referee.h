@@ -26,6 +26,7 @@ struct PlayerState {
   double yaw_rate = 0;   // rad/s
   double cos_tilt = 1;   // cosine of the angle between body z and world z
   double height = 0.3;   // trunk centre height above ground (m)
+  bool can_fall = true;  // false for rigid planar bodies: no fall margin (it would only cap g)
   Hull hull;             // footprint used for contact and the coupled margin
   PlacedHull placed() const { return {hull, pos, yaw}; }
 };

@@ -18,11 +18,13 @@ VecEnv::VecEnv(std::shared_ptr<const World> world, int num_envs, uint64_t seed, 
     fil_dim_[p] = envs_[0]->filter_obs_dim(p);
     pol_[p].assign(size_t(num_envs) * pol_dim_[p], 0.f);
     final_pol_[p].assign(size_t(num_envs) * pol_dim_[p], 0.f);
+    final_fil_[p].assign(size_t(num_envs) * fil_dim_[p], 0.f);
     fil_[p].assign(size_t(num_envs) * fil_dim_[p], 0.f);
     exec_[p].assign(size_t(num_envs) * act_dim_[p], 0.f);
     for (auto* v : {&reward_[p], &cost_[p], &margin_[p], &progress_[p]}) v->assign(num_envs, 0.f);
     mode_[p].assign(num_envs, 0);
   }
+  last_report_.resize(size_t(num_envs));
   done_.assign(num_envs, 0);
   trunc_.assign(num_envs, 0);
   finished_by_worker_.resize(pool ? pool->size() : 1);
@@ -82,6 +84,7 @@ void VecEnv::step(const std::array<const float*, 2>& actions,
       }
       env.step({ex[0].data(), ex[1].data()}, {pr[0].data(), pr[1].data()});
       const auto& rep = env.report();
+      last_report_[size_t(i)] = rep;
       auto r = rep.reward();
       for (int p = 0; p < 2; ++p) {
         reward_[p][i] = float(r[p]);
@@ -92,8 +95,10 @@ void VecEnv::step(const std::array<const float*, 2>& actions,
       done_[i] = env.done();
       trunc_[i] = env.done() && rep.verdict.truncated;
       if (env.done()) {
-        for (int p = 0; p < 2; ++p)
+        for (int p = 0; p < 2; ++p) {
           env.policy_obs(p, final_pol_[p].data() + size_t(i) * pol_dim_[p]);
+          env.filter_obs(p, final_fil_[p].data() + size_t(i) * fil_dim_[p]);
+        }
         finished_by_worker_[worker].emplace_back(i, env.summary());
         env.reset();
         for (int p = 0; p < 2; ++p)

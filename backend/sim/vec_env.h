@@ -52,6 +52,10 @@ class VecEnv {
   const float* policy_obs(int p) const { return pol_[p].data(); }
   const float* filter_obs(int p) const { return fil_[p].data(); }
   const float* final_policy_obs(int p) const { return final_pol_[p].data(); }
+  const float* final_filter_obs(int p) const { return final_fil_[p].data(); }
+  // The referee's report of the last step of game i (for a finished game: of
+  // the finished episode's last step, before the reset).
+  const game::StepReport& last_report(int i) const { return last_report_[size_t(i)]; }
   const float* executed(int p) const { return exec_[p].data(); }
   const float* reward(int p) const { return reward_[p].data(); }
   const float* cost(int p) const { return cost_[p].data(); }        // 1: g_tot < 0 this step
@@ -73,8 +77,9 @@ class VecEnv {
   ThreadPool* pool_;
   std::vector<std::unique_ptr<Env>> envs_;
   std::array<int, 2> act_dim_{}, pol_dim_{}, fil_dim_{};
-  std::array<std::vector<float>, 2> pol_, fil_, final_pol_, exec_, reward_, cost_, margin_,
-      progress_;
+  std::array<std::vector<float>, 2> pol_, fil_, final_pol_, final_fil_, exec_, reward_, cost_,
+      margin_, progress_;
+  std::vector<game::StepReport> last_report_;
   std::array<std::vector<int>, 2> mode_;
   std::vector<uint8_t> done_, trunc_;
   std::vector<std::pair<int, EpisodeSummary>> finished_;

@@ -47,6 +47,7 @@ void PlanarBody::measure(const mjModel*, const mjData* d, const game::Hull& hull
   p.yaw_rate = d->qvel[vyaw];
   p.cos_tilt = 1.0;
   p.height = height;
+  p.can_fall = false;
   p.hull = hull;
   out.quat[0] = std::cos(0.5 * p.yaw);
   out.quat[1] = out.quat[2] = 0;

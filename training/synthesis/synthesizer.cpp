@@ -1,0 +1,463 @@
+#include "training/synthesis/synthesizer.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include <nlohmann/json.hpp>
+
+#include "backend/base/blob.h"
+#include "backend/base/csv.h"
+#include "backend/base/error.h"
+#include "backend/base/fileio.h"
+#include "backend/base/progress.h"
+#include "backend/base/thread_pool.h"
+#include "backend/nn/parallel.h"
+#include "backend/sim/controllers.h"
+#include "training/synthesis/sac.h"
+#include "training/synthesis/safety_game.h"
+
+namespace s2c::synthesis {
+namespace {
+
+namespace fs = std::filesystem;
+using Eigen::Map;
+using Eigen::MatrixXf;
+
+// A frozen adversary (leaderboard member): its network and normalizer.
+struct AdversarySnapshot {
+  int64_t step = 0;
+  double score = 1.0;  // safe rate of the latest fallback against it (lower: stronger)
+  std::shared_ptr<filter::SafetyNetworks> nets;
+  void act(const MatrixXf& obs_raw, const MatrixXf& u, MatrixXf& d, nn::Mlp::Workspace& ws) const {
+    MatrixXf x(obs_raw.rows(), obs_raw.cols());
+    nets->norm.normalize(obs_raw, x);
+    MatrixXf xu(x.rows() + u.rows(), x.cols());
+    xu << x, u;
+    const int D = nets->meta.opp_dim;
+    d = nets->adversary.forward(xu, ws).topRows(D).array().tanh().matrix();
+  }
+};
+
+struct EvalResult {
+  double certified = 0, false_safe = 0, worst_safe = 0;
+  std::vector<std::pair<std::string, double>> safe_by;  // adversary -> safe rate
+  std::vector<double> leaderboard_safe;
+};
+
+class Synthesizer {
+ public:
+  explicit Synthesizer(const SynthesisSetup& s)
+      : s_(s), c_(s.cfg), dir_(s.out_dir), pool_(c_.threads) {
+    if (c_.gammas.empty() || c_.gammas.size() != c_.gamma_at.size())
+      throw InputError(bad_value("config", "synthesis.gamma_at", std::to_string(c_.gamma_at.size()) + " values",
+                                 "one switching point per entry of synthesis.gammas"));
+    nn::set_threads(c_.threads);
+    const uint64_t seed = uint64_t(c_.seed);
+    game_ = std::make_unique<SafetyGame>(s.sim, s.rules, c_, c_.num_envs, derive_seed(seed, 1), &pool_);
+    eval_ = std::make_unique<SafetyGame>(s.sim, s.rules, c_, c_.eval_states, derive_seed(seed, 2), &pool_);
+    O_ = game_->obs_dim();
+    A_ = game_->act_dim();
+    D_ = game_->adv_dim();
+    Rng init(derive_seed(seed, 3));
+    agents_ = std::make_unique<SafetyAgents>(O_, A_, D_, c_, init);
+    replay_ = std::make_unique<ReplayBuffer>(c_.replay, O_, A_, D_);
+    rng_ = Rng(derive_seed(seed, 4));
+    rng_update_ = Rng(derive_seed(seed, 5));
+    Rng states(derive_seed(seed, 6));
+    for (int i = 0; i < c_.eval_states; ++i) eval_states_.push_back(eval_->sample(states));
+    member_.assign(size_t(game_->num_envs()), -1);
+  }
+
+  SynthesisSummary run() {
+    make_dirs(dir_);
+    if (s_.resume && file_exists(dir_ + "/state.ckpt")) resume();
+    else fresh();
+    const int N = game_->num_envs();
+    Progress prog("synthesize " + game_->meta().robot + " vs " + game_->meta().opponent,
+                  long(c_.env_steps), "steps");
+    auto t0 = std::chrono::steady_clock::now();
+    const double elapsed0 = elapsed_;
+    MatrixXf u, d;
+    while (steps_ < c_.env_steps) {
+      update_gamma();
+      Map<const MatrixXf> obs(game_->obs(), O_, N);
+      agents_->update_normalizer(obs);
+      if (steps_ < c_.warmup_steps) {
+        u = MatrixXf::Random(A_, N);
+        d = MatrixXf::Random(D_, N);
+      } else {
+        agents_->fallback_act(obs, true, rng_, u);
+        agents_->adversary_act(obs, u, true, rng_, d);
+        leaderboard_actions(obs, u, d);
+      }
+      MatrixXf obs_copy = obs;
+      game_->step(u.data(), d.data());
+      for (int i = 0; i < N; ++i)
+        replay_->add(obs_copy.col(i).data(), u.col(i).data(), d.col(i).data(),
+                     game_->next_obs().data() + size_t(i) * O_, game_->margin()[size_t(i)],
+                     game_->terminal()[size_t(i)] != 0);
+      for (int i = 0; i < N; ++i)
+        if (game_->terminal()[size_t(i)] || game_->truncated()[size_t(i)]) restart(i);
+      steps_ += N;
+      if (steps_ >= c_.warmup_steps && replay_->size() >= c_.batch) {
+        Transitions batch;
+        for (int k = 0; k < c_.updates_per_step; ++k) {
+          replay_->sample(c_.batch, rng_update_, batch);
+          last_ = agents_->update(batch, gamma_, rng_update_);
+        }
+      }
+      elapsed_ = elapsed0 + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      if (steps_ >= next_eval_) {
+        evaluate_and_ratchet();
+        next_eval_ += c_.eval_every;
+        save_state();
+        if (c_.patience > 0 && stale_ >= c_.patience) {
+          std::fprintf(stderr, "synthesize: no ratchet progress in %d evaluations, stopping\n", stale_);
+          break;
+        }
+      }
+      prog.update(long(std::min(steps_, c_.env_steps)),
+                  {{"gamma", Progress::num(gamma_, 5)},
+                   {"critic", Progress::num(last_.critic_loss)},
+                   {"certified", Progress::num(best_.certified)},
+                   {"worst safe", Progress::num(last_eval_.worst_safe)}});
+      if (s_.stop_after_steps > 0 && steps_ >= s_.stop_after_steps && steps_ < c_.env_steps) {
+        save_state();
+        SynthesisSummary partial;
+        partial.env_steps = steps_;
+        return partial;
+      }
+    }
+    if (!kept_any_) evaluate_and_ratchet();  // a run shorter than one evaluation still exports
+    prog.finish();
+    save_state();
+    return finish();
+  }
+
+ private:
+  void fresh() {
+    steps_ = 0;
+    elapsed_ = 0;
+    next_eval_ = c_.eval_every;
+    write_file_atomic(dir_ + "/config.yaml", s_.config_yaml);
+    for (const char* f : {"/synth.csv", "/synthesis.json", "/leaderboard.csv"})
+      if (file_exists(dir_ + f)) fs::remove(dir_ + f);
+    for (int i = 0; i < game_->num_envs(); ++i) restart(i);
+  }
+
+  void restart(int i) {
+    game_->reset(i, game_->sample(rng_));
+    member_[size_t(i)] = -1;
+    if (!leaderboard_.empty() && rng_.uniform() < c_.leaderboard_prob) {
+      std::vector<double> w;
+      double total = 0;
+      for (auto& m : leaderboard_) {
+        w.push_back(std::exp(-c_.leaderboard_beta * m.score));
+        total += w.back();
+      }
+      double r = rng_.uniform() * total;
+      for (size_t k = 0; k < w.size(); ++k) {
+        r -= w[k];
+        if (r <= 0) {
+          member_[size_t(i)] = int(k);
+          break;
+        }
+      }
+      if (member_[size_t(i)] < 0) member_[size_t(i)] = int(w.size()) - 1;
+    }
+  }
+
+  void leaderboard_actions(const Map<const MatrixXf>& obs, const MatrixXf& u, MatrixXf& d) {
+    for (size_t k = 0; k < leaderboard_.size(); ++k) {
+      std::vector<int> envs;
+      for (int i = 0; i < game_->num_envs(); ++i)
+        if (member_[size_t(i)] == int(k)) envs.push_back(i);
+      if (envs.empty()) continue;
+      MatrixXf o(O_, envs.size()), uu(A_, envs.size()), dd;
+      for (size_t j = 0; j < envs.size(); ++j) {
+        o.col(Eigen::Index(j)) = obs.col(envs[j]);
+        uu.col(Eigen::Index(j)) = u.col(envs[j]);
+      }
+      leaderboard_[k].act(o, uu, dd, ws_);
+      for (size_t j = 0; j < envs.size(); ++j) d.col(envs[j]) = dd.col(Eigen::Index(j));
+    }
+  }
+
+  void update_gamma() {
+    const double frac = double(steps_) / double(c_.env_steps);
+    size_t k = 0;
+    for (size_t i = 0; i < c_.gamma_at.size(); ++i)
+      if (frac >= c_.gamma_at[i]) k = i;
+    if (int(k) != gamma_index_) {
+      if (gamma_index_ >= 0) agents_->reset_temperatures();  // as ISAACS, at each jump
+      gamma_index_ = int(k);
+    }
+    gamma_ = c_.gammas[k];
+  }
+
+  // Rolls out the fallback from every evaluation state against one adversary;
+  // returns per state whether the ego stayed safe for the horizon.
+  std::vector<uint8_t> rollout(const std::string& kind, const AdversarySnapshot* snap) {
+    const int N = eval_->num_envs();
+    for (int i = 0; i < N; ++i) eval_->reset(i, eval_states_[size_t(i)]);
+    std::vector<uint8_t> safe(size_t(N), 1), active(size_t(N), 1);
+    const int H = std::max(1, int(std::lround(c_.eval_horizon_s / s_.rules.control_dt)));
+    std::unique_ptr<sim::Controller> scripted;
+    if (kind != "current" && kind != "zero" && !snap)
+      scripted = sim::make_controller(kind, N, derive_seed(uint64_t(c_.seed), 9));
+    MatrixXf u, d(D_, N);
+    Rng unused(0);
+    std::vector<float> opp(size_t(N) * eval_->opp_act_dim());
+    for (int t = 0; t < H; ++t) {
+      Map<const MatrixXf> obs(eval_->obs(), O_, N);
+      agents_->fallback_act(obs, false, unused, u);
+      if (kind == "current") agents_->adversary_act(obs, u, false, unused, d);
+      else if (snap) snap->act(obs, u, d, ws_);
+      else {
+        d.setZero();
+        if (scripted) {
+          scripted->act(eval_->vec(), 1 - game_->ego(), opp.data());
+          for (int i = 0; i < N; ++i)
+            for (int k = 0; k < eval_->opp_act_dim(); ++k) d(k, i) = opp[size_t(i) * eval_->opp_act_dim() + k];
+        }
+      }
+      eval_->step(u.data(), d.data());
+      if (scripted) scripted->after_step(eval_->vec());
+      for (int i = 0; i < N; ++i) {
+        if (!active[size_t(i)]) continue;
+        if (eval_->ego_failed()[size_t(i)]) safe[size_t(i)] = 0;
+        if (eval_->terminal()[size_t(i)] || eval_->truncated()[size_t(i)]) active[size_t(i)] = 0;
+      }
+    }
+    return safe;
+  }
+
+  EvalResult evaluate() {
+    EvalResult r;
+    const int N = eval_->num_envs();
+    for (int i = 0; i < N; ++i) eval_->reset(i, eval_states_[size_t(i)]);
+    Map<const MatrixXf> obs0(eval_->obs(), O_, N);
+    Eigen::RowVectorXf v0 = agents_->value(obs0);
+    std::vector<uint8_t> worst(size_t(N), 1);
+    auto fold = [&](const std::string& name, const std::vector<uint8_t>& safe) {
+      double n = 0;
+      for (int i = 0; i < N; ++i) {
+        worst[size_t(i)] &= safe[size_t(i)];
+        n += safe[size_t(i)];
+      }
+      r.safe_by.push_back({name, n / N});
+      return n / N;
+    };
+    fold("current", rollout("current", nullptr));
+    fold("zero", rollout("zero", nullptr));
+    for (const auto& s : c_.scripted) fold(s, rollout(s, nullptr));
+    for (const auto& m : leaderboard_) r.leaderboard_safe.push_back(fold("leaderboard", rollout("", &m)));
+    for (int i = 0; i < N; ++i) {
+      bool certified = v0[i] >= 0;
+      r.certified += certified && worst[size_t(i)];
+      r.false_safe += certified && !worst[size_t(i)];
+      r.worst_safe += worst[size_t(i)];
+    }
+    r.certified /= N;
+    r.false_safe /= N;
+    r.worst_safe /= N;
+    return r;
+  }
+
+  void evaluate_and_ratchet() {
+    ++evaluations_;
+    EvalResult r = evaluate();
+    last_eval_ = r;
+    // Leaderboard: scores from this evaluation, the current adversary joins,
+    // the weakest (highest safe rate against it) leaves.
+    for (size_t k = 0; k < leaderboard_.size(); ++k) leaderboard_[k].score = r.leaderboard_safe[k];
+    if (c_.leaderboard > 0) {
+      AdversarySnapshot snap;
+      snap.step = steps_;
+      snap.score = r.safe_by[0].second;
+      snap.nets = agents_->export_networks(game_->meta());
+      leaderboard_.push_back(std::move(snap));
+      if (int(leaderboard_.size()) > c_.leaderboard) {
+        auto weakest = std::max_element(leaderboard_.begin(), leaderboard_.end(),
+                                        [](const auto& a, const auto& b) { return a.score < b.score; });
+        leaderboard_.erase(weakest);
+        for (auto& m : member_) m = -1;  // members change: current games use the learner
+      }
+    }
+    // The ratchet: keep this filter only if the certified set did not shrink
+    // (ties: fewer false-safe states, then the newer one).
+    bool keep = !kept_any_ || r.certified > best_.certified ||
+                (r.certified == best_.certified && r.false_safe <= best_.false_safe);
+    if (keep) {
+      const bool grew = !kept_any_ || r.certified > best_.certified;
+      best_ = r;
+      kept_any_ = true;
+      stale_ = grew ? 0 : stale_ + 1;
+      export_filter();
+    } else {
+      ++stale_;
+    }
+    std::vector<std::string> head = {"env_steps", "updates", "gamma", "critic_loss", "fallback_loss",
+                                     "adversary_loss", "alpha_c", "alpha_d", "q_mean",
+                                     "certified_share", "false_safe_share", "worst_safe_rate"};
+    std::vector<std::string> row = {std::to_string(steps_), std::to_string(agents_->updates()),
+                                    Progress::num(gamma_, 6), Progress::num(last_.critic_loss),
+                                    Progress::num(last_.fallback_loss), Progress::num(last_.adversary_loss),
+                                    Progress::num(last_.alpha_c), Progress::num(last_.alpha_d),
+                                    Progress::num(last_.q_mean), Progress::num(r.certified),
+                                    Progress::num(r.false_safe), Progress::num(r.worst_safe)};
+    double lb_min = 1;
+    for (auto& [name, v] : r.safe_by) {
+      if (name == "leaderboard") lb_min = std::min(lb_min, v);
+      else {
+        head.push_back("safe_vs_" + name);
+        row.push_back(Progress::num(v));
+      }
+    }
+    head.insert(head.end(), {"safe_vs_leaderboard_min", "kept", "best_certified_share"});
+    row.insert(row.end(), {Progress::num(lb_min), keep ? "1" : "0", Progress::num(best_.certified)});
+    CsvAppender(dir_ + "/synth.csv", head).row(row);
+    std::string lb = csv_line({"step", "safe_rate_against"});
+    for (auto& m : leaderboard_) lb += csv_line({std::to_string(m.step), Progress::num(m.score)});
+    write_file_atomic(dir_ + "/leaderboard.csv", lb);
+  }
+
+  void export_filter() {
+    auto nets = agents_->export_networks(game_->meta());
+    std::string extra = "# kept at env step " + std::to_string(steps_) + ": certified share " +
+                        Progress::num(best_.certified) + ", false-safe share " +
+                        Progress::num(best_.false_safe) + ", worst-case safe rate " +
+                        Progress::num(best_.worst_safe) + "\n";
+    const std::string tmp = dir_ + "/filter.tmp", out = dir_ + "/filter";
+    fs::remove_all(tmp);
+    nets->save(tmp, extra);
+    fs::remove_all(out);
+    fs::rename(tmp, out);
+  }
+
+  SynthesisSummary finish() {
+    SynthesisSummary sum;
+    sum.env_steps = steps_;
+    sum.updates = agents_->updates();
+    sum.evaluations = evaluations_;
+    sum.seconds = elapsed_;
+    sum.certified_share = best_.certified;
+    sum.false_safe_share = best_.false_safe;
+    sum.worst_safe_rate = best_.worst_safe;
+    sum.filter_dir = dir_ + "/filter";
+    sum.complete = true;
+    nlohmann::json j = {{"env_steps", steps_}, {"updates", sum.updates}, {"evaluations", evaluations_},
+                        {"seconds", elapsed_}, {"certified_share", best_.certified},
+                        {"false_safe_share", best_.false_safe}, {"worst_safe_rate", best_.worst_safe},
+                        {"robot", game_->meta().robot}, {"opponent", game_->meta().opponent}};
+    write_file_atomic(dir_ + "/synthesis.json", j.dump(2) + "\n");
+    return sum;
+  }
+
+  void save_state() {
+    nn::Checkpoint ck;
+    ck.put_text("config_hash", config::hash_text(s_.config_yaml));
+    ck.put_i64("head", std::vector<int64_t>{steps_, next_eval_, evaluations_, stale_, kept_any_,
+                                            gamma_index_});
+    ck.put_f64("best", std::vector<double>{best_.certified, best_.false_safe, best_.worst_safe, elapsed_});
+    agents_->save(ck, "agents");
+    replay_->save(ck, "replay");
+    nn::save_rng(ck, "rng", rng_);
+    nn::save_rng(ck, "rng_update", rng_update_);
+    ck.put_i64("leaderboard/n", std::vector<int64_t>{int64_t(leaderboard_.size())});
+    for (size_t k = 0; k < leaderboard_.size(); ++k) {
+      std::string q = "leaderboard/" + std::to_string(k);
+      ck.put_f64(q + "/score", std::vector<double>{leaderboard_[k].score, double(leaderboard_[k].step)});
+      nn::save_mlp(ck, q + "/adversary", leaderboard_[k].nets->adversary);
+      nn::save_normalizer(ck, q + "/obs_norm", leaderboard_[k].nets->norm);
+    }
+    BlobWriter w;
+    for (int i = 0; i < game_->num_envs(); ++i) {
+      w.put<int32_t>(member_[size_t(i)]);
+      std::string e = game_->vec().env(i).snapshot();
+      w.put<uint64_t>(e.size());
+      w.put_array(e.data(), e.size());
+    }
+    ck.put_text("envs", w.bytes());
+    ck.save(dir_ + "/state.ckpt");
+  }
+
+  void resume() {
+    const std::string path = dir_ + "/state.ckpt";
+    auto ck = nn::Checkpoint::load(path);
+    if (ck.text("config_hash") != config::hash_text(s_.config_yaml))
+      throw InputError(path + ": the run was started with another configuration; resume with the "
+                       "same settings or use a new --out");
+    auto h = ck.i64("head");
+    steps_ = h.at(0);
+    next_eval_ = h.at(1);
+    evaluations_ = h.at(2);
+    stale_ = int(h.at(3));
+    kept_any_ = h.at(4) != 0;
+    gamma_index_ = int(h.at(5));
+    auto b = ck.f64("best");
+    best_.certified = b.at(0);
+    best_.false_safe = b.at(1);
+    best_.worst_safe = b.at(2);
+    elapsed_ = b.at(3);
+    agents_->load(ck, "agents");
+    replay_->load(ck, "replay");
+    nn::load_rng(ck, "rng", rng_);
+    nn::load_rng(ck, "rng_update", rng_update_);
+    leaderboard_.clear();
+    const int64_t n = ck.i64("leaderboard/n").at(0);
+    for (int64_t k = 0; k < n; ++k) {
+      std::string q = "leaderboard/" + std::to_string(k);
+      AdversarySnapshot m;
+      auto sc = ck.f64(q + "/score");
+      m.score = sc.at(0);
+      m.step = int64_t(sc.at(1));
+      m.nets = agents_->export_networks(game_->meta());
+      m.nets->adversary = nn::make_mlp(ck, q + "/adversary");
+      m.nets->norm = nn::make_normalizer(ck, q + "/obs_norm", O_);
+      leaderboard_.push_back(std::move(m));
+    }
+    std::string envs = ck.text("envs");
+    BlobReader r(envs);
+    for (int i = 0; i < game_->num_envs(); ++i) {
+      member_[size_t(i)] = r.get<int32_t>();
+      uint64_t len = r.get<uint64_t>();
+      std::string e(len, '\0');
+      r.get_array(e.data(), len);
+      game_->vec().env(i).restore(e);
+    }
+    game_->vec().refresh_observations();
+    std::fprintf(stderr, "resuming %s at step %lld\n", dir_.c_str(), (long long)steps_);
+  }
+
+  const SynthesisSetup& s_;
+  const SynthesisConfig& c_;
+  std::string dir_;
+  ThreadPool pool_;
+  std::unique_ptr<SafetyGame> game_, eval_;
+  std::unique_ptr<SafetyAgents> agents_;
+  std::unique_ptr<ReplayBuffer> replay_;
+  std::vector<StartState> eval_states_;
+  std::vector<AdversarySnapshot> leaderboard_;
+  std::vector<int> member_;
+  Rng rng_, rng_update_;
+  nn::Mlp::Workspace ws_;
+  SacStats last_;
+  EvalResult best_, last_eval_;
+  int O_ = 0, A_ = 0, D_ = 0, stale_ = 0, gamma_index_ = -1;
+  int64_t steps_ = 0, next_eval_ = 0, evaluations_ = 0;
+  bool kept_any_ = false;
+  double gamma_ = 0.99, elapsed_ = 0;
+};
+
+}  // namespace
+
+SynthesisSummary synthesize(const SynthesisSetup& setup) {
+  Synthesizer s(setup);
+  return s.run();
+}
+
+}  // namespace s2c::synthesis
