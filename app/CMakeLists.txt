@@ -1,4 +1,4 @@
-add_executable(s2c main.cpp commands.cpp cmd_config.cpp cmd_sim.cpp cmd_train.cpp cmd_synthesize.cpp cmd_filter_eval.cpp cmd_report.cpp cmd_trials.cpp)
+add_executable(s2c main.cpp commands.cpp cmd_config.cpp cmd_sim.cpp cmd_train.cpp cmd_synthesize.cpp cmd_filter_eval.cpp cmd_experiment.cpp cmd_report.cpp cmd_trials.cpp)
 target_link_libraries(s2c PRIVATE s2c_backend s2c_training s2c_hardware s2c_ui CLI11::CLI11)
 target_sources(s2c PRIVATE cmd_go2_bridge.cpp cmd_go2_sim_port.cpp)  # Go2 driver (hardware/go2)
 # `s2c bench`: Google Benchmark suites, one app/bench_NAME.cpp each (listed here and in cmd_bench.cpp).

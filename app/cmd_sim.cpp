@@ -12,6 +12,7 @@
 #include "backend/base/fileio.h"
 #include "backend/base/thread_pool.h"
 #include "backend/sim/controllers.h"
+#include "backend/sim/trajectory.h"
 #include "backend/sim/vec_env.h"
 #include "backend/sim/world.h"
 
@@ -60,29 +61,9 @@ void run_sim(const SimOptions& o) {
               c.sim.player1.c_str(), names[1].c_str(), o.episodes, (long long)o.seed, n,
               pool.size());
 
-  std::unique_ptr<CsvAppender> rec;
+  std::unique_ptr<sim::TrajectoryCsv> rec;
   std::array<int, 2> A = {ve.action_dim(0), ve.action_dim(1)};
-  if (!o.record.empty()) {
-    std::vector<std::string> h = {"episode", "step", "t"};
-    for (int p = 0; p < 2; ++p)
-      for (auto f : {"x", "y", "yaw", "vx", "vy", "cos_tilt", "height", "g_solo", "g_coupled",
-                     "g_total"})
-        h.push_back("p" + std::to_string(p) + "_" + f);
-    h.push_back("hull_distance");
-    for (int p = 0; p < 2; ++p)
-      for (int k = 0; k < A[p]; ++k) h.push_back("a" + std::to_string(p) + "_" + std::to_string(k));
-    h.push_back("event");
-    // Appended for `s2c render --trajectory`: orientation and joint angles
-    // (to pose a go2), then the game and the player models.
-    for (int p = 0; p < 2; ++p) {
-      for (auto f : {"qw", "qx", "qy", "qz"}) h.push_back("p" + std::to_string(p) + "_" + f);
-      for (int k = 0; k < world->robot(p).joint_dim(); ++k)
-        h.push_back("p" + std::to_string(p) + "_j" + std::to_string(k));
-    }
-    for (auto f : {"game", "p0_model", "p1_model"}) h.push_back(f);
-    if (file_exists(o.record)) std::remove(o.record.c_str());
-    rec = std::make_unique<CsvAppender>(o.record, h);
-  }
+  if (!o.record.empty()) rec = std::make_unique<sim::TrajectoryCsv>(o.record, *world, false);
 
   std::array<std::vector<float>, 2> act = {std::vector<float>(size_t(n) * A[0]),
                                            std::vector<float>(size_t(n) * A[1])};
@@ -93,35 +74,10 @@ void run_sim(const SimOptions& o) {
     ve.step({act[0].data(), act[1].data()});
     for (int p = 0; p < 2; ++p) ctl[p]->after_step(ve);
     if (rec && rec_episode < o.episodes) {
-      const sim::Env& e = ve.env(0);
-      bool ended = ve.done()[0];
-      // After an auto-reset env 0 already shows the next episode: log the last
-      // step of a finished episode from its summary instead of its new state.
-      std::vector<std::string> row = {std::to_string(rec_episode),
-                                      std::to_string(ended ? ve.finished()[0].second.steps
-                                                           : e.step_count()),
-                                      ""};
-      row[2] = std::to_string(std::stod(row[1]) * c.game.control_dt);
-      const auto& m = e.report().margins;
-      for (int p = 0; p < 2; ++p) {
-        const auto& s = e.player(p);
-        for (double v : {s.pos.x, s.pos.y, s.yaw, s.vel.x, s.vel.y, s.cos_tilt, s.height,
-                         m.solo[p].solo(), m.coupled[p], m.total[p]})
-          row.push_back(ended ? "" : std::to_string(v));
-      }
-      row.push_back(ended ? "" : std::to_string(m.hull_distance));
-      for (int p = 0; p < 2; ++p)
-        for (int k = 0; k < A[p]; ++k) row.push_back(std::to_string(ve.executed(p)[k]));
-      row.push_back(ended ? game::cause_name(ve.finished()[0].second.verdict.cause) : "");
-      for (int p = 0; p < 2; ++p) {
-        const auto& ms = e.measurement(p);
-        for (double q : ms.quat) row.push_back(ended ? "" : std::to_string(q));
-        for (int k = 0; k < world->robot(p).joint_dim(); ++k)
-          row.push_back(ended || size_t(k) >= ms.q.size() ? "" : std::to_string(ms.q[size_t(k)]));
-      }
-      for (const std::string& f : {c.game.variant, c.sim.player0, c.sim.player1}) row.push_back(f);
-      rec->row(row);
-      if (ended) ++rec_episode;
+      // After an auto-reset game 0 already shows the next episode: a finished
+      // episode gets its end row from the summary instead.
+      if (ve.done()[0]) rec->end(rec_episode++, ve.finished()[0].second);
+      else rec->step(rec_episode, ve.env(0), ve.executed(0), ve.executed(1));
     }
     for (auto& [i, s] : ve.finished())
       if (int(done.size()) < o.episodes) done.push_back(s);

@@ -17,6 +17,7 @@ void add_sim_command(CLI::App& app);
 void add_train_command(CLI::App& app);
 void add_synthesize_command(CLI::App& app);
 void add_filter_eval_command(CLI::App& app);
+void add_experiment_command(CLI::App& app);
 void add_report_command(CLI::App& app);
 void add_go2_bridge_command(CLI::App& app);
 void add_go2_sim_port_command(CLI::App& app);
@@ -32,6 +33,7 @@ void add_all_commands(CLI::App& app) {
   add_sim_command(app);
   add_synthesize_command(app);
   add_filter_eval_command(app);
+  add_experiment_command(app);
   add_train_command(app);
   add_config_command(app);
   add_report_command(app);

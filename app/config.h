@@ -8,6 +8,7 @@
 #include "backend/game/rules.h"
 #include "backend/filter/filter.h"
 #include "backend/sim/config.h"
+#include "training/experiment/config.h"
 #include "training/ppo/config.h"
 #include "training/synthesis/config.h"
 #include "hardware/go2/config.h"
@@ -23,6 +24,7 @@ struct Config {
   synthesis::SynthesisConfig synthesis;
   filter::FilterParams filter;
   ppo::TrainConfig train;
+  experiment::ExperimentConfig experiment;
   go2::Go2BridgeConfig go2_bridge;
   console::ConsoleConfig console;
   twin::TwinConfig twin;
@@ -33,6 +35,7 @@ struct Config {
     config::section(v, "synthesis", synthesis, "stage 1: robust safety filter synthesis (adversarial SAC)");
     config::section(v, "filter", filter, "the deployed safety filter (stage 2, tournament, console)");
     config::section(v, "train", train, "stage 2: IPPO task policies and safe-RL baselines");
+    config::section(v, "experiment", experiment, "the paper's experiment: methods, seeds, tournament, report");
     config::section(v, "go2_bridge", go2_bridge, "Unitree Go2 low-level driver and its sim port");
     config::section(v, "console", console, "the live console: rounds at the control rate over LCM");
     config::section(v, "twin", twin, "the simulated twin: robot, trackers and human over LCM");

@@ -1,6 +1,6 @@
 # MuJoCo worlds from assets/, robot models, observations, vectorized environments.
 add_library(s2c_sim STATIC
-  world.cpp observation.cpp env.cpp vec_env.cpp scripted.cpp controllers.cpp
+  world.cpp observation.cpp env.cpp vec_env.cpp scripted.cpp controllers.cpp trajectory.cpp
   robots/registry.cpp robots/planar_body.cpp
   robots/go2/go2.cpp robots/planar/planar.cpp robots/human/human.cpp)
 find_package(tinyxml2 QUIET)

@@ -73,11 +73,15 @@ std::vector<GameResult> play(std::shared_ptr<const sim::World> world, const Play
       if (scripted[p]) scripted[p]->after_step(ve);
     if (opt.observer)
       for (int i = 0; i < n; ++i)
-        if (game[size_t(i)] >= 0 && !ve.done()[i]) opt.observer(game[size_t(i)], ve.env(i));
+        if (game[size_t(i)] >= 0 && !ve.done()[i])
+          opt.observer(game[size_t(i)], ve.env(i), ve.executed(0) + size_t(i) * ve.action_dim(0),
+                       ve.executed(1) + size_t(i) * ve.action_dim(1),
+                       hooks[0] ? &hooks[0]->last(i) : nullptr);
     for (const auto& [i, sum] : ve.finished()) {
       int g = game[size_t(i)];
       if (g < 0) continue;
       out[size_t(g)] = GameResult{g, derive_seed(opt.seed, 0x6A3E, uint64_t(g)), sum};
+      if (opt.on_end) opt.on_end(g, sum);
       ++done;
       start(i);
     }

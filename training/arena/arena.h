@@ -33,8 +33,12 @@ struct GameResult {
   sim::EpisodeSummary summary;
 };
 
-// Called after every control step of game `game` (for recording a trajectory).
-using StepObserver = std::function<void(int game, const sim::Env& env)>;
+// Called after every control step of game `game` (for recording a
+// trajectory): the game's state, the executed actions of both seats, and seat
+// 0's filter decision (null when seat 0 is unfiltered).
+using StepObserver = std::function<void(int game, const sim::Env& env, const float* executed0,
+                                        const float* executed1, const filter::Decision* decision0)>;
+using EndObserver = std::function<void(int game, const sim::EpisodeSummary& summary)>;
 
 struct MatchOptions {
   int games = 10;
@@ -42,6 +46,7 @@ struct MatchOptions {
   int parallel = 32;   // games simulated at once
   sim::EnvOptions env;
   StepObserver observer;  // optional; called from the calling thread
+  EndObserver on_end;     // optional; when a game ends
 };
 
 std::vector<GameResult> play(std::shared_ptr<const sim::World> world, const Player& seat0,

@@ -146,9 +146,10 @@ class Trainer {
       throw InputError("config: train.filter is empty: method s2c trains inside a stage-1 filter "
                        "(run `s2c synthesize` first and pass --filter DIR)");
     for (int p = 0; p < 2; ++p) {
+      // The filter must be the ego's (robot, observation layout); its adversary
+      // may model the opponent with another motion model (synthesis.opponent_model).
       filter::FilterMeta want;
       want.robot = s_.sim.player(p);
-      want.opponent = s_.sim.player(1 - p);
       want.obs_dim = ve_->filter_obs_dim(p);
       want.act_dim = ve_->action_dim(p);
       std::shared_ptr<const filter::SafetyFilter> f = filter::load_filter(dir, s_.filter, want);

@@ -1,0 +1,77 @@
+// `s2c experiment`: the paper's experiment end to end (training/experiment),
+// then one S2C game rendered to video (ui/).
+#include <cstdio>
+#include <filesystem>
+
+#include "app/commands.h"
+#include "app/config.h"
+#include "backend/base/error.h"
+#include "backend/base/progress.h"
+#include "training/experiment/experiment.h"
+#include "ui/replay.h"
+
+namespace s2c::app {
+namespace {
+
+struct ExperimentOptions {
+  ConfigOptions cfg;
+  std::string out;
+  bool quiet = false, no_video = false;
+  std::string command;
+};
+
+void run_experiment_command(const ExperimentOptions& o) {
+  Config c;
+  load_config(o.cfg, c);
+  if (o.out.empty()) throw InputError("--out: an output folder is required");
+  Progress::set_quiet(o.quiet);
+  experiment::ExperimentSetup s;
+  s.game = c.game;
+  s.sim = c.sim;
+  s.synthesis = c.synthesis;
+  s.filter = c.filter;
+  s.train = c.train;
+  s.experiment = c.experiment;
+  s.out_dir = o.out;
+  s.config_yaml = config::to_yaml(c, "s2c experiment: resolved configuration");
+  s.command = "s2c experiment" + (o.cfg.file.empty() ? std::string() : " --config " + o.cfg.file) +
+              " --out " + o.out;
+  auto r = experiment::run_experiment(s);
+  std::vector<std::string> videos;
+  if (c.experiment.render && !o.no_video)
+    for (const auto& csv : r.trajectories) {
+      ui::RenderOptions ro;
+      ro.rules = c.game;
+      ro.sim = c.sim;
+      ro.ui = c.ui;
+      ro.width = 960;
+      ro.height = 540;
+      ro.method = "S2C";
+      std::string mp4 = std::filesystem::path(csv).replace_extension(".mp4").string();
+      ui::render_trajectory_video(csv, mp4, ro);
+      videos.push_back(mp4);
+    }
+  std::printf("\nexperiment finished in %s\n", Progress::duration(r.seconds).c_str());
+  for (auto& st : r.stages)
+    std::printf("  %-44s %9s%s\n", st.stage.c_str(), Progress::duration(st.seconds).c_str(),
+                st.cached ? "  (cached)" : "");
+  std::printf("\n  report: %s/report.md\n", r.report_dir.c_str());
+  for (auto& d : r.deploy_dirs) std::printf("  console deploy folder: %s\n", d.c_str());
+  for (auto& v : videos) std::printf("  video of an S2C game: %s\n", v.c_str());
+}
+
+}  // namespace
+
+void add_experiment_command(CLI::App& app) {
+  static ExperimentOptions o;
+  auto* cmd = app.add_subcommand(
+      "experiment",
+      "The paper's experiment: filter, S2C and baselines x seeds, tournament, Elo, report, video");
+  add_config_options(cmd, o.cfg, "the experiment (assets/experiments/*.yaml)");
+  cmd->add_option("--out", o.out, "run folder (stages are cached there; rerun to resume)")->required();
+  cmd->add_flag("--quiet", o.quiet, "no progress lines");
+  cmd->add_flag("--no-video", o.no_video, "skip rendering the S2C game");
+  cmd->callback([] { run_experiment_command(o); });
+}
+
+}  // namespace s2c::app

@@ -1,0 +1,1 @@
+target_sources(s2c_training PRIVATE experiment.cpp)

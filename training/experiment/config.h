@@ -1,0 +1,42 @@
+// The paper's experiment in one command (config section `experiment`): which
+// games, methods, filtered variants and seeds; tournament size; outputs.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "backend/base/config.h"
+
+namespace s2c::experiment {
+
+struct ExperimentConfig {
+  std::string title = "S2C experiment";
+  std::vector<std::string> variants{"symmetric"};              // games to run
+  std::vector<std::string> methods{"s2c", "et", "nom", "cpo", "lag"};
+  std::vector<std::string> filtered{"et", "nom", "cpo", "lag"};  // baselines also deployed behind the filter
+  std::vector<int> seeds{1};
+  int games_per_cell = 10;        // games per (player pair, seat)
+  int64_t tournament_seed = 7;    // seeds the start states, the same for every pairing
+  int parallel_games = 32;        // games simulated at once in the tournament
+  int bootstrap = 500;            // Elo bootstrap replicates
+  bool figures = true;            // PNG figures (needs gnuplot)
+  bool render = true;             // render one S2C game to video
+  bool deploy = true;             // write a console deploy folder per game
+  void visit(config::Visitor& v) {
+    v.value("title", title, {}, "report title");
+    v.value("variants", variants, {"symmetric", "asymmetric"}, "games to run (the game section's layouts)");
+    v.value("methods", methods, {"s2c", "et", "nom", "cpo", "lag"}, "methods trained in stage 2");
+    v.value("filtered", filtered, {"et", "nom", "cpo", "lag"},
+            "baselines also deployed behind the S2C filter (the dagger variants)");
+    v.value("seeds", seeds, 0, 1 << 30, "training seeds of every method");
+    v.value("games_per_cell", games_per_cell, 1, 1 << 20, "tournament games per (pair, seat)");
+    v.value("tournament_seed", tournament_seed, int64_t(0), int64_t(1) << 62, "seed of the start states");
+    v.value("parallel_games", parallel_games, 1, 1 << 16, "tournament games simulated at once");
+    v.value("bootstrap", bootstrap, 0, 1 << 20, "Elo bootstrap replicates");
+    v.value("figures", figures, "write PNG figures (gnuplot)");
+    v.value("render", render, "render one S2C tournament game to MP4");
+    v.value("deploy", deploy, "write a console deploy folder per game");
+  }
+};
+
+}  // namespace s2c::experiment
