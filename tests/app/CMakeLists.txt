@@ -2,3 +2,13 @@
 s2c_add_test(test_cli SOURCES test_cli_sim.cpp LIBS s2c_base LABELS e2e)
 target_compile_definitions(test_cli PRIVATE S2C_EXE="$<TARGET_FILE:s2c>")
 add_dependencies(test_cli s2c)
+
+# The whole pipeline on the CI-sized config (minutes): a complete, consistent report.
+s2c_add_test(test_cli_experiment SOURCES test_cli_experiment.cpp LIBS s2c_training LABELS "e2e;slow" TIMEOUT 1200)
+target_compile_definitions(test_cli_experiment PRIVATE S2C_EXE="$<TARGET_FILE:s2c>")
+add_dependencies(test_cli_experiment s2c)
+
+# Training, synthesis and filter-eval from the command line: outputs and bad input.
+s2c_add_test(test_cli_train SOURCES test_cli_train.cpp LIBS s2c_base LABELS e2e TIMEOUT 600)
+target_compile_definitions(test_cli_train PRIVATE S2C_EXE="$<TARGET_FILE:s2c>")
+add_dependencies(test_cli_train s2c)

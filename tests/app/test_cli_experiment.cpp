@@ -1,0 +1,72 @@
+// `s2c experiment` on symmetric-planar-quick: every stage runs, the report is
+// complete and consistent (every cell filled, rates in range, Elo finite), a
+// rerun is served from the cache, and the video and deploy folder exist.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "backend/base/csv.h"
+#include "backend/base/fileio.h"
+#include "tests/app/cli.h"
+#include "training/eval/games.h"
+
+namespace fs = std::filesystem;
+using s2c::test::run;
+
+TEST(Experiment, QuickConfigProducesACompleteConsistentReport) {
+  const std::string out = (fs::temp_directory_path() / "s2c_experiment_quick").string();
+  fs::remove_all(out);
+  const std::string cfg = std::string(S2C_SOURCE_DIR) + "/assets/experiments/symmetric-planar-quick.yaml";
+  auto r = run("experiment --quiet --config " + cfg + " --out " + out);
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("report: " + out + "/report/report.md"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("video of an S2C game"), std::string::npos) << r.out;
+
+  // Every (method, seed) against every other, both seats, n games each.
+  auto games = s2c::eval::read_games(out + "/tournament/symmetric/games.csv");
+  const int players = 9, n = 4;
+  EXPECT_EQ(int(games.size()), players * (players - 1) * n);
+  for (const auto& g : games) EXPECT_GT(g.steps, 0);
+
+  // table.csv: a row per method, every cell filled, rates in [0, 1], Elo finite.
+  auto rows = s2c::csv_parse(s2c::read_file(out + "/report/table.csv"));
+  ASSERT_GE(rows.size(), size_t(1 + players));
+  const auto& head = rows[0];
+  for (size_t r2 = 1; r2 < rows.size(); ++r2) {
+    ASSERT_EQ(rows[r2].size(), head.size());
+    for (size_t c = 0; c < head.size(); ++c) {
+      const std::string& h = head[c];
+      const std::string& v = rows[r2][c];
+      if (h.find("paper") != std::string::npos) continue;  // the paper has no † CPO Elo etc.
+      EXPECT_FALSE(v.empty()) << h << " row " << r2;
+      if (h.find("wr") != std::string::npos || h.find("sr") != std::string::npos ||
+          h.find("rate") != std::string::npos) {
+        double x = std::stod(v);
+        EXPECT_GE(x, 0.0) << h;
+        EXPECT_LE(x, 1.0) << h;
+      }
+      if (h.find("elo") != std::string::npos) {
+        EXPECT_TRUE(std::isfinite(std::stod(v))) << h;
+      }
+    }
+  }
+  const std::string md = s2c::read_file(out + "/report/report.md");
+  for (const char* section : {"## Setup", "Table I", "### Elo", "exploitability"})
+    EXPECT_NE(md.find(section), std::string::npos) << section;
+  for (const char* fig : {"winrate_matrix", "elo", "exploitability", "pareto", "training_curves"})
+    EXPECT_GT(fs::file_size(out + "/report/figures/" + std::string(fig) + "_symmetric.png"), 5000u) << fig;
+  EXPECT_GT(fs::file_size(out + "/videos/s2c_symmetric.mp4"), 10000u);
+  EXPECT_TRUE(fs::exists(out + "/deploy/symmetric/manifest.json"));
+  EXPECT_TRUE(fs::exists(out + "/deploy/symmetric/filter/networks.ckpt"));
+
+  // A rerun is served from the cache, and gives the same games.
+  const std::string before = s2c::read_file(out + "/tournament/symmetric/games.csv");
+  r = run("experiment --quiet --no-video --config " + cfg + " --out " + out);
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("(cached)"), std::string::npos);
+  int cached = 0;
+  for (size_t p = r.out.find("(cached)"); p != std::string::npos; p = r.out.find("(cached)", p + 1)) ++cached;
+  EXPECT_EQ(cached, 7) << r.out;  // stage 1, five stage-2 runs, the tournament
+  EXPECT_EQ(s2c::read_file(out + "/tournament/symmetric/games.csv"), before);
+}
