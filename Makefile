@@ -21,12 +21,14 @@ build: configure
 test: build
 	@cd $(BUILD) && ctest --output-on-failure -j$(JOBS) --timeout 900
 
+# The main job on the shipped demo config: the filter, S2C and the baselines,
+# the tournament, the report and a video of one S2C game (minutes).
 demo: build
-	@$(BUILD)/app/s2c demo
+	@$(BUILD)/app/s2c experiment --config assets/experiments/demo-planar.yaml --out runs/demo
 
 # Benchmarks (not part of the tests): see docs/BENCHMARKS.md.
 bench: build
-	@$(BUILD)/app/s2c bench env && $(BUILD)/app/s2c bench nn
+	@for b in env nn filter console render; do $(BUILD)/app/s2c bench $$b || exit 1; done
 
 # ASan + UBSan build and tests in build-asan/.
 asan:
