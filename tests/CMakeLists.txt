@@ -13,7 +13,11 @@ function(s2c_add_test name)
   if(NOT T_TIMEOUT)
     set(T_TIMEOUT 300)
   endif()
-  gtest_discover_tests(${name} PROPERTIES LABELS "${T_LABELS}" TIMEOUT ${T_TIMEOUT}
+  # gtest_discover_tests cannot pass a list as one property value: several
+  # labels become one ("e2e-slow"); `ctest -L` takes a regex, so -L slow and
+  # -L e2e both still select it.
+  string(REPLACE ";" "-" labels "${T_LABELS}")
+  gtest_discover_tests(${name} PROPERTIES LABELS "${labels}" TIMEOUT ${T_TIMEOUT}
                        DISCOVERY_TIMEOUT 60)
 endfunction()
 
