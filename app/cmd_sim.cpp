@@ -12,8 +12,12 @@
 #include "backend/base/fileio.h"
 #include "backend/base/thread_pool.h"
 #include "backend/sim/controllers.h"
+#include "backend/filter/learned.h"
+#include "backend/nn/checkpoint.h"
+#include "backend/policy/task_policy.h"
+#include "backend/sim/observation.h"
 #include "backend/sim/trajectory.h"
-#include "backend/sim/vec_env.h"
+#include "training/arena/arena.h"
 #include "backend/sim/world.h"
 
 namespace s2c::app {
@@ -22,6 +26,8 @@ namespace {
 struct SimOptions {
   ConfigOptions cfg;
   std::string game, robot, opponent, policy = "scripted", strategy0, strategy1, record, dump_xml;
+  std::string policy0, policy1, filter_dir;
+  std::array<bool, 2> filtered{false, false};
   int episodes = 20, envs = 8, threads = 0;
   int64_t seed = 1;
 };
@@ -40,48 +46,66 @@ void run_sim(const SimOptions& o) {
   load_config(o.cfg, c, flags);
   if (o.episodes < 1) throw_input("--episodes", "episodes", std::to_string(o.episodes), "expected >= 1");
   if (o.envs < 1) throw_input("--envs", "envs", std::to_string(o.envs), "expected >= 1");
+  if ((o.filtered[0] || o.filtered[1]) && o.filter_dir.empty())
+    throw_input("--filtered0/--filtered1", "--filter", "", "a filtered seat needs the filter folder");
 
   auto world = sim::World::build(c.sim, c.game);
   if (!o.dump_xml.empty()) write_file_atomic(o.dump_xml, world->xml());
   ThreadPool pool(o.threads);
+
+  // Each seat: a trained policy (optionally behind the filter) or a script.
+  std::array<arena::Player, 2> seat;
+  std::array<std::string, 2> names;
+  for (int p = 0; p < 2; ++p) {
+    const std::string& file = p == 0 ? o.policy0 : o.policy1;
+    if (!file.empty()) {
+      auto ck = nn::Checkpoint::load(file);
+      auto pol = std::make_shared<policy::TaskPolicy>(policy::TaskPolicy::load(ck, "seat" + std::to_string(p)));
+      policy::PolicyMeta want;
+      want.robot = c.sim.player(p);
+      want.variant = c.game.variant;
+      want.player = p;
+      want.obs_dim = sim::policy_obs_dim(world->robot(p));
+      want.act_dim = world->robot(p).action_dim();
+      pol->check_compatible(want, file);
+      seat[p].policy = pol;
+      names[p] = pol->meta().method + " policy";
+    } else {
+      std::string s = p == 0 ? o.strategy0 : o.strategy1;
+      if (s.empty()) s = o.policy == "random" ? "random" : sim::default_strategy(c.game, p);
+      seat[p].scripted = s;
+      names[p] = s;
+    }
+    if (o.filtered[p]) {
+      filter::FilterMeta want;
+      want.robot = c.sim.player(p);
+      seat[p].filter = filter::load_filter(o.filter_dir, c.filter, want);
+      names[p] += " + " + c.filter.kind;
+    }
+  }
   // A recording holds exactly the episodes counted: play them one after another.
   const int n = o.record.empty() ? std::min(o.envs, o.episodes) : 1;
-  sim::VecEnv ve(world, n, uint64_t(o.seed), &pool);
-
-  std::array<std::string, 2> names;
-  std::array<std::unique_ptr<sim::Controller>, 2> ctl;
-  for (int p = 0; p < 2; ++p) {
-    std::string s = p == 0 ? o.strategy0 : o.strategy1;
-    if (s.empty()) s = o.policy == "random" ? "random" : sim::default_strategy(c.game, p);
-    names[p] = s;
-    ctl[p] = sim::make_controller(s, n, derive_seed(uint64_t(o.seed), 0xC7, p));
-  }
   std::printf("s2c sim: %s game, %s (%s) vs %s (%s), %d episodes, seed %lld, %d games on %d threads\n",
               c.game.variant.c_str(), c.sim.player0.c_str(), names[0].c_str(),
               c.sim.player1.c_str(), names[1].c_str(), o.episodes, (long long)o.seed, n,
               pool.size());
 
+  arena::MatchOptions mo;
+  mo.games = o.episodes;
+  mo.seed = uint64_t(o.seed);
+  mo.parallel = n;
   std::unique_ptr<sim::TrajectoryCsv> rec;
-  std::array<int, 2> A = {ve.action_dim(0), ve.action_dim(1)};
-  if (!o.record.empty()) rec = std::make_unique<sim::TrajectoryCsv>(o.record, *world, false);
-
-  std::array<std::vector<float>, 2> act = {std::vector<float>(size_t(n) * A[0]),
-                                           std::vector<float>(size_t(n) * A[1])};
-  std::vector<sim::EpisodeSummary> done;
-  int rec_episode = 0;
-  while (int(done.size()) < o.episodes) {
-    for (int p = 0; p < 2; ++p) ctl[p]->act(ve, p, act[p].data());
-    ve.step({act[0].data(), act[1].data()});
-    for (int p = 0; p < 2; ++p) ctl[p]->after_step(ve);
-    if (rec && rec_episode < o.episodes) {
-      // After an auto-reset game 0 already shows the next episode: a finished
-      // episode gets its end row from the summary instead.
-      if (ve.done()[0]) rec->end(rec_episode++, ve.finished()[0].second);
-      else rec->step(rec_episode, ve.env(0), ve.executed(0), ve.executed(1));
-    }
-    for (auto& [i, s] : ve.finished())
-      if (int(done.size()) < o.episodes) done.push_back(s);
+  if (!o.record.empty()) {
+    rec = std::make_unique<sim::TrajectoryCsv>(o.record, *world, seat[0].filter != nullptr);
+    mo.observer = [&](int g, const sim::Env& env, const float* x0, const float* x1, const filter::Decision* d) {
+      sim::FilterColumns fc;
+      if (d) fc = {int(d->mode), d->q_hat, d->value, d->threshold, d->correction};
+      rec->step(g, env, x0, x1, d ? &fc : nullptr);
+    };
+    mo.on_end = [&](int g, const sim::EpisodeSummary& sum) { rec->end(g, sum); };
   }
+  std::vector<sim::EpisodeSummary> done;
+  for (auto& r : arena::play(world, seat[0], seat[1], mo, &pool)) done.push_back(r.summary);
 
   // Outcome counts by cause.
   std::map<std::string, int> count;
@@ -140,6 +164,11 @@ void add_sim_command(CLI::App& app) {
   cmd->add_option("--seed", o.seed, "random seed")->capture_default_str();
   cmd->add_option("--envs", o.envs, "games simulated in parallel")->capture_default_str();
   cmd->add_option("--threads", o.threads, "worker threads (0: one per core)")->capture_default_str();
+  cmd->add_option("--policy0", o.policy0, "player 0 plays this trained policy (a checkpoint with seat0, e.g. selected.ckpt)");
+  cmd->add_option("--policy1", o.policy1, "player 1 plays this trained policy (seat1 of the checkpoint)");
+  cmd->add_option("--filter", o.filter_dir, "stage-1 filter folder for the --filtered seats");
+  cmd->add_flag("--filtered0", o.filtered[0], "player 0 acts through the filter (config section filter)");
+  cmd->add_flag("--filtered1", o.filtered[1], "player 1 acts through the filter");
   cmd->add_option("--record", o.record,
                   "write the trajectory of every episode to this CSV (plays one game at a time)");
   cmd->add_option("--dump-xml", o.dump_xml, "write the assembled MJCF world to this file");

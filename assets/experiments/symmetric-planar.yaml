@@ -119,7 +119,7 @@ filter:
   eta: 0.2                                # Q-CBF: gradient step length [1e-04, 2]
   steps: 25                               # Q-CBF: gradient steps N [0, 1000]
   bisections: 12                          # Q-CBF: bisections M toward the proposal [0, 100]
-  epsilon: 0.2                            # shield: pass when Q^(x,u) > epsilon; qcbf: certify Q^(x,u) >= max(kappa V, epsilon) [-10, 10]
+  epsilon: 0.3                            # shield: pass when Q^(x,u) > epsilon; qcbf: certify Q^(x,u) >= max(kappa V, epsilon) [-10, 10]
   latch_window: 5                         # latched shield: median window (steps) [1, 100]
   latch_margin: 0.15                      # latched shield: hysteresis margin [0, 10]
   release_speed: 0.4                      # latched shield: release below this speed (m/s) [0, 10]
