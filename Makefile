@@ -34,8 +34,14 @@ bench: build
 asan:
 	@$(MAKE) test BUILD=build-asan CMAKE_FLAGS="-DS2C_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo"
 
-deb: build
-	@cd $(BUILD) && cpack -G DEB
+# Debian package (docs/PACKAGING.md): its own build folder, portable code (no
+# -march=native), installed under /usr so the compiled-in asset path is the
+# package's; no tests built. The .deb lands in $(DEB_BUILD)/.
+DEB_BUILD ?= build-deb
+deb:
+	@$(MAKE) --no-print-directory build BUILD=$(DEB_BUILD) \
+	  CMAKE_FLAGS="-DCMAKE_INSTALL_PREFIX=/usr -DS2C_NATIVE=OFF -DS2C_BUILD_TESTS=OFF $(CMAKE_FLAGS)"
+	@cd $(DEB_BUILD) && cpack -G DEB
 
 clean:
 	rm -rf $(BUILD) $(BUILD).configure.log
