@@ -48,5 +48,7 @@ struct BenchSuite {
 BenchSuite bench_nn();
 BenchSuite bench_render();
 BenchSuite bench_console();
+BenchSuite bench_env();
+BenchSuite bench_filter();
 
 }  // namespace s2c::app

@@ -20,6 +20,8 @@ const std::vector<BenchSuite (*)()> kSuites = {
     bench_nn,
     bench_render,
     bench_console,
+    bench_env,
+    bench_filter,
 };
 
 struct BenchFlags {
