@@ -4,7 +4,11 @@
 <mujoco model="touchdown">
   <compiler angle="radian" autolimits="true"/>
   <option timestep="0.005" cone="elliptic" impratio="100"/>
-  <size nconmax="200" njmax="600"/>
+  <!-- Small per-game memory: training runs thousands of games at once. A go2
+       pair uses about 5000 stack words, 10 contacts and 54 constraint rows
+       (measured over random play); these limits have 3 to 6 times that. Small
+       textures too: randomized games each hold a copy of the model. -->
+  <size nconmax="40" njmax="150" nstack="30000"/>
   <visual>
     <global offwidth="1920" offheight="1080"/>
     <headlight ambient="0.35 0.35 0.35" diffuse="0.6 0.6 0.6" specular="0.1 0.1 0.1"/>
@@ -12,9 +16,9 @@
   </visual>
   <asset>
     <texture name="sky" type="skybox" builtin="gradient" rgb1="0.55 0.65 0.8" rgb2="0.15 0.18 0.25"
-             width="256" height="256"/>
+             width="32" height="32"/>
     <texture name="turf" type="2d" builtin="checker" rgb1="0.20 0.42 0.22" rgb2="0.22 0.46 0.24"
-             width="512" height="512"/>
+             width="64" height="64"/>
     <material name="turf" texture="turf" texrepeat="8 8" reflectance="0.05"/>
     <material name="line" rgba="0.95 0.95 0.95 1"/>
     <material name="boundary" rgba="0.95 0.85 0.2 1"/>

@@ -1,6 +1,10 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+
+#include "backend/base/rng.h"
 
 #include "tests/sim/sim_fixtures.h"
 
@@ -81,4 +85,45 @@ TEST(Human, RespectsSpeedAndAccelerationLimits) {
   EXPECT_LE(max_acc, H.max_accel * 1.05);
   EXPECT_LE(max_speed, H.max_speed * 1.01);
   EXPECT_GT(max_speed, 0.3 * H.max_speed);
+}
+
+// assets/world/field.xml sizes each game's contact, constraint and stack
+// memory small (training runs thousands of games). Two Go2s driven at each
+// other with random joint actions, colliding, falling and lying tangled on
+// the turf must stay inside those limits: MuJoCo would otherwise drop
+// contacts silently (warnings) or abort (stack).
+TEST(Go2, PileUpStaysWithinTheModelsContactAndConstraintLimits) {
+  auto w = test::world("go2", "go2");
+  sim::EnvOptions o;
+  o.absorbing_violations = false;  // keep simulating after the fall
+  o.end_on_touchdown = false;
+  sim::Env env(w, 7, o);
+  s2c::Rng rng(3);
+  int max_con = 0, max_efc = 0, warnings[3] = {0, 0, 0};
+  for (int episode = 0; episode < 4; ++episode) {
+    env.reset_to({game::Pose2{0.0, 0.0, 0.0}, game::Pose2{0.45, 0.05, M_PI}},
+                 {game::Vec2{1.5, 0.0}, game::Vec2{-1.5, 0.0}});
+    std::vector<double> a0(12), a1(12);
+    for (int t = 0; t < 150 && !env.done(); ++t) {
+      for (auto& x : a0) x = rng.uniform(-1, 1);
+      for (auto& x : a1) x = rng.uniform(-1, 1);
+      if (t % 30 == 0) env.robot(t / 30 % 2).push(0, 500, 10);
+      env.step({a0.data(), a1.data()});
+      max_con = std::max(max_con, env.data()->ncon);
+      max_efc = std::max(max_efc, env.data()->nefc);
+    }
+    EXPECT_LT(env.player(0).cos_tilt + env.player(1).cos_tilt, 1.9) << "someone fell";
+    const mjData* d = env.data();  // (reset clears the warning counters)
+    warnings[0] += d->warning[mjWARN_CONTACTFULL].number;
+    warnings[1] += d->warning[mjWARN_CNSTRFULL].number;
+    warnings[2] += d->warning[mjWARN_BADQACC].number;
+  }
+  const mjData* d = env.data();
+  EXPECT_EQ(warnings[0], 0) << "max contacts " << max_con;
+  EXPECT_EQ(warnings[1], 0) << "max constraint rows " << max_efc;
+  EXPECT_EQ(warnings[2], 0);
+  EXPECT_GT(max_con, 8) << "the robots did touch the ground and each other";
+  std::printf("pile-up: max %d contacts of %d, %d constraint rows of %d, stack peak %d of %d\n",
+              max_con, w->model()->nconmax, max_efc, w->model()->njmax, int(d->maxuse_stack),
+              w->model()->nstack);
 }
