@@ -12,6 +12,7 @@
 #include "backend/base/error.h"
 #include "backend/base/fileio.h"
 #include "backend/base/hash.h"
+#include "backend/base/paths.h"
 #include "backend/base/progress.h"
 #include "backend/base/thread_pool.h"
 #include "backend/console/methods.h"
@@ -59,6 +60,18 @@ bool stage_matches(const std::string& dir, const std::string& hash) {
 }
 
 std::string file_sha(const std::string& path) { return sha256_hex(read_file(path)); }
+
+// The model files every stage simulates: a changed robot or field template
+// invalidates cached stages like a changed config key does.
+std::string model_assets_hash() {
+  std::vector<std::string> files = {asset_path("world/field.xml")};
+  for (const auto& f : fs::directory_iterator(asset_path("robots")))
+    if (f.path().extension() == ".xml") files.push_back(f.path().string());
+  std::sort(files.begin() + 1, files.end());
+  std::string all;
+  for (const auto& f : files) all += fs::path(f).filename().string() + "\n" + read_file(f);
+  return "models " + sha256_hex(all) + "\n";
+}
 
 struct Entry {
   eval::Player id;
@@ -122,7 +135,7 @@ class Experiment {
     ss.sim = s_.sim;
     ss.cfg = s_.synthesis;
     ss.out_dir = dir;
-    ss.config_yaml = "stage 1\n" + yaml(ss.rules) + yaml(ss.sim) + yaml(ss.cfg);
+    ss.config_yaml = "stage 1\n" + model_assets_hash() + yaml(ss.rules) + yaml(ss.sim) + yaml(ss.cfg);
     const std::string hash = sha256_hex(ss.config_yaml);
     bool cached = stage_matches(dir, hash) && file_exists(dir + "/synthesis.json");
     if (!cached) {
@@ -158,7 +171,7 @@ class Experiment {
         if (m != "nom") hashed.methods.nom = defaults.nom;
         if (m != "lag") hashed.methods.lag = defaults.lag;
         if (m != "cpo") hashed.methods.cpo = defaults.cpo;
-        std::string inputs = "stage 2\n" + yaml(ts.rules) + yaml(ts.sim) + yaml(hashed);
+        std::string inputs = "stage 2\n" + model_assets_hash() + yaml(ts.rules) + yaml(ts.sim) + yaml(hashed);
         if (m == "s2c") {
           inputs += "filter " + filter_hash_ + "\n" + yaml(s_.filter);
           ts.train.filter = filter_dir_;
@@ -225,7 +238,7 @@ class Experiment {
     auto players = pool(v);
     // The folder is keyed by the settings; each (pair, seat) job by the two
     // players' checkpoints too, so retraining one method redoes only its games.
-    const std::string settings = "tournament\n" + yaml(rules_for(v)) + yaml(s_.sim) + yaml(s_.filter) +
+    const std::string settings = "tournament\n" + model_assets_hash() + yaml(rules_for(v)) + yaml(s_.sim) + yaml(s_.filter) +
                                  "filter " + filter_hash_ + "\ngames " + std::to_string(e_.games_per_cell) +
                                  " seed " + std::to_string(e_.tournament_seed) + "\n";
     std::vector<std::string> player_key;
