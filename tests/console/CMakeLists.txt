@@ -3,16 +3,10 @@
 # with the twin in-process, the CLI (bad input, crash recovery after kill -9),
 # and console + twin as separate processes over udpm:// inside the network
 # namespace wrapper (label `lcm`).
-include(${PROJECT_SOURCE_DIR}/tests/tools/lcm-netns.cmake)
-
 s2c_add_test(test_console SOURCES test_console_unit.cpp test_console_live.cpp
              LIBS s2c_console s2c_hardware s2c_sim)
 
-s2c_add_test(test_console_cli SOURCES test_console_cli.cpp LIBS s2c_console s2c_comm s2c_trial LABELS e2e)
+s2c_add_test(test_console_cli SOURCES test_console_cli.cpp LIBS s2c_console s2c_comm s2c_trial LABELS e2e
+             NETNS ConsoleUdpm NETNS_TEST console_udpm_in_netns)
 target_compile_definitions(test_console_cli PRIVATE S2C_EXE="$<TARGET_FILE:s2c>")
 add_dependencies(test_console_cli s2c)
-
-add_test(NAME console_udpm_in_netns
-         COMMAND ${S2C_LCM_NETNS_EXE} -- $<TARGET_FILE:test_console_cli> --gtest_filter=ConsoleUdpm.*)
-set_tests_properties(console_udpm_in_netns PROPERTIES LABELS lcm TIMEOUT 180
-                     ENVIRONMENT S2C_REQUIRE_NETNS=1)

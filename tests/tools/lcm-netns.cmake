@@ -1,9 +1,8 @@
 # Where the LCM network-namespace wrapper lives, for tests of the real udpm://
-# transport (label `lcm`). Include it from any tests/*/CMakeLists.txt:
+# transport (label `lcm`). tests/CMakeLists.txt includes it; a test binary
+# names its suites that need the wrapper:
 #
-#   include(${PROJECT_SOURCE_DIR}/tests/tools/lcm-netns.cmake)
-#   add_test(NAME my_udpm COMMAND ${S2C_LCM_NETNS_EXE} -- $<TARGET_FILE:t> --gtest_filter=*Udpm*)
-#   set_tests_properties(my_udpm PROPERTIES LABELS lcm ENVIRONMENT S2C_REQUIRE_NETNS=1)
+#   s2c_add_test(t SOURCES ... NETNS MyUdpm NETNS_TEST my_udpm_in_netns)
 #
 # S2C_LCM_NETNS (cache) names the shared wrapper; when that file is missing
 # (a CI clone without ../shared) the project's own tests/tools/lcm-netns is used.

@@ -10,15 +10,10 @@ s2c_add_test(test_ui
   LIBS s2c_ui ${OpenCV_LIBS})
 target_include_directories(test_ui SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 
-s2c_add_test(test_ui_cli SOURCES test_cli_ui.cpp LIBS s2c_base ${OpenCV_LIBS} LABELS e2e)
+# UiLive: the console, the UI and s2c ctl as processes over udpm://, inside the
+# private network namespace (test ui_live_in_netns, label `lcm`).
+s2c_add_test(test_ui_cli SOURCES test_cli_ui.cpp LIBS s2c_base ${OpenCV_LIBS} LABELS e2e
+             NETNS UiLive NETNS_TEST ui_live_in_netns)
 target_include_directories(test_ui_cli SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_compile_definitions(test_ui_cli PRIVATE S2C_EXE="$<TARGET_FILE:s2c>")
 add_dependencies(test_ui_cli s2c)
-
-# The console, the UI and s2c ctl as processes over udpm://, inside the
-# private network namespace (label `lcm`; skipped outside it).
-include(${PROJECT_SOURCE_DIR}/tests/tools/lcm-netns.cmake)
-add_test(NAME ui_live_in_netns
-         COMMAND ${S2C_LCM_NETNS_EXE} -- $<TARGET_FILE:test_ui_cli> --gtest_filter=UiLive.*)
-set_tests_properties(ui_live_in_netns PROPERTIES LABELS lcm TIMEOUT 180
-                     ENVIRONMENT S2C_REQUIRE_NETNS=1)
