@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <limits>
 
 namespace s2c::game {
@@ -9,18 +10,20 @@ namespace {
 
 using Quad = std::array<Vec2, 4>;
 
-Quad corners(const PlacedHull& h) {
+// Corners of the hull's core rectangle; u = (cos yaw, sin yaw) its heading.
+Quad corners(const PlacedHull& h, Vec2 u) {
   Vec2 c = h.centre();
-  Vec2 ex = rotate({h.hull.half_length, 0}, h.yaw), ey = rotate({0, h.hull.half_width}, h.yaw);
+  Vec2 ex = u * h.hull.half_length, ey = Vec2{-u.y, u.x} * h.hull.half_width;
   return {c + ex + ey, c - ex + ey, c - ex - ey, c + ex - ey};
 }
 
-// Distance from point p to segment [a, b].
-double point_segment(Vec2 p, Vec2 a, Vec2 b) {
+// Squared distance from point p to segment [a, b].
+double point_segment_sq(Vec2 p, Vec2 a, Vec2 b) {
   Vec2 ab = b - a;
   double L2 = ab.dot(ab);
   double t = L2 > 0 ? std::clamp((p - a).dot(ab) / L2, 0.0, 1.0) : 0.0;
-  return (p - (a + ab * t)).norm();
+  Vec2 d = p - (a + ab * t);
+  return d.dot(d);
 }
 
 // Interval overlap of two point sets projected on axis n (unit or zero).
@@ -42,11 +45,13 @@ double overlap_on(const Quad& a, const Quad& b, Vec2 n) {
 }  // namespace
 
 double hull_signed_distance(const PlacedHull& a, const PlacedHull& b) {
-  Quad qa = corners(a), qb = corners(b);
+  // (The environment calls this every control step for every game: one
+  // sin/cos per body and one square root in all.)
+  const Vec2 ua{std::cos(a.yaw), std::sin(a.yaw)}, ub{std::cos(b.yaw), std::sin(b.yaw)};
+  Quad qa = corners(a, ua), qb = corners(b, ub);
   double radii = a.hull.radius + b.hull.radius;
   // Separating-axis test on the four edge normals (rectangles: two per body).
-  Vec2 axes[4] = {rotate({1, 0}, a.yaw), rotate({0, 1}, a.yaw), rotate({1, 0}, b.yaw),
-                  rotate({0, 1}, b.yaw)};
+  Vec2 axes[4] = {ua, {-ua.y, ua.x}, ub, {-ub.y, ub.x}};
   double min_overlap = std::numeric_limits<double>::infinity();
   bool separated = false;
   for (auto& n : axes) {
@@ -58,13 +63,13 @@ double hull_signed_distance(const PlacedHull& a, const PlacedHull& b) {
   // the proper rectangle and the segment normal are among the four axes.
   if (!separated) return -min_overlap - radii;
   // Separated cores: the distance is attained between a vertex and an edge.
-  double d = std::numeric_limits<double>::infinity();
+  double d2 = std::numeric_limits<double>::infinity();
   for (int i = 0; i < 4; ++i)
     for (int j = 0; j < 4; ++j) {
-      d = std::min(d, point_segment(qa[i], qb[j], qb[(j + 1) % 4]));
-      d = std::min(d, point_segment(qb[i], qa[j], qa[(j + 1) % 4]));
+      d2 = std::min(d2, point_segment_sq(qa[i], qb[j], qb[(j + 1) % 4]));
+      d2 = std::min(d2, point_segment_sq(qb[i], qa[j], qa[(j + 1) % 4]));
     }
-  return d - radii;
+  return std::sqrt(d2) - radii;
 }
 
 double rect_inside_distance(Vec2 p, double xmin, double xmax, double ymin, double ymax) {
@@ -72,7 +77,7 @@ double rect_inside_distance(Vec2 p, double xmin, double xmax, double ymin, doubl
   double dy_in = std::min(p.y - ymin, ymax - p.y);
   if (dx_in >= 0 && dy_in >= 0) return std::min(dx_in, dy_in);
   double ox = std::max(0.0, -dx_in), oy = std::max(0.0, -dy_in);
-  return -std::hypot(ox, oy);
+  return -std::sqrt(ox * ox + oy * oy);
 }
 
 }  // namespace s2c::game

@@ -13,7 +13,7 @@ struct Vec2 {
   Vec2 operator*(double s) const { return {x * s, y * s}; }
   double dot(Vec2 o) const { return x * o.x + y * o.y; }
   double cross(Vec2 o) const { return x * o.y - y * o.x; }
-  double norm() const { return std::hypot(x, y); }
+  double norm() const { return std::sqrt(x * x + y * y); }  // (hypot is 4x slower; no overflow here)
 };
 
 inline Vec2 rotate(Vec2 v, double yaw) {
