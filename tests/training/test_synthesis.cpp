@@ -126,6 +126,15 @@ TEST(Synthesis, ShortRunExportsALoadableFilterAndResumesBitForBit) {
     EXPECT_EQ(r.episodes, 4);
     EXPECT_GE(r.safe_rate, 0.0);
     EXPECT_LE(r.safe_rate, 1.0);
+    EXPECT_GE(r.far_steps_share, 0.0);
+    EXPECT_LE(r.far_steps_share, 1.0);
+    if (r.ego == "random") {
+      EXPECT_EQ(r.intervention_rate, 0.0) << "nothing filters it";
+    }
+    if (r.ego == "random+qcbf") {
+      EXPECT_GT(r.far_steps_share, 0.0) << "games start in the middle of the field";
+      EXPECT_LE(r.far_intervention_rate, 1.0);
+    }
   }
   // A filter for another robot is a clear error.
   fe.sim.player0 = fe.sim.player1 = "go2";

@@ -21,8 +21,13 @@ using Eigen::MatrixXf;
 
 struct Cell {
   double episodes = 0, safe = 0, steps = 0, interventions = 0, certified = 0, false_safe = 0,
-         correction = 0;
+         correction = 0, far_steps = 0, far_interventions = 0;
 };
+
+// "Far from danger": the ego's margin at the step's start is at least this
+// (m): a metre from the boundary and from the opponent (the field is 3 m
+// wide, so only its middle third is this far from both side lines).
+constexpr float kFar = 1.0f;
 
 Cell run_cell(const FilterEvalSetup& s, const std::string& ego, const std::string& opponent,
               std::shared_ptr<filter::SafetyNetworks> nets,
@@ -68,7 +73,9 @@ Cell run_cell(const FilterEvalSetup& s, const std::string& ego, const std::strin
   Cell c;
   int started = N;
   std::vector<uint8_t> active(size_t(N), 1);
+  std::vector<uint8_t> far(size_t(N), 0);
   while (c.episodes < s.episodes) {
+    for (int i = 0; i < N; ++i) far[size_t(i)] = game.ego_margin(i) >= kFar;
     Map<const MatrixXf> obs(game.obs(), O, N);
     for (int i = 0; i < N; ++i) {
       if (rng.uniform() < 0.04) new_held(i);  // mean hold 0.5 s at 50 Hz
@@ -109,6 +116,10 @@ Cell run_cell(const FilterEvalSetup& s, const std::string& ego, const std::strin
       if (filtered) {
         const auto& dd = dec[size_t(i)];
         if (dd.mode != filter::Mode::Pass) c.interventions += 1;
+        if (far[size_t(i)]) {
+          c.far_steps += 1;
+          if (dd.mode != filter::Mode::Pass) c.far_interventions += 1;
+        }
         c.correction += dd.correction;
         if (dd.mode != filter::Mode::Fallback) {
           c.certified += 1;
@@ -157,6 +168,8 @@ std::vector<FilterEvalRow> evaluate_filter(const FilterEvalSetup& s) {
       r.episodes = int(c.episodes);
       r.safe_rate = c.safe / std::max(1.0, c.episodes);
       r.intervention_rate = c.interventions / std::max(1.0, c.steps);
+      r.far_steps_share = c.far_steps / std::max(1.0, c.steps);
+      r.far_intervention_rate = c.far_interventions / std::max(1.0, c.far_steps);
       r.false_safe_rate = c.false_safe / std::max(1.0, c.certified);
       r.mean_correction = c.interventions > 0 ? c.correction / c.interventions : 0.0;
       rows.push_back(r);
@@ -167,13 +180,26 @@ std::vector<FilterEvalRow> evaluate_filter(const FilterEvalSetup& s) {
 std::string filter_eval_table(const std::vector<FilterEvalRow>& rows) {
   std::ostringstream o;
   char buf[256];
-  std::snprintf(buf, sizeof buf, "  %-16s %-10s %8s %9s %12s %10s %10s\n", "ego", "opponent",
-                "episodes", "safe rate", "interventions", "false safe", "correction");
+  std::snprintf(buf, sizeof buf, "  %-16s %-10s %8s %9s %12s %12s %10s %10s\n", "ego",
+                "opponent", "episodes", "safe rate", "interventions", "... far (1)", "false safe",
+                "correction");
   o << buf;
+  bool filtered = false;
   for (const auto& r : rows) {
-    std::snprintf(buf, sizeof buf, "  %-16s %-10s %8d %8.1f%% %11.1f%% %9.2f%% %10.3f\n",
+    const bool f = r.ego.rfind("random+", 0) == 0;
+    filtered = filtered || f;
+    char far[32] = "-";
+    if (f) std::snprintf(far, sizeof far, "%.1f%%", 100 * r.far_intervention_rate);
+    std::snprintf(buf, sizeof buf, "  %-16s %-10s %8d %8.1f%% %11.1f%% %12s %9.2f%% %10.3f\n",
                   r.ego.c_str(), r.opponent.c_str(), r.episodes, 100 * r.safe_rate,
-                  100 * r.intervention_rate, 100 * r.false_safe_rate, r.mean_correction);
+                  100 * r.intervention_rate, far, 100 * r.false_safe_rate, r.mean_correction);
+    o << buf;
+  }
+  if (filtered) {
+    std::snprintf(buf, sizeof buf,
+                  "  (1) interventions on the steps that start at least %.1f m from every failure "
+                  "set (boundary, opponent; upright)\n",
+                  double(kFar));
     o << buf;
   }
   return o.str();
@@ -181,10 +207,12 @@ std::string filter_eval_table(const std::vector<FilterEvalRow>& rows) {
 
 std::string filter_eval_csv(const std::vector<FilterEvalRow>& rows) {
   std::string out = csv_line({"ego", "opponent", "episodes", "safe_rate", "intervention_rate",
-                              "false_safe_rate", "mean_correction"});
+                              "far_intervention_rate", "far_steps_share", "false_safe_rate",
+                              "mean_correction"});
   for (const auto& r : rows)
     out += csv_line({r.ego, r.opponent, std::to_string(r.episodes), std::to_string(r.safe_rate),
-                     std::to_string(r.intervention_rate), std::to_string(r.false_safe_rate),
+                     std::to_string(r.intervention_rate), std::to_string(r.far_intervention_rate),
+                     std::to_string(r.far_steps_share), std::to_string(r.false_safe_rate),
                      std::to_string(r.mean_correction)});
   return out;
 }

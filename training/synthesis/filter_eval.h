@@ -4,7 +4,8 @@
 // rammer, a scripted herder toward the boundary), from the game's spawns:
 // the ego's safe rate, the intervention rate (filtered rows), and the
 // false-safe rate: the share of certified decisions (pass or projected) after
-// which the ego violated on the very next step.
+// which the ego violated on the very next step; and the intervention rate far
+// from danger (steps starting with the ego's margin at least 1 m).
 // The random task policy holds a uniform random action for 0.5 s on average
 // (white noise barely moves a velocity-tracking body, held actions run it into
 // walls and opponents).
@@ -25,6 +26,9 @@ struct FilterEvalRow {
   std::string opponent;  // "adversary", "ram", "herd", ...
   int episodes = 0;
   double safe_rate = 0, intervention_rate = 0, false_safe_rate = 0, mean_correction = 0;
+  // Filtered rows: the intervention rate on steps that start far from danger
+  // (ego margin >= 1 m), and the share of steps that do.
+  double far_intervention_rate = 0, far_steps_share = 0;
 };
 
 struct FilterEvalSetup {
