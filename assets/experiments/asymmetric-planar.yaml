@@ -1,4 +1,4 @@
-# asymmetric-planar: S2C asymmetric planar touchdown (about an hour on 2 cores)
+# asymmetric-planar: S2C asymmetric planar touchdown (about 10 minutes on 2 cores)
 # s2c experiment --config assets/experiments/asymmetric-planar.yaml --out runs/asymmetric-planar
 # Every key has a default in code (s2c config show prints them all); this file lists the sections the experiment reads.
 # the touchdown game: field, lines, spawns, rules
@@ -187,7 +187,7 @@ train:
       backtrack_iters: 15                 # line search tries [1, 1000]
 # the paper's experiment: methods, seeds, tournament, report
 experiment:
-  title: S2C asymmetric planar touchdown (about an hour on 2 cores)  # report title
+  title: S2C asymmetric planar touchdown (about 10 minutes on 2 cores)  # report title
   variants: [asymmetric]                  # games to run (the game section's layouts) (symmetric | asymmetric)
   methods: [s2c, et, nom, cpo, lag]       # methods trained in stage 2 (s2c | et | nom | cpo | lag)
   filtered: [et, nom, cpo, lag]           # baselines also deployed behind the S2C filter (the dagger variants) (et | nom | cpo | lag)
