@@ -10,29 +10,21 @@ namespace {
 
 constexpr int kAction = 2;
 
-class HumanBody final : public Robot {
+class HumanBody final : public PlanarBodyRobot<kAction> {
  public:
   HumanBody(const mjModel* m, const std::string& prefix, const HumanParams& p, game::Hull hull)
-      : p_(p), hull_(hull) {
-    body_.bind(m, prefix);
-  }
-  void reset(mjModel* mw, const mjModel* base, mjData* d, const game::Pose2& pose,
-             const RobotRandomization& rnd) override {
-    body_.apply_randomization(mw, base, rnd);
-    body_.place(base, d, pose);
-    cmd_ = prev_cmd_ = {0, 0};
-    latency_ = rnd.latency_substeps;
-    push_ = {};
-  }
-  void set_action(const double* a) override {
-    prev_cmd_ = cmd_;
+      : PlanarBodyRobot(m, prefix, hull), p_(p) {}
+
+ private:
+  // A world-frame velocity direction, its norm clipped to 1.
+  Command command(const double* a) const override {
     double x = std::isfinite(a[0]) ? a[0] : 0.0, y = std::isfinite(a[1]) ? a[1] : 0.0;
     double n = std::hypot(x, y);
     if (n > 1.0) x /= n, y /= n;
-    cmd_ = {x, y};
+    return {x, y};
   }
-  void before_substep(const mjModel* m, mjData* d, int substep) override {
-    const auto& c = substep < latency_ ? prev_cmd_ : cmd_;
+  // Runs at the commanded velocity and turns to face where it is going.
+  void drive(const mjModel* m, mjData* d, const Command& c) const override {
     game::Vec2 v_ref{c[0] * p_.max_speed, c[1] * p_.max_speed};
     game::Vec2 v{d->qvel[body_.vx], d->qvel[body_.vy]};
     double w_ref = 0;
@@ -41,32 +33,8 @@ class HumanBody final : public Robot {
       w_ref = std::clamp(8.0 * err, -p_.max_yaw_rate, p_.max_yaw_rate);
     }
     body_.track(m, d, v_ref, w_ref, p_.max_accel, 60.0, p_.track_tau);
-    push_.apply(d, body_.body);
   }
-  void measure(const mjModel* m, const mjData* d, Measurement& out) const override {
-    body_.measure(m, d, hull_, out);
-  }
-  void push(double fx, double fy, int substeps) override { push_.start(fx, fy, substeps); }
-  void save_state(BlobWriter& w) const override {
-    w.put(cmd_);
-    w.put(prev_cmd_);
-    w.put<int32_t>(latency_);
-    push_.save(w);
-  }
-  void load_state(BlobReader& r) override {
-    cmd_ = r.get<decltype(cmd_)>();
-    prev_cmd_ = r.get<decltype(prev_cmd_)>();
-    latency_ = r.get<int32_t>();
-    push_.load(r);
-  }
-
- private:
   HumanParams p_;
-  game::Hull hull_;
-  PlanarBody body_;
-  std::array<double, kAction> cmd_{}, prev_cmd_{};
-  int latency_ = 0;
-  Push push_;
 };
 
 class HumanModel final : public RobotModel {
@@ -79,14 +47,10 @@ class HumanModel final : public RobotModel {
   }
   game::Hull hull() const override { return {0.0, 0.0, 0.0, p_.radius}; }
   int action_dim() const override { return kAction; }
-  int policy_proprio_dim() const override { return 3; }
-  int filter_proprio_dim() const override { return 3; }
-  void policy_proprio(const Measurement& m, double* out) const override {
-    out[0] = m.lin_vel_body[0];
-    out[1] = m.lin_vel_body[1];
-    out[2] = m.planar.yaw_rate;
-  }
-  void filter_proprio(const Measurement& m, double* out) const override { policy_proprio(m, out); }
+  int policy_proprio_dim() const override { return kPlanarProprioDim; }
+  int filter_proprio_dim() const override { return kPlanarProprioDim; }
+  void policy_proprio(const Measurement& m, double* out) const override { planar_proprio(m, out); }
+  void filter_proprio(const Measurement& m, double* out) const override { planar_proprio(m, out); }
   bool velocity_action(const Measurement&, game::Vec2 v_world, double, double* a) const override {
     a[0] = v_world.x / p_.max_speed;
     a[1] = v_world.y / p_.max_speed;

@@ -10,56 +10,24 @@ namespace {
 
 constexpr int kAction = 3;
 
-class PlanarRobot final : public Robot {
+class PlanarRobot final : public PlanarBodyRobot<kAction> {
  public:
   PlanarRobot(const mjModel* m, const std::string& prefix, const PlanarParams& p, game::Hull hull)
-      : p_(p), hull_(hull) {
-    body_.bind(m, prefix);
+      : PlanarBodyRobot(m, prefix, hull), p_(p) {}
+
+ private:
+  Command command(const double* a) const override {
+    Command c;
+    for (int i = 0; i < kAction; ++i) c[i] = std::clamp(std::isfinite(a[i]) ? a[i] : 0.0, -1.0, 1.0);
+    return c;
   }
-  void reset(mjModel* mw, const mjModel* base, mjData* d, const game::Pose2& pose,
-             const RobotRandomization& rnd) override {
-    body_.apply_randomization(mw, base, rnd);
-    body_.place(base, d, pose);
-    cmd_ = prev_cmd_ = {0, 0, 0};
-    latency_ = rnd.latency_substeps;
-    push_ = {};
-  }
-  void set_action(const double* a) override {
-    prev_cmd_ = cmd_;
-    for (int i = 0; i < kAction; ++i) cmd_[i] = std::clamp(std::isfinite(a[i]) ? a[i] : 0.0, -1.0, 1.0);
-  }
-  void before_substep(const mjModel* m, mjData* d, int substep) override {
-    const auto& c = substep < latency_ ? prev_cmd_ : cmd_;
+  void drive(const mjModel* m, mjData* d, const Command& c) const override {
     double yaw = d->qpos[body_.qyaw];
     PlanarCommand pc = planar_command(p_, c.data());
     game::Vec2 v_ref = game::rotate({pc.forward, pc.lateral}, yaw);
     body_.track(m, d, v_ref, pc.yaw_rate, p_.max_accel, p_.max_yaw_accel, p_.track_tau);
-    push_.apply(d, body_.body);
   }
-  void measure(const mjModel* m, const mjData* d, Measurement& out) const override {
-    body_.measure(m, d, hull_, out);
-  }
-  void push(double fx, double fy, int substeps) override { push_.start(fx, fy, substeps); }
-  void save_state(BlobWriter& w) const override {
-    w.put(cmd_);
-    w.put(prev_cmd_);
-    w.put<int32_t>(latency_);
-    push_.save(w);
-  }
-  void load_state(BlobReader& r) override {
-    cmd_ = r.get<decltype(cmd_)>();
-    prev_cmd_ = r.get<decltype(prev_cmd_)>();
-    latency_ = r.get<int32_t>();
-    push_.load(r);
-  }
-
- private:
   PlanarParams p_;
-  game::Hull hull_;
-  PlanarBody body_;
-  std::array<double, kAction> cmd_{}, prev_cmd_{};
-  int latency_ = 0;
-  Push push_;
 };
 
 class PlanarModel final : public RobotModel {
@@ -69,15 +37,10 @@ class PlanarModel final : public RobotModel {
   std::string mjcf_asset() const override { return "robots/planar.xml"; }
   game::Hull hull() const override { return {0.29, 0.193, 0.05, 0.0}; }
   int action_dim() const override { return kAction; }
-  // [forward velocity, lateral velocity (body frame), yaw rate]
-  int policy_proprio_dim() const override { return 3; }
-  int filter_proprio_dim() const override { return 3; }
-  void policy_proprio(const Measurement& m, double* out) const override {
-    out[0] = m.lin_vel_body[0];
-    out[1] = m.lin_vel_body[1];
-    out[2] = m.planar.yaw_rate;
-  }
-  void filter_proprio(const Measurement& m, double* out) const override { policy_proprio(m, out); }
+  int policy_proprio_dim() const override { return kPlanarProprioDim; }
+  int filter_proprio_dim() const override { return kPlanarProprioDim; }
+  void policy_proprio(const Measurement& m, double* out) const override { planar_proprio(m, out); }
+  void filter_proprio(const Measurement& m, double* out) const override { planar_proprio(m, out); }
   bool velocity_action(const Measurement& m, game::Vec2 v_world, double desired_yaw,
                        double* a) const override {
     game::Vec2 vb = game::to_body(v_world, m.planar.yaw);
