@@ -28,7 +28,7 @@ target_link_libraries(s2c_unitree_idl PUBLIC CycloneDDS::ddsc)
 # --- the drivers ---------------------------------------------------------------
 add_library(s2c_hardware STATIC
   go2/crc.cpp go2/joint_map.cpp go2/frames.cpp go2/limits.cpp go2/bridge_core.cpp
-  go2/dds.cpp go2/dds_robot_port.cpp go2/sim_port.cpp go2/bridge.cpp)
+  go2/dds.cpp go2/dds_robot_port.cpp go2/sim_body.cpp go2/sim_port.cpp go2/bridge.cpp)
 target_link_libraries(s2c_hardware PUBLIC s2c_comm s2c_sim s2c_base s2c_unitree_idl
                       Threads::Threads)
 add_subdirectory(twin)  # the simulated twin (s2c twin, s2c console --twin)

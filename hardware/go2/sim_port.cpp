@@ -10,15 +10,6 @@
 #include "backend/sim/robots/go2/go2.h"
 
 namespace s2c::go2 {
-namespace {
-
-int need(const mjModel* m, int type, const std::string& name) {
-  int id = mj_name2id(m, type, name.c_str());
-  if (id < 0) throw std::runtime_error("go2 sim port: model has no '" + name + "'");
-  return id;
-}
-
-}  // namespace
 
 Go2SimPortConfig Go2SimPort::checked(const Go2SimPortConfig& cfg, const game::Rules& rules) {
   const double ratio = rules.control_dt / cfg.physics_dt;
@@ -46,22 +37,7 @@ Go2SimPort::Go2SimPort(const DdsOptions& dds, const Go2SimPortConfig& cfg, sim::
   d_ = mj_makeData(m);
   if (!d_) throw std::runtime_error("go2 sim port: MuJoCo could not allocate mjData");
 
-  const std::string P = sim::World::prefix(0);
-  const auto& names = sim::go2_joint_names();
-  for (int i = 0; i < kJoints; ++i) {
-    int j = need(m, mjOBJ_JOINT, P + names[size_t(i)]);
-    qadr_[size_t(i)] = m->jnt_qposadr[j];
-    dadr_[size_t(i)] = m->jnt_dofadr[j];
-    std::string joint = names[size_t(i)];
-    act_[size_t(i)] = need(m, mjOBJ_ACTUATOR, P + joint.substr(0, joint.size() - 6));  // "_joint"
-    tau_limit_[size_t(i)] = m->actuator_ctrlrange[2 * act_[size_t(i)] + 1];
-  }
-  int root = need(m, mjOBJ_JOINT, P + "root");
-  qroot_ = m->jnt_qposadr[root];
-  vroot_ = m->jnt_dofadr[root];
-  const char* legs[4] = {"FL", "FR", "RL", "RR"};
-  for (int l = 0; l < 4; ++l) foot_[size_t(l)] = need(m, mjOBJ_GEOM, P + legs[l] + "_foot");
-  floor_ = mj_name2id(m, mjOBJ_GEOM, "floor");
+  body_.bind(m, sim::World::prefix(0));
 
   // Place both players with their own reset (player 1 parked out of the way).
   mj_resetData(m, d_);
@@ -79,7 +55,7 @@ Go2SimPort::Go2SimPort(const DdsOptions& dds, const Go2SimPortConfig& cfg, sim::
   }
   state_every_ = std::max<int64_t>(1, std::llround(1.0 / (cfg.state_hz * cfg.physics_dt)));
   applied_ = passive_command();
-  height_ = d_->qpos[qroot_ + 2];
+  height_ = d_->qpos[body_.qroot() + 2];
 }
 
 Go2SimPort::~Go2SimPort() {
@@ -87,39 +63,7 @@ Go2SimPort::~Go2SimPort() {
 }
 
 void Go2SimPort::measure(RobotSample& s, const Joints& tau) const {
-  const mjModel* m = world_->model();
-  const double* q = d_->qpos + qroot_;
-  const double* v = d_->qvel + vroot_;
-  for (int k = 0; k < 4; ++k) s.quaternion[size_t(k)] = float(q[3 + k]);
-  for (int k = 0; k < 3; ++k) s.gyroscope[size_t(k)] = float(v[3 + k]);  // body frame
-  double R[9];
-  mju_quat2Mat(R, q + 3);
-  // Specific force in the body frame: R^T (a_world - g).
-  const double* a = d_->qacc + vroot_;
-  const double f[3] = {a[0] - m->opt.gravity[0], a[1] - m->opt.gravity[1], a[2] - m->opt.gravity[2]};
-  for (int r = 0; r < 3; ++r)
-    s.accelerometer[size_t(r)] = float(R[0 + r] * f[0] + R[3 + r] * f[1] + R[6 + r] * f[2]);
-  s.rpy[0] = float(std::atan2(R[7], R[8]));
-  s.rpy[1] = float(std::asin(std::clamp(-R[6], -1.0, 1.0)));
-  s.rpy[2] = float(std::atan2(R[3], R[0]));
-  for (int i = 0; i < kJoints; ++i) {
-    s.q[size_t(i)] = float(d_->qpos[qadr_[size_t(i)]]);
-    s.dq[size_t(i)] = float(d_->qvel[dadr_[size_t(i)]]);
-    s.tau_est[size_t(i)] = tau[size_t(i)];
-  }
-  std::array<double, 4> force{};
-  for (int c = 0; c < d_->ncon; ++c) {
-    const mjContact& con = d_->contact[c];
-    for (int l = 0; l < 4; ++l)
-      if ((con.geom1 == foot_[size_t(l)] && con.geom2 == floor_) ||
-          (con.geom2 == foot_[size_t(l)] && con.geom1 == floor_)) {
-        mjtNum cf[6];
-        mj_contactForce(m, d_, c, cf);
-        force[size_t(l)] += std::fabs(cf[0]);
-      }
-  }
-  for (int l = 0; l < 4; ++l)
-    s.foot_force[size_t(l)] = int16_t(std::clamp(std::lround(force[size_t(l)]), 0L, 32767L));
+  body_.measure(world_->model(), d_, tau, s);
   s.tick = tick_;
   s.power_v = float(cfg_.power_v);
 }
@@ -141,14 +85,7 @@ void Go2SimPort::step() {
              double(steps_ - last_cmd_step_) * cfg_.physics_dt > cfg_.cmd_timeout_s) {
     cmd = passive_command();
   }
-  Joints q{}, dq{};
-  for (int i = 0; i < kJoints; ++i) {
-    q[size_t(i)] = float(d_->qpos[qadr_[size_t(i)]]);
-    dq[size_t(i)] = float(d_->qvel[dadr_[size_t(i)]]);
-  }
-  const Joints tau = motor_torque(cmd, q, dq, tau_limit_);
-  for (int u = 0; u < m->nu; ++u) d_->ctrl[u] = 0;
-  for (int i = 0; i < kJoints; ++i) d_->ctrl[act_[size_t(i)]] = tau[size_t(i)];
+  const Joints tau = body_.apply(cmd, m, d_);
   mj_step(m, d_);
   ++steps_;
   ++tick_;
@@ -162,7 +99,7 @@ void Go2SimPort::step() {
   applied_ = cmd;
   commanded_ = commanded;
   if (publish) sample_ = s;
-  height_ = d_->qpos[qroot_ + 2];
+  height_ = d_->qpos[body_.qroot() + 2];
   time_ = double(steps_) * cfg_.physics_dt;
 }
 

@@ -22,6 +22,7 @@
 #include "backend/sim/world.h"
 #include "hardware/go2/config.h"
 #include "hardware/go2/dds_robot_port.h"
+#include "hardware/go2/sim_body.h"
 
 namespace s2c::go2 {
 
@@ -62,10 +63,7 @@ class Go2SimPort {
   std::shared_ptr<const sim::World> world_;
   mjData* d_ = nullptr;
   DdsRobotPort port_;
-  std::array<int, kJoints> qadr_{}, dadr_{}, act_{};
-  std::array<double, kJoints> tau_limit_{};
-  std::array<int, 4> foot_{};
-  int qroot_ = 0, vroot_ = 0, floor_ = -1;
+  Go2SimBody body_;
   int64_t steps_ = 0, state_every_ = 1;
   int64_t last_cmd_step_ = -1;
   uint32_t tick_ = 0;

@@ -24,12 +24,6 @@ int64_t wall_us() {
       .count();
 }
 
-int need(const mjModel* m, int type, const std::string& name) {
-  int id = mj_name2id(m, type, name.c_str());
-  if (id < 0) throw std::runtime_error("twin: model has no '" + name + "'");
-  return id;
-}
-
 }  // namespace
 
 std::vector<std::array<double, 3>> read_track(const std::string& path) {
@@ -88,22 +82,7 @@ Twin::Twin(const TwinSetup& s, comm::Bus& bus) : s_(s), bus_(bus), rng_(uint64_t
   human_ = world_->robot(1).bind(m_, sim::World::prefix(1));
 
   if (go2_) {
-    const std::string P = sim::World::prefix(0);
-    const auto& names = sim::go2_joint_names();
-    for (int i = 0; i < 12; ++i) {
-      int j = need(m_, mjOBJ_JOINT, P + names[size_t(i)]);
-      qadr_[size_t(i)] = m_->jnt_qposadr[j];
-      dadr_[size_t(i)] = m_->jnt_dofadr[j];
-      std::string joint = names[size_t(i)];
-      act_[size_t(i)] = need(m_, mjOBJ_ACTUATOR, P + joint.substr(0, joint.size() - 6));
-      tau_limit_[size_t(i)] = m_->actuator_ctrlrange[2 * act_[size_t(i)] + 1];
-    }
-    int root = need(m_, mjOBJ_JOINT, P + "root");
-    qroot_ = m_->jnt_qposadr[root];
-    vroot_ = m_->jnt_dofadr[root];
-    const char* legs[4] = {"FL", "FR", "RL", "RR"};
-    for (int l = 0; l < 4; ++l) foot_[size_t(l)] = need(m_, mjOBJ_GEOM, P + legs[l] + "_foot");
-    floor_ = mj_name2id(m_, mjOBJ_GEOM, "floor");
+    go2_body_.bind(m_, sim::World::prefix(0));
     joint_cmd_ = go2::passive_command();
     if (s_.dds) {
       port_ = std::make_unique<go2::DdsRobotPort>(s_.dds_options);
@@ -195,10 +174,7 @@ void Twin::apply_robot(int64_t now) {
   int64_t refused = 0;
   if (go2_) {
     go2::Joints q{}, dq{};
-    for (int i = 0; i < 12; ++i) {
-      q[size_t(i)] = float(d_->qpos[qadr_[size_t(i)]]);
-      dq[size_t(i)] = float(d_->qvel[dadr_[size_t(i)]]);
-    }
+    go2_body_.read_joints(d_, q, dq);
     if (port_) {
       if (auto c = port_->poll_command()) joint_cmd_ = *c;
     } else {
@@ -207,9 +183,7 @@ void Twin::apply_robot(int64_t now) {
         if (!core_->on_command(c, now)) ++refused;
       if (auto f = core_->tick(now)) joint_cmd_ = *f;
     }
-    tau_ = go2::motor_torque(joint_cmd_, q, dq, tau_limit_);
-    for (int u = 0; u < m_->nu; ++u) d_->ctrl[u] = 0;
-    for (int i = 0; i < 12; ++i) d_->ctrl[act_[size_t(i)]] = tau_[size_t(i)];
+    tau_ = go2_body_.apply(joint_cmd_, m_, d_);
   } else {
     for (const auto& c : cmds) {
       bool finite = std::isfinite(c.dq[0]) && std::isfinite(c.dq[1]) && std::isfinite(c.dq[2]);
@@ -356,39 +330,19 @@ void Twin::publish_robot_state(int64_t now, int64_t wall) {
   sim::Measurement& rm = robot_meas_;
   robot_->measure(m_, d_, rm);
   go2::RobotSample smp;
-  for (int k = 0; k < 4; ++k) smp.quaternion[size_t(k)] = float(rm.quat[k]);
-  for (int k = 0; k < 3; ++k) smp.gyroscope[size_t(k)] = float(rm.ang_vel_body[k]);
-  double R[9];
-  mju_quat2Mat(R, rm.quat);
-  double f[3] = {-m_->opt.gravity[0], -m_->opt.gravity[1], -m_->opt.gravity[2]};
   if (go2_) {
-    const double* a = d_->qacc + vroot_;
-    for (int k = 0; k < 3; ++k) f[k] += a[k];
-  }
-  for (int r = 0; r < 3; ++r)
-    smp.accelerometer[size_t(r)] = float(R[0 + r] * f[0] + R[3 + r] * f[1] + R[6 + r] * f[2]);
-  smp.rpy[0] = float(std::atan2(R[7], R[8]));
-  smp.rpy[1] = float(std::asin(std::clamp(-R[6], -1.0, 1.0)));
-  smp.rpy[2] = float(std::atan2(R[3], R[0]));
-  if (go2_) {
-    for (int i = 0; i < 12; ++i) {
-      smp.q[size_t(i)] = float(rm.q[size_t(i)]);
-      smp.dq[size_t(i)] = float(rm.dq[size_t(i)]);
-      smp.tau_est[size_t(i)] = tau_[size_t(i)];
-    }
-    std::array<double, 4> force{};
-    for (int c = 0; c < d_->ncon; ++c) {
-      const mjContact& con = d_->contact[c];
-      for (int l = 0; l < 4; ++l)
-        if ((con.geom1 == foot_[size_t(l)] && con.geom2 == floor_) ||
-            (con.geom2 == foot_[size_t(l)] && con.geom1 == floor_)) {
-          mjtNum cf[6];
-          mj_contactForce(m_, d_, c, cf);
-          force[size_t(l)] += std::fabs(cf[0]);
-        }
-    }
-    for (int l = 0; l < 4; ++l)
-      smp.foot_force[size_t(l)] = int16_t(std::clamp(std::lround(force[size_t(l)]), 0L, 32767L));
+    go2_body_.measure(m_, d_, tau_, smp);
+  } else {  // a planar stand-in: its pose as the IMU would see it, no joints
+    for (int k = 0; k < 4; ++k) smp.quaternion[size_t(k)] = float(rm.quat[k]);
+    for (int k = 0; k < 3; ++k) smp.gyroscope[size_t(k)] = float(rm.ang_vel_body[k]);
+    double R[9];
+    mju_quat2Mat(R, rm.quat);
+    const double f[3] = {-m_->opt.gravity[0], -m_->opt.gravity[1], -m_->opt.gravity[2]};
+    for (int r = 0; r < 3; ++r)
+      smp.accelerometer[size_t(r)] = float(R[0 + r] * f[0] + R[3 + r] * f[1] + R[6 + r] * f[2]);
+    smp.rpy[0] = float(std::atan2(R[7], R[8]));
+    smp.rpy[1] = float(std::asin(std::clamp(-R[6], -1.0, 1.0)));
+    smp.rpy[2] = float(std::atan2(R[3], R[0]));
   }
   smp.tick = uint32_t(steps_);
   smp.power_v = float(s_.go2_bridge.sim_port.power_v);

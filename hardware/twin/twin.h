@@ -49,6 +49,7 @@
 #include "hardware/go2/bridge_core.h"
 #include "hardware/go2/config.h"
 #include "hardware/go2/dds.h"
+#include "hardware/go2/sim_body.h"
 #include "hardware/twin/config.h"
 
 namespace s2c::go2 {
@@ -142,11 +143,8 @@ class Twin {
   std::unique_ptr<go2::Go2BridgeCore> core_;
   std::unique_ptr<go2::DdsRobotPort> port_;
   go2::JointCommand joint_cmd_{};
-  std::array<int, 12> qadr_{}, dadr_{}, act_{};
-  std::array<double, 12> tau_limit_{};
+  go2::Go2SimBody go2_body_;  // when the robot is a go2
   std::array<float, 12> tau_{};
-  int qroot_ = -1, vroot_ = -1, floor_ = -1;
-  std::array<int, 4> foot_{};
   // planar
   std::array<double, 3> planar_cmd_{};
   int64_t planar_cmd_at_ = -1;
