@@ -36,6 +36,15 @@ class LearnedFilter : public SafetyFilter {
   }
 
  protected:
+  // Q^ at the proposal and V into d; false (nothing evaluated) for NaN or
+  // out-of-range input, which goes to the fallback.
+  bool evaluate(NetScratch& s, const float* obs, const float* proposed, Decision& d) const {
+    if (!valid_input(obs, O, proposed, A)) return false;
+    s.rv.set_obs(obs);
+    d.q_hat = s.rv.q_hat(proposed);
+    d.value = s.rv.value(s.safe.data());
+    return true;
+  }
   // Fallback, also for invalid input (the fallback action itself is checked).
   Decision fallback(NetScratch& s, const float* proposed, float* executed, const float* obs,
                     Decision d) const {
@@ -69,10 +78,7 @@ class ValueShield final : public LearnedFilter {
                  StreamState*) const override {
     auto& s = static_cast<NetScratch&>(*scratch);
     Decision d;
-    if (!valid_input(obs, O, proposed, A)) return fallback(s, proposed, executed, obs, d);
-    s.rv.set_obs(obs);
-    d.q_hat = s.rv.q_hat(proposed);
-    d.value = s.rv.value(s.safe.data());
+    if (!evaluate(s, obs, proposed, d)) return fallback(s, proposed, executed, obs, d);
     d.threshold = float(p_.epsilon);
     if (d.q_hat > p_.epsilon) {
       std::copy(proposed, proposed + A, executed);
@@ -102,13 +108,10 @@ class LatchedShield final : public LearnedFilter {
     auto& s = static_cast<NetScratch&>(*scratch);
     auto& st = static_cast<LatchState&>(*state);
     Decision d;
-    if (!valid_input(obs, O, proposed, A)) {
+    if (!evaluate(s, obs, proposed, d)) {
       st.latched = true;
       return fallback(s, proposed, executed, obs, d);
     }
-    s.rv.set_obs(obs);
-    d.q_hat = s.rv.q_hat(proposed);
-    d.value = s.rv.value(s.safe.data());
     d.threshold = float(p_.epsilon);
     st.history.push_back(d.value);
     while (int(st.history.size()) > p_.latch_window) st.history.pop_front();
@@ -137,10 +140,7 @@ class QcbfFilter final : public LearnedFilter {
                  StreamState*) const override {
     auto& s = static_cast<NetScratch&>(*scratch);
     Decision d;
-    if (!valid_input(obs, O, proposed, A)) return fallback(s, proposed, executed, obs, d);
-    s.rv.set_obs(obs);
-    d.q_hat = s.rv.q_hat(proposed);
-    d.value = s.rv.value(s.safe.data());
+    if (!evaluate(s, obs, proposed, d)) return fallback(s, proposed, executed, obs, d);
     // tau = kappa V, raised to a robustness margin epsilon when given (a learned
     // critic is least reliable near its zero level).
     const float tau = std::max(float(p_.kappa) * d.value, float(p_.epsilon));
