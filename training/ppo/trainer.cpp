@@ -458,23 +458,34 @@ class Trainer {
     return h;
   }
 
+  // This iteration's return, win rate, safe rate and intervention rate,
+  // averaged over the learning seats.
+  struct Summary {
+    double ret = 0, win = 0, safe = 0, interv = 0;
+  };
+  Summary summary() const {
+    Summary m;
+    int n = 0;
+    for (int p = 0; p < 2; ++p) {
+      if (!learner_[p]) continue;
+      const SeatStats& s = iter_stats_[p];
+      m.ret += s.mean(s.ret, s.episodes);
+      m.win += s.mean(s.score, s.episodes, 0.5);
+      m.safe += s.mean(s.safe, s.episodes, 1.0);
+      m.interv += s.mean(s.interventions, s.steps);
+      ++n;
+    }
+    for (double* x : {&m.ret, &m.win, &m.safe, &m.interv}) *x /= std::max(1, n);
+    return m;
+  }
+
   void log_row() {
     if (!log_) log_ = std::make_unique<CsvAppender>(dir_ + "/log.csv", log_header());
     std::vector<std::string> r = {std::to_string(it_ + 1), std::to_string(env_steps_), fmt(elapsed_),
                                   fmt(double(env_steps_ - env_steps_at_start_) / std::max(1e-9, elapsed_ - elapsed_at_start_)),
                                   fmt(lr_), fmt(shaping_)};
-    double ret = 0, win = 0, safe = 0, interv = 0;
-    int n = 0;
-    for (int p = 0; p < 2; ++p) {
-      if (!learner_[p]) continue;
-      const SeatStats& s = iter_stats_[p];
-      ret += s.mean(s.ret, s.episodes);
-      win += s.mean(s.score, s.episodes, 0.5);
-      safe += s.mean(s.safe, s.episodes, 1.0);
-      interv += s.mean(s.interventions, s.steps);
-      ++n;
-    }
-    for (double x : {ret / n, win / n, safe / n, interv / n}) r.push_back(fmt(x));
+    const Summary m = summary();
+    for (double x : {m.ret, m.win, m.safe, m.interv}) r.push_back(fmt(x));
     for (int p = 0; p < 2; ++p) {
       const SeatStats& s = iter_stats_[p];
       const UpdateStats& u = upd_[p];
@@ -493,21 +504,11 @@ class Trainer {
 
   std::vector<std::pair<std::string, std::string>> progress_metrics() const {
     std::vector<std::pair<std::string, std::string>> m;
-    double ret = 0, win = 0, safe = 0, interv = 0;
-    int n = 0;
-    for (int p = 0; p < 2; ++p) {
-      if (!learner_[p]) continue;
-      const SeatStats& s = iter_stats_[p];
-      ret += s.mean(s.ret, s.episodes);
-      win += s.mean(s.score, s.episodes, 0.5);
-      safe += s.mean(s.safe, s.episodes, 1.0);
-      interv += s.mean(s.interventions, s.steps);
-      ++n;
-    }
-    m.push_back({"ret", Progress::num(ret / n)});
-    m.push_back({use_pool_ ? "win vs pool" : "win", Progress::num(use_pool_ ? pool_win() : win / n)});
-    m.push_back({"safe", Progress::num(safe / n)});
-    if (hook_[0] || hook_[1]) m.push_back({"interv", Progress::num(interv / n)});
+    const Summary sm = summary();
+    m.push_back({"ret", Progress::num(sm.ret)});
+    m.push_back({use_pool_ ? "win vs pool" : "win", Progress::num(use_pool_ ? pool_win() : sm.win)});
+    m.push_back({"safe", Progress::num(sm.safe)});
+    if (hook_[0] || hook_[1]) m.push_back({"interv", Progress::num(sm.interv)});
     for (int p = 0; p < 2; ++p)
       if (learner_[p])
         for (auto& [k, v] : method_[p]->metrics())
