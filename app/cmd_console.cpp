@@ -2,12 +2,12 @@
 // the control rate over LCM, recorded in the trial store; with --twin a
 // simulated twin (hardware/twin) stands in for the robot, the trackers and
 // the human on the same in-process bus.
-#include <csignal>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
 
 #include "app/commands.h"
+#include "app/stop_signal.h"
 #include "app/config.h"
 #include "backend/base/error.h"
 #include "backend/comm/bus.h"
@@ -17,9 +17,6 @@
 
 namespace s2c::app {
 namespace {
-
-std::atomic<bool> g_stop{false};
-void on_signal(int) { g_stop.store(true); }
 
 struct ConsoleOptions {
   ConfigOptions cfg;
@@ -79,23 +76,20 @@ void run_console(const ConsoleOptions& o) {
     std::printf("  recovered: %zu interrupted round(s) marked aborted\n", con.recovered_rounds().size());
   std::fflush(stdout);
 
-  g_stop.store(false);
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
+  StopOnSignal stop;
+  std::atomic<bool>& stop_flag = stop.flag();
   std::thread timer;
   if (o.duration > 0)
-    timer = std::thread([d = o.duration] {
+    timer = std::thread([d = o.duration, &stop_flag] {
       auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(d);
-      while (!g_stop.load() && std::chrono::steady_clock::now() < end)
+      while (!stop_flag.load() && std::chrono::steady_clock::now() < end)
         std::this_thread::sleep_for(std::chrono::milliseconds(20));
-      g_stop.store(true);
+      stop_flag.store(true);
     });
   if (tw) tw->start();
-  con.run(g_stop);
+  con.run(stop_flag);
   if (tw) tw->stop();
   if (timer.joinable()) timer.join();
-  std::signal(SIGINT, SIG_DFL);
-  std::signal(SIGTERM, SIG_DFL);
   const auto& k = con.counters();
   const auto t = con.timing(comm::Bus::monotonic_us());
   std::printf("s2c console: %lld ticks, %lld overruns; commands %lld accepted, %lld rejected; "

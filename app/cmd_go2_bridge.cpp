@@ -2,11 +2,11 @@
 // 500 Hz from the console's 50 Hz ROBOT_CMD and publishes ROBOT_STATE from
 // rt/lowstate, with the driver's own watchdogs and limits (hardware/go2/).
 // docs/HARDWARE.md says how to connect the robot.
-#include <csignal>
 #include <cstdio>
 #include <stdexcept>
 
 #include "app/commands.h"
+#include "app/stop_signal.h"
 #include "app/config.h"
 #include "backend/comm/bus.h"
 #include "hardware/go2/bridge.h"
@@ -14,9 +14,6 @@
 
 namespace s2c::app {
 namespace {
-
-std::atomic<bool> g_stop{false};
-void on_signal(int) { g_stop.store(true); }
 
 struct BridgeOptions {
   ConfigOptions cfg;
@@ -41,15 +38,14 @@ void run_bridge(const BridgeOptions& o) {
   bo.duration_s = o.duration;
   go2::Go2Bridge bridge(bo, c.go2_bridge, limits, bus);
 
-  g_stop.store(false);
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
+  StopOnSignal stop;
+  std::atomic<bool>& stop_flag = stop.flag();
   std::printf("s2c go2-bridge: DDS domain %d on %s, LCM %s%s; waiting up to %.1f s for rt/lowstate\n",
               o.domain, o.iface.c_str(), o.lcm.c_str(), o.dry_run ? " (dry run)" : "",
               c.go2_bridge.startup_wait_s);
   std::fflush(stdout);
-  if (!bridge.wait_for_state(g_stop)) {
-    if (g_stop.load()) throw std::runtime_error("interrupted before the first rt/lowstate");
+  if (!bridge.wait_for_state(stop_flag)) {
+    if (stop_flag.load()) throw std::runtime_error("interrupted before the first rt/lowstate");
     char msg[256];
     std::snprintf(msg, sizeof msg,
                   "no rt/lowstate on %s (domain %d) within %.1f s: refusing to start (robot on, "
@@ -61,9 +57,7 @@ void run_bridge(const BridgeOptions& o) {
               "ROBOT_CMD asks otherwise)\n",
               c.go2_bridge.command_hz);
   std::fflush(stdout);
-  bridge.run(g_stop, stdout);
-  std::signal(SIGINT, SIG_DFL);
-  std::signal(SIGTERM, SIG_DFL);
+  bridge.run(stop_flag, stdout);
 
   const go2::BridgeReport r = bridge.report();
   const auto& s = r.core;

@@ -2,18 +2,15 @@
 // (rt/lowstate out, rt/lowcmd in with the firmware's CRC check), so that
 // `s2c go2-bridge` can be run and tested without hardware. On development
 // machines run it only inside tests/tools/lcm-netns with --iface lo.
-#include <csignal>
 #include <cstdio>
 
 #include "app/commands.h"
+#include "app/stop_signal.h"
 #include "app/config.h"
 #include "hardware/go2/sim_port.h"
 
 namespace s2c::app {
 namespace {
-
-std::atomic<bool> g_stop{false};
-void on_signal(int) { g_stop.store(true); }
 
 struct SimPortOptions {
   ConfigOptions cfg;
@@ -28,16 +25,13 @@ void run_sim_port(const SimPortOptions& o) {
   if (o.duration < 0)
     throw_input("--duration", "duration", std::to_string(o.duration), "expected >= 0 seconds");
   go2::Go2SimPort port({o.iface, o.domain}, c.go2_bridge.sim_port, c.sim, c.game);
-  g_stop.store(false);
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
+  StopOnSignal stop;
+  std::atomic<bool>& stop_flag = stop.flag();
   std::printf("s2c go2-sim-port: simulated Go2 on DDS domain %d, %s; physics %.4f s; serving "
               "rt/lowstate, checking rt/lowcmd CRCs\n",
               o.domain, o.iface.c_str(), c.go2_bridge.sim_port.physics_dt);
   std::fflush(stdout);
-  port.run(g_stop, o.duration);
-  std::signal(SIGINT, SIG_DFL);
-  std::signal(SIGTERM, SIG_DFL);
+  port.run(stop_flag, o.duration);
   const go2::PortStats s = port.stats();
   std::printf("s2c go2-sim-port: %.2f s simulated; rt/lowcmd %lld received, %lld accepted, %lld "
               "dropped for a wrong CRC; %lld rt/lowstate published; trunk height %.3f m\n",

@@ -1,10 +1,10 @@
 // `s2c twin`: the simulated twin as its own process — a MuJoCo stand-in for
 // the robot, the trackers and the human speaking the hardware messages over
 // LCM (or, with --dds, the Go2's own DDS interface for `s2c go2-bridge`).
-#include <csignal>
 #include <cstdio>
 
 #include "app/commands.h"
+#include "app/stop_signal.h"
 #include "app/config.h"
 #include "backend/base/error.h"
 #include "backend/comm/bus.h"
@@ -12,9 +12,6 @@
 
 namespace s2c::app {
 namespace {
-
-std::atomic<bool> g_stop{false};
-void on_signal(int) { g_stop.store(true); }
 
 struct TwinOptions {
   ConfigOptions cfg;
@@ -48,12 +45,9 @@ void run_twin(const TwinOptions& o) {
               o.dds ? (", robot on DDS (" + o.iface + ")").c_str() : "", t.robot_tracker.c_str(),
               t.human_tracker.c_str(), c.twin.tracker_hz);
   std::fflush(stdout);
-  g_stop.store(false);
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
-  tw.run(g_stop, o.duration);
-  std::signal(SIGINT, SIG_DFL);
-  std::signal(SIGTERM, SIG_DFL);
+  StopOnSignal stop;
+  std::atomic<bool>& stop_flag = stop.flag();
+  tw.run(stop_flag, o.duration);
   bus.stop_receive_thread();
   auto s = tw.stats();
   std::printf("s2c twin: %.2f s simulated; %lld robot states, %lld tracker poses, %lld dropped; "
