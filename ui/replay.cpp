@@ -271,6 +271,7 @@ RenderResult render_trajectory_video(const std::string& csv_path, const std::str
   Trajectory tr = load_trajectory(csv_path, o);
   UiConfig ui = o.ui;
   if (!tr.has_filter) ui.overlays.gauges = false;  // nothing to show
+  ui.overlays.health = false;  // a simulated game has no links to a console
   const double fps = frame_rate(o);
   const int64_t t_last = tr.states.back().utime;
   const int frames = int(std::floor(t_last * 1e-6 * fps + 1e-6)) + 1;
