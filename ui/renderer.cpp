@@ -541,7 +541,6 @@ void Renderer::draw_plots(const LiveState& live, mjrRect area) {
     f.range[1][1] = k == 2 ? 1.f : 0.f;  // speed starts at 0; the others fit the data
     std::snprintf(f.title, sizeof f.title, "%s", titles[k]);
     std::snprintf(f.xformat, sizeof f.xformat, "%%.0f");
-    std::snprintf(f.yformat, sizeof f.yformat, "%%.1f");
     std::snprintf(f.minwidth, sizeof f.minwidth, "-0.0");
     for (int l = 0; l < mjMAXLINE; ++l) f.linepnt[l] = 0;
     for (size_t l = 0; l < lines[k].size(); ++l) {
@@ -558,6 +557,19 @@ void Renderer::draw_plots(const LiveState& live, mjrRect area) {
       }
       f.linepnt[l] = n;
     }
+    // Enough decimals that the three y ticks read differently (a Q^ trace
+    // between 0.30 and 0.40 would otherwise be labelled 0.3, 0.4, 0.4).
+    // (range lo >= hi: MuJoCo fits the data alone; otherwise it extends the range.)
+    const bool fit = f.range[1][0] >= f.range[1][1];
+    float lo = fit ? 1e30f : f.range[1][0], hi = fit ? -1e30f : f.range[1][1];
+    for (size_t l = 0; l < lines[k].size(); ++l)
+      for (int i = 0; i < f.linepnt[l]; ++i) {
+        lo = std::min(lo, f.linedata[l][2 * i + 1]);
+        hi = std::max(hi, f.linedata[l][2 * i + 1]);
+      }
+    const double step = hi > lo ? double(hi - lo) / (f.gridsize[1] - 1) : 0.0;
+    const int decimals = step > 0 ? std::clamp(int(std::ceil(-std::log10(step))), 1, 3) : 1;
+    std::snprintf(f.yformat, sizeof f.yformat, "%%.%df", decimals);
     mjr_figure({area.left + k * w, area.bottom, w - 4, area.height}, &f, &con_);
   }
 }
