@@ -13,8 +13,9 @@ void wall_margins(const Rules& r, const PlayerState& ego, double clamp, double* 
 }
 
 void opponent_block(const PlayerState& ego, const PlayerState& opp, double d_max,
-                    double sense_range, double* out) {
-  double d = hull_signed_distance(ego.placed(), opp.placed());
+                    double sense_range, double* out, double hull_distance) {
+  const double d = std::isfinite(hull_distance) ? hull_distance
+                                                : hull_signed_distance(ego.placed(), opp.placed());
   out[0] = std::min(d, d_max);
   if (d > sense_range) {
     out[1] = out[2] = out[3] = out[4] = out[5] = 0.0;

@@ -3,6 +3,8 @@
 // block of the filter observation (ALGORITHMS.md section 1).
 #pragma once
 
+#include <limits>
+
 #include "backend/game/referee.h"
 #include "backend/game/rules.h"
 
@@ -19,7 +21,10 @@ void wall_margins(const Rules& r, const PlayerState& ego, double clamp, double* 
 // frame (2), closing speed (m/s, > 0 approaching), opponent velocity relative
 // to the ego in the ego frame (2), cos and sin of the relative yaw]. Beyond
 // `sense_range` the block is blanked to [d, 0, 0, 0, 0, 0, 1, 0].
+// `hull_distance`: the players' signed hull distance when the caller already
+// has it (the referee computes it every step); NaN: computed here.
 void opponent_block(const PlayerState& ego, const PlayerState& opp, double d_max,
-                    double sense_range, double* out8);
+                    double sense_range, double* out8,
+                    double hull_distance = std::numeric_limits<double>::quiet_NaN());
 
 }  // namespace s2c::game

@@ -169,13 +169,15 @@ int Env::filter_obs_dim(int p) const { return sim::filter_obs_dim(world_->robot(
 
 void Env::policy_obs(int p, float* out) const {
   ObsInput in{&world_->rules(), &world_->sim().obs, &world_->robot(p), p, &meas_[p],
-              &meas_[1 - p].planar, proposed_[p].data(), time_left_frac()};
+              &meas_[1 - p].planar, proposed_[p].data(), time_left_frac(),
+              report_.margins.hull_distance};
   build_policy_obs(in, out);
 }
 
 void Env::filter_obs(int p, float* out) const {
   ObsInput in{&world_->rules(), &world_->sim().obs, &world_->robot(p), p, &meas_[p],
-              &meas_[1 - p].planar, executed_[p].data(), time_left_frac()};
+              &meas_[1 - p].planar, executed_[p].data(), time_left_frac(),
+              report_.margins.hull_distance};
   build_filter_obs(in, out);
 }
 

@@ -26,7 +26,7 @@ void build_policy_obs(const ObsInput& in, float* out) {
   // input would jump by many standard deviations.
   game::wall_margins(*in.rules, e, 1e30, buf);
   for (int i = 0; i < game::kWallDim; ++i) out[n++] = float(buf[i]);
-  game::opponent_block(e, *in.opp, in.cfg->opponent_dmax, 1e30, buf);
+  game::opponent_block(e, *in.opp, in.cfg->opponent_dmax, 1e30, buf, in.hull_distance);
   for (int i = 0; i < game::kOpponentDim; ++i) out[n++] = float(buf[i]);
   game::Vec2 rel = game::to_body(in.opp->pos - e.pos, e.yaw);
   out[n++] = float(rel.x);
@@ -46,7 +46,8 @@ void build_filter_obs(const ObsInput& in, float* out) {
   for (int i = 0; i < game::kWallDim; ++i) out[n++] = float(buf[i]);
   out[n++] = float(std::cos(e.yaw));
   out[n++] = float(std::sin(e.yaw));
-  game::opponent_block(e, *in.opp, in.cfg->opponent_dmax, in.cfg->filter_sense_range, buf);
+  game::opponent_block(e, *in.opp, in.cfg->opponent_dmax, in.cfg->filter_sense_range, buf,
+                       in.hull_distance);
   for (int i = 0; i < game::kOpponentDim; ++i) out[n++] = float(buf[i]);
 }
 

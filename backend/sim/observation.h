@@ -16,6 +16,8 @@
 //   go2: 36 + 12 + 14 = 62 (ALGORITHMS.md section 1); planar: 3 + 3 + 14 = 20.
 #pragma once
 
+#include <limits>
+
 #include "backend/game/rules.h"
 #include "backend/sim/config.h"
 #include "backend/sim/robot.h"
@@ -41,6 +43,9 @@ struct ObsInput {
   const game::PlayerState* opp;
   const double* action;           // last proposed (policy) or executed (filter) action
   double time_left_frac;          // 1 at the start, 0 at time out
+  // The players' signed hull distance if known (Env: the referee's, this
+  // step); NaN: computed from the poses.
+  double hull_distance = std::numeric_limits<double>::quiet_NaN();
 };
 
 void build_policy_obs(const ObsInput& in, float* out);

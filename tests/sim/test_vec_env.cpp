@@ -3,6 +3,7 @@
 #include <cstring>
 
 #include "backend/base/rng.h"
+#include "backend/sim/observation.h"
 #include "backend/sim/vec_env.h"
 #include "tests/sim/sim_fixtures.h"
 
@@ -165,5 +166,45 @@ TEST(Env, SnapshotRestoreContinuesBitForBit) {
       ASSERT_EQ(a.snapshot(), b.snapshot()) << robots.first << " step " << t;
     }
     EXPECT_THROW(b.restore(snap.substr(0, snap.size() / 2)), std::runtime_error);
+  }
+}
+
+// Env hands the referee's hull distance to the observation builders instead
+// of computing it four more times: the observations must be exactly what the
+// builders give when they compute it themselves (as the console does), after
+// steps, resets and a restore.
+TEST(Env, ObservationsEqualThoseBuiltFromThePosesAlone) {
+  for (auto robots : {std::pair{"planar", "planar"}, std::pair{"go2", "human"}}) {
+    auto w = test::world(robots.first, robots.second, "symmetric", /*randomize=*/true);
+    sim::Env env(w, 3), other(w, 4);
+    Rng rng(2);
+    std::vector<double> a(24);
+    auto check = [&](sim::Env& e, int t) {
+      for (int p = 0; p < 2; ++p) {
+        std::vector<float> got(size_t(e.policy_obs_dim(p))), want(got.size());
+        std::vector<float> fgot(size_t(e.filter_obs_dim(p))), fwant(fgot.size());
+        e.policy_obs(p, got.data());
+        e.filter_obs(p, fgot.data());
+        sim::ObsInput in{&w->rules(), &w->sim().obs, &w->robot(p), p, &e.measurement(p),
+                         &e.player(1 - p), nullptr, e.time_left_frac()};
+        // The policy block shows the proposal; here proposal = executed.
+        in.action = e.last_executed(p).data();
+        sim::build_policy_obs(in, want.data());
+        sim::build_filter_obs(in, fwant.data());
+        ASSERT_EQ(got, want) << robots.first << " player " << p << " t " << t;
+        ASSERT_EQ(fgot, fwant) << robots.first << " player " << p << " t " << t;
+      }
+    };
+    for (int t = 0; t < 150; ++t) {
+      for (auto& x : a) x = rng.uniform(-1, 1);
+      env.step({a.data(), a.data() + 12});
+      check(env, t);
+      if (env.done()) {
+        env.reset();
+        check(env, t);
+      }
+    }
+    other.restore(env.snapshot());
+    check(other, 150);
   }
 }
