@@ -163,17 +163,22 @@ TEST(ConsoleCli, KillNineMidRoundThenRestartRecoversTheStore) {
   {
     Child con(args, (dir / "console1.log").string());
     ASSERT_GT(con.pid, 0);
-    // Wait for a finished round and the next one running, then kill at once.
-    // (Reading in tool mode while the console holds the store never recovers
-    // it; after the kill a tool would, so the snapshot is taken before.)
+    // Wait for a finished round and the next one running, then kill. The
+    // console is frozen (SIGSTOP) while the store is read, so the snapshot is
+    // exactly the state it is killed in, however loaded the machine. (Reading
+    // in tool mode while the console holds the store never recovers it; after
+    // the kill a tool would, so the snapshot is taken before.)
     bool mid = wait_until([&] {
+      ::kill(con.pid, SIGSTOP);
       before = rounds_of(store);
       bool done = false, running = false;
       for (const auto& r : before) {
         done = done || r.state == trial::RoundState::finished;
         running = running || (r.state == trial::RoundState::running && r.id >= 2);
       }
-      return done && running;
+      if (done && running) return true;  // killed below, still frozen
+      ::kill(con.pid, SIGCONT);
+      return false;
     }, 60);
     ASSERT_TRUE(mid) << con.output();
     EXPECT_EQ(con.stop(SIGKILL), 128 + SIGKILL);
