@@ -176,6 +176,14 @@ class Recorder {
     std::lock_guard<std::mutex> l(mu_);
     return events_;
   }
+  // The events so far, one per line (for failure messages).
+  std::string event_log() {
+    std::string out;
+    for (const auto& e : events())
+      out += "  round " + std::to_string(e.ev.round_id) + " kind " + std::to_string(int(e.ev.kind)) +
+             " cause '" + e.ev.cause + "' reason '" + e.ev.reason + "'\n";
+    return out;
+  }
 
  private:
   comm::Bus& bus_;

@@ -420,7 +420,7 @@ TEST(ConsoleLive, DeployFolderMethodRunsBehindTheQcbfFilter) {
     EXPECT_EQ(s.method, "synthetic");
   }
   EXPECT_TRUE(filter_ran);
-  ASSERT_TRUE(ui.wait_event(round_event_t::FINISHED, 20));
+  ASSERT_TRUE(ui.wait_event(round_event_t::FINISHED, 20)) << ui.event_log();
 }
 
 TEST(ConsoleLive, Go2StandsUpThenHoldsTheDefaultPoseWithJointTargets) {
