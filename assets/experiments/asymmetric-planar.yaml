@@ -86,7 +86,7 @@ synthesis:
   episode_s: 6                            # safety-game horizon before truncation (s) [0.1, 3600]
   spawn_margin: 0.3                       # sampled start states keep this far inside (m) [0, 10]
   spawn_speed: 1.5                        # largest sampled start speed (m/s) [0, 20]
-  env_steps: 300000                       # environment steps in all [1, 1099511627776]
+  env_steps: 600000                       # environment steps in all [1, 1099511627776]
   num_envs: 32                            # parallel games [1, 1048576]
   warmup_steps: 3000                      # random actions before learning [0, 1073741824]
   updates_per_step: 4                     # gradient steps per vector-env step [1, 1000]
