@@ -23,7 +23,7 @@ class BlobWriter {
   void put_array(const T* p, size_t n) {
     static_assert(std::is_trivially_copyable_v<T>);
     put<uint64_t>(n);
-    bytes_.append(reinterpret_cast<const char*>(p), n * sizeof(T));
+    if (n > 0) bytes_.append(reinterpret_cast<const char*>(p), n * sizeof(T));
   }
   template <class T>
   void put_vector(const std::vector<T>& v) {
@@ -56,7 +56,7 @@ class BlobReader {
     if (m != n) throw std::runtime_error("snapshot: array of " + std::to_string(m) +
                                          " elements where " + std::to_string(n) + " were expected");
     need(n * sizeof(T));
-    std::memcpy(out, p_, n * sizeof(T));
+    if (n > 0) std::memcpy(out, p_, n * sizeof(T));  // (out may be null when n is 0)
     p_ += n * sizeof(T);
   }
   template <class T>
@@ -65,7 +65,7 @@ class BlobReader {
     if (m > uint64_t(end_ - p_) / (sizeof(T) ? sizeof(T) : 1))
       throw std::runtime_error("snapshot: truncated");
     v.resize(m);
-    std::memcpy(v.data(), p_, m * sizeof(T));
+    if (m > 0) std::memcpy(v.data(), p_, m * sizeof(T));
     p_ += m * sizeof(T);
   }
   bool done() const { return p_ == end_; }

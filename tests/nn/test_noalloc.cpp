@@ -7,13 +7,12 @@
 #include "backend/nn/mlp.h"
 #include "backend/nn/normalizer.h"
 
+// Sanitizers interpose malloc themselves; tests/nn/CMakeLists.txt does not
+// build this binary under S2C_SANITIZE.
 #if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-#define S2C_NN_COUNT_MALLOC 0
-#else
-#define S2C_NN_COUNT_MALLOC 1
+#error "test_noalloc counts glibc mallocs and cannot run under a sanitizer"
 #endif
 
-#if S2C_NN_COUNT_MALLOC
 extern "C" void* __libc_malloc(size_t);
 extern "C" void* __libc_calloc(size_t, size_t);
 extern "C" void* __libc_realloc(void*, size_t);
@@ -31,29 +30,20 @@ extern "C" void* realloc(void* p, size_t n) {
   if (g_counting) ++g_allocations;
   return __libc_realloc(p, n);
 }
-#endif
 
 namespace s2c::nn {
 namespace {
 
 template <class F>
 long count_allocations(F&& f) {
-#if S2C_NN_COUNT_MALLOC
   g_allocations = 0;
   g_counting = true;
   f();
   g_counting = false;
   return g_allocations;
-#else
-  f();
-  return 0;
-#endif
 }
 
 TEST(NoAlloc, CounterSeesAnAllocation) {
-#if !S2C_NN_COUNT_MALLOC
-  GTEST_SKIP() << "malloc is not interposed under sanitizers";
-#endif
   // The counter itself must work, or the tests below prove nothing.
   const long n = count_allocations([] {
     Eigen::VectorXf v(1000);
@@ -64,9 +54,6 @@ TEST(NoAlloc, CounterSeesAnAllocation) {
 }
 
 TEST(NoAlloc, SingleSampleForwardAndInputGradient) {
-#if !S2C_NN_COUNT_MALLOC
-  GTEST_SKIP() << "malloc is not interposed under sanitizers";
-#endif
   for (Activation a : {Activation::elu, Activation::sin}) {
     Mlp net(MlpSpec::make(62, {512, 256, 128}, 12, a, Activation::tanh));
     Rng rng(1);
@@ -88,9 +75,6 @@ TEST(NoAlloc, SingleSampleForwardAndInputGradient) {
 }
 
 TEST(NoAlloc, BatchedPassesReuseTheirWorkspace) {
-#if !S2C_NN_COUNT_MALLOC
-  GTEST_SKIP() << "malloc is not interposed under sanitizers";
-#endif
   Mlp net(MlpSpec::make(20, {64}, 4, Activation::relu));
   Rng rng(2);
   net.init_orthogonal(rng);
