@@ -10,12 +10,6 @@ include(GoogleTest)
 # could not run); one test NETNS_TEST (label `lcm`) runs them all inside
 # tests/tools/lcm-netns instead.
 include(${CMAKE_CURRENT_LIST_DIR}/tools/lcm-netns.cmake)
-# Every test's environment (and so its child processes'): the sanitizer build
-# reads LeakSanitizer suppressions for third-party libraries from tests/tools.
-set(S2C_TEST_ENV "")
-if(S2C_SANITIZE)
-  set(S2C_TEST_ENV "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_LIST_DIR}/tools/lsan.supp:print_suppressions=0")
-endif()
 function(s2c_add_test name)
   cmake_parse_arguments(T "" "TIMEOUT;NETNS_TEST" "SOURCES;LIBS;LABELS;NETNS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
@@ -34,19 +28,14 @@ function(s2c_add_test name)
     add_test(NAME ${T_NETNS_TEST}
              COMMAND ${S2C_LCM_NETNS_EXE} -- $<TARGET_FILE:${name}> --gtest_filter=${netns_filter})
     set_tests_properties(${T_NETNS_TEST} PROPERTIES LABELS lcm TIMEOUT 180
-                         ENVIRONMENT "S2C_REQUIRE_NETNS=1;${S2C_TEST_ENV}")
-    # (an empty S2C_TEST_ENV leaves a harmless empty entry)
+                         ENVIRONMENT S2C_REQUIRE_NETNS=1)
   endif()
   # gtest_discover_tests cannot pass a list as one property value: several
   # labels become one ("e2e-slow"); `ctest -L` takes a regex, so -L slow and
   # -L e2e both still select it.
   string(REPLACE ";" "-" labels "${T_LABELS}")
-  set(env)
-  if(S2C_TEST_ENV)
-    set(env ENVIRONMENT "${S2C_TEST_ENV}")
-  endif()
   gtest_discover_tests(${name} TEST_FILTER "${filter}" PROPERTIES LABELS "${labels}"
-                       TIMEOUT ${T_TIMEOUT} ${env} DISCOVERY_TIMEOUT 60)
+                       TIMEOUT ${T_TIMEOUT} DISCOVERY_TIMEOUT 60)
 endfunction()
 
 # The built executable, for end-to-end tests that run `s2c ...`.

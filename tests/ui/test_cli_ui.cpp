@@ -114,12 +114,17 @@ TEST(UiCli, RendersASimulatedGo2Game) {
 }
 
 TEST(UiCli, WindowUnderXvfbShowsThePanelAndTheField) {
-  if (std::system("command -v xvfb-run >/dev/null 2>&1") != 0) GTEST_SKIP() << "xvfb-run not installed";
+  ASSERT_EQ(std::system("command -v xvfb-run >/dev/null 2>&1"), 0)
+      << "xvfb-run is missing: scripts/install-deps.sh installs it (package xvfb)";
   Dir d;
   const int W = 1100, H = 700;
+  // Under `make asan`, the windowed process's GLX/DRI driver (dlopened and
+  // closed by Mesa, so LeakSanitizer cannot even name it) keeps 112 bytes to
+  // the end: leak checking is off for this one process only. The headless
+  // paths (EGL) stay leak-checked in the tests above.
   test::Run r = run("ui --lcm memq:// --frames 8 --width " + std::to_string(W) + " --height " +
                   std::to_string(H) + " --screenshot " + d / "window.png",
-              "xvfb-run -a -s '-screen 0 1280x800x24'");
+              "xvfb-run -a -s '-screen 0 1280x800x24' env ASAN_OPTIONS=detect_leaks=0");
   ASSERT_EQ(r.code, 0) << r.out;
   cv::Mat img = cv::imread(d / "window.png");
   ASSERT_FALSE(img.empty()) << r.out;
