@@ -4,45 +4,21 @@
 // S2C_REQUIRE_NETNS=1 says it should have been inside. It never sends a
 // packet on a namespace with a real network interface.
 #include <gtest/gtest.h>
-#include <net/if.h>
 
-#include <cstdlib>
 #include <string>
 #include <vector>
 
 #include "backend/comm/bus.h"
 #include "tests/comm/sample_messages.h"
+#include "tests/tools/netns.h"
 
 using namespace s2c::comm;
 using namespace s2c::comm::testing;
 
-namespace {
-
-const char* kUdpmUrl = "udpm://239.255.76.67:7667?ttl=0";
-
-// True when this process's network namespace has no interface but loopback.
-bool only_loopback() {
-  struct if_nameindex* ifs = if_nameindex();
-  if (!ifs) return false;
-  bool ok = true;
-  for (auto* p = ifs; p->if_index != 0 || p->if_name != nullptr; ++p)
-    if (std::string(p->if_name) != "lo") ok = false;
-  if_freenameindex(ifs);
-  return ok;
-}
-
-bool netns_required() {
-  const char* v = std::getenv("S2C_REQUIRE_NETNS");
-  return v && std::string(v) == "1";
-}
-
-}  // namespace
+using s2c::test::kUdpmUrl;
 
 TEST(CommUdpm, TwoLcmInstancesTalkOverMulticast) {
-  if (!only_loopback()) {
-    if (netns_required()) FAIL() << "S2C_REQUIRE_NETNS=1 but this namespace has real interfaces";
-    GTEST_SKIP() << "udpm:// runs only inside tests/tools/lcm-netns (ctest -L lcm)";
-  }
+  S2C_REQUIRE_LOOPBACK_ONLY();
   Bus sender(kUdpmUrl);
   Bus receiver(kUdpmUrl);
   std::vector<s2c_lcm::trial_state_t> got;

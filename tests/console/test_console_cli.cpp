@@ -5,7 +5,6 @@
 // udpm:// with this test as the UI.
 #include <fcntl.h>
 #include <gtest/gtest.h>
-#include <net/if.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -27,6 +26,7 @@
 #include "backend/sim/robots/registry.h"
 #include "backend/trial/store.h"
 #include "tests/app/cli.h"
+#include "tests/tools/netns.h"
 
 extern char** environ;
 
@@ -263,24 +263,11 @@ TEST(ConsoleCli, DeployFolderFromCheckpointsPlaysInTheConsole) {
 // ---------------------------------------------------------------- udpm://
 
 namespace {
-const char* kUdpm = "udpm://239.255.76.67:7667?ttl=0";
-bool only_loopback() {
-  struct if_nameindex* ifs = if_nameindex();
-  if (!ifs) return false;
-  bool ok = true;
-  for (auto* p = ifs; p->if_index != 0 || p->if_name != nullptr; ++p)
-    if (std::string(p->if_name) != "lo") ok = false;
-  if_freenameindex(ifs);
-  return ok;
-}
+const char* kUdpm = test::kUdpmUrl;
 }  // namespace
 
 TEST(ConsoleUdpm, ConsoleAndTwinAsSeparateProcesses) {
-  if (!only_loopback()) {
-    const char* req = std::getenv("S2C_REQUIRE_NETNS");
-    if (req && std::string(req) == "1") FAIL() << "S2C_REQUIRE_NETNS=1 but this namespace has real interfaces";
-    GTEST_SKIP() << "udpm:// runs only inside tests/tools/lcm-netns (ctest -L lcm)";
-  }
+  S2C_REQUIRE_LOOPBACK_ONLY();
   auto dir = temp_dir();
   const std::string store = (dir / "trials.db").string();
   auto q = quick_sets(2.0);
@@ -376,11 +363,7 @@ TEST(ConsoleUdpm, ConsoleAndTwinAsSeparateProcesses) {
 // `s2c go2-bridge` -> rt/lowcmd (DDS, CRC) -> `s2c twin --dds` -> rt/lowstate
 // -> bridge -> ROBOT_STATE -> console; trackers and the human from the twin.
 TEST(ConsoleUdpm, HardwarePathThroughGo2BridgeAndDdsTwin) {
-  if (!only_loopback()) {
-    const char* req = std::getenv("S2C_REQUIRE_NETNS");
-    if (req && std::string(req) == "1") FAIL() << "S2C_REQUIRE_NETNS=1 but this namespace has real interfaces";
-    GTEST_SKIP() << "udpm:// and DDS run only inside tests/tools/lcm-netns (ctest -L lcm)";
-  }
+  S2C_REQUIRE_LOOPBACK_ONLY();
   auto dir = temp_dir();
   const std::string store = (dir / "trials.db").string();
   const std::vector<std::string> sets = {"--set", "game.variant=asymmetric", "--set", "game.episode_s=2",

@@ -17,7 +17,7 @@
 
 #include "backend/comm/bus.h"
 #include "tests/app/cli.h"
-#include "tests/hardware/netns.h"
+#include "tests/tools/netns.h"
 
 using s2c::test::lines;
 using s2c::test::run;
@@ -25,7 +25,7 @@ using Cmd = s2c_lcm::robot_cmd_t;
 
 namespace {
 
-const std::string kUdpm = "'udpm://239.255.76.67:7667?ttl=0'";
+const std::string kUdpm = std::string("'") + s2c::test::kUdpmUrl + "'";
 
 std::string tmp(const std::string& name) {
   return ::testing::TempDir() + "s2c_go2_cli_" + name;
@@ -134,7 +134,7 @@ TEST(Go2CliNetns, ProcessesStandUpThenDampWhenRobotCmdStops) {
                  " --duration 6 --set go2_bridge.stand_up_s=1.0 > " + bridge_log +
                  " 2>&1; rc=$?; wait; exit $rc");
   });
-  s2c::comm::Bus bus("udpm://239.255.76.67:7667?ttl=0");
+  s2c::comm::Bus bus(s2c::test::kUdpmUrl);
   std::mutex mu;
   s2c_lcm::robot_state_t last{};
   int64_t n = 0;

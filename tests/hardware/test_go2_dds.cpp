@@ -19,7 +19,7 @@
 #include "hardware/go2/crc.h"
 #include "hardware/go2/dds_robot_port.h"
 #include "hardware/go2/sim_port.h"
-#include "tests/hardware/netns.h"
+#include "tests/tools/netns.h"
 
 using namespace s2c;
 using namespace s2c::go2;
@@ -27,7 +27,7 @@ using Cmd = s2c_lcm::robot_cmd_t;
 
 namespace {
 
-const char* kUdpm = "udpm://239.255.76.67:7667?ttl=0";
+const char* kUdpm = test::kUdpmUrl;
 const DdsOptions kLo{"lo", 0};
 
 bool wait_until(const std::function<bool()>& pred, double seconds) {

@@ -2,7 +2,6 @@
 // shows the panel and the field), `s2c render` of a `s2c sim --record`
 // trajectory, and the exit codes of bad input for ui / render / ctl.
 #include <gtest/gtest.h>
-#include <net/if.h>
 #include <signal.h>
 
 #include <cstdlib>
@@ -15,6 +14,7 @@
 #include "backend/base/csv.h"
 #include "backend/base/fileio.h"
 #include "tests/app/cli.h"
+#include "tests/tools/netns.h"
 
 namespace s2c::test {
 namespace {
@@ -152,27 +152,12 @@ TEST(UiCli, WindowUnderXvfbShowsThePanelAndTheField) {
   EXPECT_GT(green, field / 4) << "turf";
 }
 
-// True when this process's network namespace has no interface but loopback.
-bool only_loopback() {
-  struct if_nameindex* ifs = if_nameindex();
-  if (!ifs) return false;
-  bool ok = true;
-  for (auto* p = ifs; p->if_index != 0 || p->if_name != nullptr; ++p)
-    if (std::string(p->if_name) != "lo") ok = false;
-  if_freenameindex(ifs);
-  return ok;
-}
-
 // The real thing over udpm:// inside tests/tools/lcm-netns (label `lcm`): the
 // console with its twin, the UI headless and s2c ctl as three processes.
 TEST(UiLive, ConsoleUiAndCtlOverUdpm) {
-  if (!only_loopback()) {
-    const char* req = std::getenv("S2C_REQUIRE_NETNS");
-    if (req && std::string(req) == "1") FAIL() << "S2C_REQUIRE_NETNS=1 but this namespace has real interfaces";
-    GTEST_SKIP() << "udpm:// runs only inside tests/tools/lcm-netns (ctest -L lcm)";
-  }
+  S2C_REQUIRE_LOOPBACK_ONLY();
   Dir d;
-  const std::string url = "'udpm://239.255.76.67:7667?ttl=0'";
+  const std::string url = std::string("'") + test::kUdpmUrl + "'";
   const std::string exe = S2C_EXE;
   // Background processes; their pids go to files so the test ends exactly them.
   auto spawn = [&](const std::string& args, const std::string& name) {
