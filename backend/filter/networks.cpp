@@ -65,6 +65,10 @@ std::shared_ptr<SafetyNetworks> SafetyNetworks::load(const std::string& dir) {
   n->meta.layout = ck.text("meta/layout");
   auto dims = ck.i64("meta/dims");
   if (dims.size() != 4) throw InputError(dir + "/networks.ckpt: meta/dims must have 4 values");
+  for (int k = 0; k < 4; ++k)
+    if (dims[size_t(k)] < 0 || dims[size_t(k)] > nn::kMaxMlpWidth)
+      throw InputError(dir + "/networks.ckpt: entry 'meta/dims': value " + std::to_string(dims[size_t(k)]) +
+                       " outside 0.." + std::to_string(nn::kMaxMlpWidth));
   n->meta.player = int(dims[0]);
   n->meta.obs_dim = int(dims[1]);
   n->meta.act_dim = int(dims[2]);

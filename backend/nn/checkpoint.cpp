@@ -335,6 +335,7 @@ std::string where_of(const Checkpoint& ck) { return ck.source().empty() ? "check
   throw InputError(where_of(ck) + ": entry '" + name + "': " + what);
 }
 std::string list(const std::vector<int64_t>& v) {
+  if (v.size() > 70) return "[" + std::to_string(v.size()) + " widths]";
   std::string s = "[";
   for (size_t i = 0; i < v.size(); ++i) {
     if (i) s += ',';
@@ -354,12 +355,32 @@ void save_mlp(Checkpoint& ck, const std::string& prefix, const Mlp& net) {
 }
 
 MlpSpec load_mlp_spec(const Checkpoint& ck, const std::string& prefix) {
-  const std::string sn = prefix + "/sizes", an = prefix + "/activations";
+  const std::string sn = prefix + "/sizes", an = prefix + "/activations", pn = prefix + "/params";
   const auto sizes = ck.i64(sn);
-  if (sizes.size() < 2 || sizes.size() > 1025) entry_error(ck, sn, "needs 2..1025 widths, has " + std::to_string(sizes.size()));
+  if (sizes.size() < 2 || size_t(sizes.size()) > size_t(kMaxMlpLayers) + 1)
+    entry_error(ck, sn, "needs 2.." + std::to_string(kMaxMlpLayers + 1) + " widths, has " +
+                            std::to_string(sizes.size()));
   for (int64_t w : sizes)
-    if (w <= 0 || w > (1 << 24)) entry_error(ck, sn, "width " + std::to_string(w) + " outside 1..16777216");
+    if (w <= 0 || w > kMaxMlpWidth)
+      entry_error(ck, sn, "width " + std::to_string(w) + " outside 1.." + std::to_string(kMaxMlpWidth));
+  // Widths <= 2^16 and <= 64 layers: every term and the sum fit in 64 bits.
+  uint64_t count = 0;
+  for (size_t l = 0; l + 1 < sizes.size(); ++l)
+    count += uint64_t(sizes[l]) * uint64_t(sizes[l + 1]) + uint64_t(sizes[l + 1]);
+  if (count > kMaxMlpParams)
+    entry_error(ck, sn, "network sizes " + list(sizes) + " need " + std::to_string(count) +
+                            " parameters (at most " + std::to_string(kMaxMlpParams) + ")");
+  // The parameters must already be in the file: nothing is allocated for a
+  // network whose stored parameters could not fill it.
+  if (ck.type(pn) != Checkpoint::Type::f32)
+    entry_error(ck, pn, std::string("has type ") + Checkpoint::type_name(ck.type(pn)) + ", expected float32");
+  const Checkpoint::Shape ps = ck.shape(pn);
+  if (ps != Checkpoint::Shape{count})
+    entry_error(ck, pn, "has shape " + shape_string(ps) + ", but network sizes " + list(sizes) + " need [" +
+                            std::to_string(count) + "]");
   const std::string text = ck.text(an);
+  if (text.size() > 64 * (size_t(kMaxMlpLayers) + 1))
+    entry_error(ck, an, "is " + std::to_string(text.size()) + " characters long (corrupt)");
   std::vector<Activation> acts;
   size_t start = 0;
   while (true) {
@@ -392,8 +413,15 @@ void load_mlp(const Checkpoint& ck, const std::string& prefix, Mlp& net) {
   if (acts != join_activations(net.spec()))
     entry_error(ck, an, "activations '" + acts.substr(0, 200) + "' differ from this network's '" +
                             join_activations(net.spec()) + "'");
-  ck.read_f32(prefix + "/params", std::span<float>(net.params().data(), size_t(net.num_params())),
-              {uint64_t(net.num_params())});
+  const std::string pn = prefix + "/params";
+  // Into a copy first: a rejected file leaves the network as it was.
+  Eigen::VectorXf p(net.num_params());
+  ck.read_f32(pn, std::span<float>(p.data(), size_t(p.size())), {uint64_t(net.num_params())});
+  for (Eigen::Index i = 0; i < p.size(); ++i)
+    if (!std::isfinite(p[i]))
+      entry_error(ck, pn, "parameter " + std::to_string(i) + " is " + std::to_string(p[i]) +
+                              " (every weight must be finite)");
+  net.params() = p;
 }
 
 Mlp make_mlp(const Checkpoint& ck, const std::string& prefix) {

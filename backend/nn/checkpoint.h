@@ -15,6 +15,15 @@
 // trailing bytes, then the checksum. Any failure, and any later type or shape
 // mismatch in get/read functions, throws s2c::InputError with one line naming
 // the file and the entry. save() writes atomically (write_file_atomic).
+//
+// Networks (load_mlp_spec / make_mlp), checked before anything is allocated:
+// 2..kMaxMlpLayers+1 widths, each in 1..kMaxMlpWidth; the parameter count
+// they imply at most kMaxMlpParams; and prefix/params a float32 entry of
+// exactly that many elements. The parameters must therefore already be in the
+// file, so a network never takes more than about twice the bytes its entry
+// carries (parameters and gradients). load_mlp rejects any NaN or infinite
+// parameter, naming the entry and the index; the network is left unchanged.
+// Normalizer statistics must be finite (variances >= 0).
 #pragma once
 
 #include <cstdint>
@@ -95,12 +104,19 @@ std::string shape_string(const Checkpoint::Shape& s);
 
 // --- helpers: one object under a name prefix -------------------------------
 
+// Bounds on a stored network (see the file comment).
+inline constexpr int kMaxMlpLayers = 64;
+inline constexpr int64_t kMaxMlpWidth = 65536;
+inline constexpr uint64_t kMaxMlpParams = uint64_t(1) << 28;  // 1 GiB of float32
+
 // prefix/sizes (i64), prefix/activations (text "elu,elu,identity"), prefix/params (f32).
 void save_mlp(Checkpoint& ck, const std::string& prefix, const Mlp& net);
 // Loads the parameters into an existing network; its sizes and activations
-// must equal the stored ones (InputError naming the entry otherwise).
+// must equal the stored ones and every parameter must be finite (InputError
+// naming the entry otherwise).
 void load_mlp(const Checkpoint& ck, const std::string& prefix, Mlp& net);
-// The stored network shape (validated).
+// The stored network shape (validated against the bounds above and the
+// size of prefix/params, without allocating the network).
 MlpSpec load_mlp_spec(const Checkpoint& ck, const std::string& prefix);
 // A new network with the stored shape and parameters.
 Mlp make_mlp(const Checkpoint& ck, const std::string& prefix);

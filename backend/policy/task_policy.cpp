@@ -2,6 +2,8 @@
 
 #include "backend/base/error.h"
 
+#include <cmath>
+
 namespace s2c::policy {
 
 TaskPolicy::TaskPolicy(PolicyMeta meta, nn::Mlp actor, Eigen::VectorXf log_std,
@@ -56,6 +58,10 @@ TaskPolicy TaskPolicy::load(const nn::Checkpoint& ck, const std::string& p) {
   auto dims = ck.i64(p + "/dims");
   if (dims.size() != 4)
     throw InputError(ck.source() + ": " + p + "/dims must have 4 values");
+  for (int k = 0; k < 3; ++k)
+    if (dims[size_t(k)] < 0 || dims[size_t(k)] > nn::kMaxMlpWidth)
+      throw InputError(ck.source() + ": entry '" + p + "/dims': value " + std::to_string(dims[size_t(k)]) +
+                       " outside 0.." + std::to_string(nn::kMaxMlpWidth));
   m.player = int(dims[0]);
   m.obs_dim = int(dims[1]);
   m.act_dim = int(dims[2]);
@@ -66,6 +72,10 @@ TaskPolicy TaskPolicy::load(const nn::Checkpoint& ck, const std::string& p) {
   std::vector<float> ls = ck.f32(p + "/log_std");
   if (int(ls.size()) != m.act_dim)
     throw InputError(ck.source() + ": " + p + "/log_std has the wrong size");
+  for (size_t i = 0; i < ls.size(); ++i)
+    if (!std::isfinite(ls[i]))
+      throw InputError(ck.source() + ": entry '" + p + "/log_std': value " + std::to_string(i) + " is " +
+                       std::to_string(ls[i]) + " (must be finite)");
   nn::RunningNormalizer norm = nn::make_normalizer(ck, p + "/obs_norm", m.obs_dim);
   return TaskPolicy(m, std::move(actor), Eigen::Map<Eigen::VectorXf>(ls.data(), m.act_dim), norm);
 }

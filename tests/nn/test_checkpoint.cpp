@@ -4,6 +4,7 @@
 
 #include <cstring>
 #include <filesystem>
+#include <functional>
 #include <limits>
 
 #include "backend/base/error.h"
@@ -264,6 +265,97 @@ TEST(CheckpointHelpers, FullTrainingStateResumesExactly) {
   EXPECT_EQ(opt.m(), opt2.m());
   EXPECT_EQ(norm.mean(), norm2.mean());
   EXPECT_EQ(data_rng.next(), rng2.next());
+}
+
+// Issue 12 item 8: sizes are bounded and tied to the parameters actually in
+// the file before anything is allocated; non-finite weights are refused.
+Checkpoint claimed_network(std::vector<int64_t> sizes, std::span<const float> params) {
+  Checkpoint ck;
+  ck.put_i64("p/sizes", sizes);
+  std::string acts;
+  for (size_t i = 0; i + 1 < sizes.size(); ++i) acts += i ? ",elu" : "elu";
+  if (sizes.size() >= 2) acts = acts.substr(0, acts.size() - 3) + "identity";
+  ck.put_text("p/activations", acts);
+  ck.put_f32("p/params", params);
+  return Checkpoint::parse(ck.serialize(), "run/policy.ckpt");
+}
+
+void expect_entry_error(const std::function<void()>& fn, const std::string& entry, const std::string& note) {
+  try {
+    fn();
+    ADD_FAILURE() << "no error for " << note;
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("run/policy.ckpt"), std::string::npos) << m;
+    EXPECT_NE(m.find(entry), std::string::npos) << note << ": " << m;
+    EXPECT_EQ(m.find('\n'), std::string::npos) << m;
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << note << ": " << e.what() << " instead of an InputError";  // was bad_alloc
+  }
+}
+
+TEST(CheckpointHelpers, HugeWidthsAreRefusedBeforeAllocating) {
+  // Two 2^24-wide layers were accepted (2.8e14 parameters: bad_alloc, exit 1).
+  const float none[1] = {0};
+  expect_entry_error([&] { make_mlp(claimed_network({4, 1 << 24, 1 << 24, 2}, {none, 0}), "p"); },
+                     "p/sizes", "16M-wide layers");
+  expect_entry_error([&] { make_mlp(claimed_network({4, kMaxMlpWidth + 1, 2}, {none, 0}), "p"); },
+                     "p/sizes", "one past the width bound");
+  // Within the width bound but over the parameter bound.
+  expect_entry_error(
+      [&] { make_mlp(claimed_network({kMaxMlpWidth, kMaxMlpWidth, kMaxMlpWidth, 2}, {none, 0}), "p"); },
+      "p/sizes", "over the parameter bound");
+  // Too deep.
+  expect_entry_error([&] { make_mlp(claimed_network(std::vector<int64_t>(kMaxMlpLayers + 2, 2), {none, 0}), "p"); },
+                     "p/sizes", "too many layers");
+}
+
+TEST(CheckpointHelpers, ANetworkClaimingMoreParametersThanItCarriesIsRefused) {
+  // 4-40000-2: 240002 parameters claimed, 10 carried. The old loader built
+  // the network first (a 40k x 40k variant touched ~13 GB) and only then
+  // compared sizes; now load_mlp_spec itself refuses, naming p/params.
+  std::vector<float> ten(10, 0.5f);
+  expect_entry_error([&] { load_mlp_spec(claimed_network({4, 40000, 2}, ten), "p"); }, "p/params",
+                     "parameters missing from the file");
+  // The right count passes.
+  std::vector<float> exact(size_t(4 * 3 + 3 + 3 * 2 + 2), 0.25f);
+  const MlpSpec s = load_mlp_spec(claimed_network({4, 3, 2}, exact), "p");
+  EXPECT_EQ(s.sizes(), (std::vector<int>{4, 3, 2}));
+  EXPECT_EQ(make_mlp(claimed_network({4, 3, 2}, exact), "p").params()[0], 0.25f);
+  // Parameters of another type.
+  Checkpoint wrong;
+  const int64_t sz[2] = {1, 1};
+  wrong.put_i64("p/sizes", sz);
+  wrong.put_text("p/activations", "identity");
+  const double two[2] = {1, 2};
+  wrong.put_f64("p/params", two);
+  expect_entry_error([&] { make_mlp(Checkpoint::parse(wrong.serialize(), "run/policy.ckpt"), "p"); }, "p/params",
+                     "float64 parameters");
+}
+
+TEST(CheckpointHelpers, NonFiniteWeightsAreRefused) {
+  const MlpSpec spec = MlpSpec::make(3, {4}, 2, Activation::elu);
+  Mlp good(spec);
+  Rng rng(3);
+  good.init_orthogonal(rng);
+  for (float bad : {std::nanf(""), std::numeric_limits<float>::infinity(), -std::numeric_limits<float>::infinity()}) {
+    Mlp net = good;
+    net.params()[7] = bad;
+    Checkpoint ck;
+    save_mlp(ck, "actor", net);
+    const Checkpoint in = Checkpoint::parse(ck.serialize(), "run/policy.ckpt");
+    expect_entry_error([&] { make_mlp(in, "actor"); }, "actor/params", "a non-finite weight");
+    try {
+      make_mlp(in, "actor");
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("parameter 7"), std::string::npos) << e.what();
+    }
+    // load_mlp into an existing network: refused, and the network is untouched.
+    Mlp target = good;
+    target.params().setConstant(0.5f);
+    EXPECT_THROW(load_mlp(in, "actor", target), InputError);
+    EXPECT_TRUE((target.params().array() == 0.5f).all());
+  }
 }
 
 TEST(CheckpointHelpers, ShapeMismatchNamesFileAndEntry) {
