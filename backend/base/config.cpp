@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -180,6 +181,44 @@ class Loader final : public Visitor {
   std::vector<Frame> stack_;
 };
 
+// Before any key is read: every mapping key is a scalar and appears once
+// (yaml-cpp would keep the first of two equal keys silently), and nesting
+// stays shallow. `path` is the dotted key path of `n`.
+constexpr int kMaxDepth = 32;
+
+const char* kind_of(const YAML::Node& n) {
+  if (n.IsMap()) return "mapping";
+  if (n.IsSequence()) return "list";
+  if (n.IsNull()) return "null";
+  return "scalar";
+}
+
+void check_tree(const YAML::Node& n, const std::string& path, const std::string& where, int depth) {
+  auto at = [&](const YAML::Node& x) {
+    auto m = x.Mark();
+    return m.line >= 0 ? where + ":" + std::to_string(m.line + 1) : where;
+  };
+  if (depth > kMaxDepth)
+    throw InputError(at(n) + ": " + (path.empty() ? std::string("document") : path) + ": nested more than " +
+                     std::to_string(kMaxDepth) + " levels deep");
+  if (n.IsMap()) {
+    std::vector<std::string> seen;
+    for (const auto& kv : n) {
+      if (!kv.first.IsScalar())
+        throw InputError(at(kv.first) + ": " + (path.empty() ? std::string("top-level mapping") : path) +
+                         ": a key must be a plain name, found a " + kind_of(kv.first));
+      const std::string k = kv.first.Scalar();
+      const std::string full = path.empty() ? k : path + "." + k;
+      if (std::find(seen.begin(), seen.end(), k) != seen.end())
+        throw InputError(at(kv.first) + ": key '" + full + "' appears twice");
+      seen.push_back(k);
+      check_tree(kv.second, full, where, depth + 1);
+    }
+  } else if (n.IsSequence()) {
+    for (const auto& e : n) check_tree(e, path, where, depth + 1);
+  }
+}
+
 // ---------------------------------------------------------------- Writer
 class Writer final : public Visitor {
  public:
@@ -299,6 +338,9 @@ void load_yaml_text(const std::string& text, const std::string& where, Root& roo
     std::string msg = e.msg;
     throw InputError(where + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + msg);
   }
+  if (!doc.IsDefined() || doc.IsNull())
+    throw InputError(where + ": the file is empty (no keys; write {} to mean all defaults)");
+  check_tree(doc, "", where, 0);
   Loader l(doc, where);
   root.visit(l);
   l.finish();
@@ -333,6 +375,7 @@ void apply_overrides(const std::vector<std::string>& assignments, Root& root) {
       m[*it] = cur;
       cur = m;
     }
+    check_tree(cur, "", "--set " + key, 0);
     Loader l(cur, "--set " + key);
     root.visit(l);
     l.finish();
@@ -357,6 +400,9 @@ std::vector<std::string> keys(Root& root) {
 std::string hash_text(const std::string& canonical) { return sha256_hex(canonical); }
 
 std::string read_file_or_throw(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    throw InputError(path + ": is a directory, expected a YAML file");
   std::ifstream f(path, std::ios::binary);
   if (!f) throw InputError(path + ": cannot open file (does it exist?)");
   std::ostringstream s;

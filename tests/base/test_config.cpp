@@ -1,4 +1,8 @@
 #include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
 
 #include "backend/base/config.h"
 #include "backend/base/error.h"
@@ -88,4 +92,103 @@ TEST(Config, KeysListsDottedPaths) {
   auto k = config::keys(o);
   ASSERT_EQ(k.size(), 6u);
   EXPECT_EQ(k[3], "inner.length");
+}
+
+// Issue 12 item 10: hostile config files.
+namespace {
+// The InputError message, "" when none; other exceptions fail the test.
+std::string strict_error_of(const std::string& text) {
+  Outer o;
+  try {
+    config::load_text(text, "x.yaml", o);
+  } catch (const InputError& e) {
+    return e.what();
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << "'" << text << "': " << e.what() << " instead of an InputError";
+    return "?";
+  }
+  return "";
+}
+}  // namespace
+
+TEST(ConfigHostile, DuplicateKeysAreErrors) {
+  // yaml-cpp keeps the first of two equal keys and ignores the second.
+  std::string e = strict_error_of("steps: 5\nflag: true\nsteps: 7\n");
+  EXPECT_NE(e.find("x.yaml:3"), std::string::npos) << e;
+  EXPECT_NE(e.find("'steps'"), std::string::npos) << e;
+  EXPECT_NE(e.find("twice"), std::string::npos) << e;
+  e = strict_error_of("inner:\n  count: 1\n  count: 2\n");
+  EXPECT_NE(e.find("inner.count"), std::string::npos) << e;
+  e = strict_error_of("inner:\n  count: 1\ninner:\n  mode: b\n");
+  EXPECT_NE(e.find("'inner'"), std::string::npos) << e;
+  // Flow mappings too, and keys that differ only in quoting are the same key.
+  e = strict_error_of("inner: {count: 1, count: 2}\n");
+  EXPECT_NE(e.find("inner.count"), std::string::npos) << e;
+  e = strict_error_of("flag: true\n\"flag\": false\n");
+  EXPECT_NE(e.find("'flag'"), std::string::npos) << e;
+  EXPECT_EQ(e.find('\n'), std::string::npos) << e;
+}
+
+TEST(ConfigHostile, EmptyDocumentsAreErrors) {
+  for (const char* text : {"", "\n\n", "# only a comment\n", "~\n", "null\n", "---\n"}) {
+    const std::string e = strict_error_of(text);
+    EXPECT_NE(e.find("x.yaml"), std::string::npos) << "'" << text << "': " << e;
+    EXPECT_NE(e.find("empty"), std::string::npos) << "'" << text << "': " << e;
+  }
+  // An explicit empty mapping still means "all defaults".
+  EXPECT_EQ(strict_error_of("{}\n"), "");
+}
+
+TEST(ConfigHostile, NonScalarKeysAndValuesNameTheKey) {
+  struct Case {
+    const char* text;
+    const char* key;
+  };
+  for (const Case& c : {Case{"flag: {a: 1}\n", "flag"}, Case{"flag: [true]\n", "flag"},
+                        Case{"steps: [1, 2]\n", "steps"}, Case{"inner:\n  mode: {b: 1}\n", "inner.mode"},
+                        Case{"widths: [[1], 2]\n", "widths"}, Case{"widths: [{a: 1}]\n", "widths"},
+                        Case{"widths: {a: 1}\n", "widths"}, Case{"inner: [1, 2]\n", "inner"},
+                        Case{"{a: 1}: 2\n", "mapping"}, Case{"[1, 2]: 3\n", "mapping"},
+                        Case{"? [flag]\n: true\n", "mapping"}, Case{"inner:\n  ? {x: 1}\n  : 2\n", "inner"},
+                        Case{"flag: &a [1]\nsteps: *a\n", "flag"}}) {
+    const std::string e = strict_error_of(c.text);
+    EXPECT_NE(e.find("x.yaml"), std::string::npos) << c.text << ": " << e;
+    EXPECT_NE(e.find(c.key), std::string::npos) << c.text << ": " << e;
+    EXPECT_EQ(e.find("bad conversion"), std::string::npos) << c.text << ": " << e;
+  }
+}
+
+TEST(ConfigHostile, DirectoriesAndEmptyFilesAreInputErrors) {
+  const std::string dir = ::testing::TempDir() + "/s2c_cfg_dir_" + std::to_string(::getpid());
+  std::filesystem::create_directories(dir);
+  Outer o;
+  try {
+    config::load_file(dir, o);
+    ADD_FAILURE() << "a directory loaded as defaults";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(dir), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("directory"), std::string::npos) << e.what();
+  }
+  const std::string empty = dir + "/empty.yaml";
+  { std::ofstream(empty) << ""; }
+  try {
+    config::load_file(empty, o);
+    ADD_FAILURE() << "an empty file loaded as defaults";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(empty), std::string::npos) << e.what();
+  }
+  std::filesystem::remove_all(dir);
+}
+
+TEST(ConfigHostile, DeepNestingIsAnInputError) {
+  // Past the walker's depth bound (a mapping 40 levels deep).
+  std::string deep;
+  for (int i = 0; i < 40; ++i) deep += std::string(size_t(2 * i), ' ') + "k" + std::to_string(i) + ":\n";
+  std::string e = strict_error_of(deep);
+  EXPECT_NE(e.find("nested more than"), std::string::npos) << e;
+  // Far past anything sensible: the parser's own guard (no stack overflow).
+  e = strict_error_of("flag: " + std::string(100000, '[') + "\n");
+  EXPECT_NE(e.find("x.yaml"), std::string::npos) << e;
+  e = strict_error_of(std::string(100000, '{') + "\n");
+  EXPECT_NE(e.find("x.yaml"), std::string::npos) << e;
 }
