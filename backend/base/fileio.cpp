@@ -1,6 +1,7 @@
 #include "backend/base/fileio.h"
 
 #include <fcntl.h>
+#include <stdio.h>  // renameat2, RENAME_EXCHANGE (glibc >= 2.28)
 #include <unistd.h>
 
 #include <cerrno>
@@ -54,6 +55,38 @@ std::string read_file(const std::string& path) {
 }
 
 bool file_exists(const std::string& path) { return std::filesystem::exists(path); }
+
+bool replace_dir_atomic(const std::string& staged, const std::string& path, void (*step)(const char*)) {
+  namespace fs = std::filesystem;
+  auto fail = [&](const char* what, int e) {
+    throw std::runtime_error(path + ": cannot " + what + " (" + std::strerror(e) + ")");
+  };
+  std::error_code ec;
+  if (!fs::exists(fs::symlink_status(path, ec))) {
+    if (::rename(staged.c_str(), path.c_str()) != 0) fail("move the new folder in", errno);
+    if (step) step("renamed");
+    return true;
+  }
+  if (::renameat2(AT_FDCWD, staged.c_str(), AT_FDCWD, path.c_str(), RENAME_EXCHANGE) == 0) {
+    if (step) step("exchanged");
+    fs::remove_all(staged, ec);  // the old folder; a leftover is harmless
+    return true;
+  }
+  const int e = errno;
+  if (e != EINVAL && e != ENOSYS && e != EOPNOTSUPP) fail("swap in the new folder", e);
+  const std::string old = path + ".old." + std::to_string(::getpid());
+  fs::remove_all(old, ec);
+  if (::rename(path.c_str(), old.c_str()) != 0) fail("move the old folder aside", errno);
+  if (step) step("renamed-old");
+  if (::rename(staged.c_str(), path.c_str()) != 0) {
+    const int e2 = errno;
+    ::rename(old.c_str(), path.c_str());  // put the old one back
+    fail("move the new folder in", e2);
+  }
+  if (step) step("renamed");
+  fs::remove_all(old, ec);
+  return false;
+}
 
 void make_dirs(const std::string& path) {
   std::error_code ec;

@@ -44,7 +44,16 @@ void RobotController::begin(const Method& m, int seat, std::shared_ptr<const fil
   std::fill(last_executed_.begin(), last_executed_.end(), 0.0);
   decision_ = {};
   target_ = s_.law.default_pose;
+  halted_ = false;
 }
+
+namespace {
+bool finite(const std::vector<float>& v) {
+  for (float x : v)
+    if (!std::isfinite(x)) return false;
+  return true;
+}
+}  // namespace
 
 void RobotController::step(const sim::Measurement& robot, const game::PlayerState& human, double t,
                            double time_left_frac, s2c_lcm::robot_cmd_t& cmd) {
@@ -57,9 +66,24 @@ void RobotController::step(const sim::Measurement& robot, const game::PlayerStat
   human_ = &human;
   t_ = t;
   propose_and_filter();
+  const bool proposal_ok = finite(proposed_), executed_ok = finite(executed_);
+  if (!proposal_ok) ++nonfinite_.proposals;
+  if (!executed_ok) ++nonfinite_.executed;
+  // No fallback to catch a broken proposal (identity filter), or a broken
+  // filter output: stop for the rest of the round.
+  const bool has_fallback = filter_ && filter_->kind() != "identity";
+  if (!halted_ && (!executed_ok || (!proposal_ok && !has_fallback))) {
+    halted_ = true;
+    ++nonfinite_.halts;
+  }
   for (int i = 0; i < A_; ++i) {
-    last_proposed_[size_t(i)] = proposed_[size_t(i)];
-    last_executed_[size_t(i)] = executed_[size_t(i)];
+    const float p = proposed_[size_t(i)], e = executed_[size_t(i)];
+    last_proposed_[size_t(i)] = std::isfinite(p) ? p : 0.0;
+    last_executed_[size_t(i)] = std::isfinite(e) && !halted_ ? e : 0.0;
+  }
+  if (halted_) {
+    damping(cmd);
+    return;
   }
   command_from_executed(cmd);
 }

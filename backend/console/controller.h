@@ -8,6 +8,15 @@
 //           (sim::planar_command)
 // and supplies the commands outside a round (stand up, hold, damping, stop).
 // Allocation-free per step after begin().
+//
+// Non-finite actions (a policy whose weights overflow, a broken filter): a
+// proposal with a NaN/Inf entry is counted; behind a learned filter it goes to
+// the filter's fallback (filter.h: non-finite input never passes); behind the
+// identity filter (no fallback) the controller halts. If the executed action
+// itself is not finite, it halts too. Halted: every command of the rest of
+// the round is MODE_DAMPING (the watchdog's safe stop; a go2 driver then needs
+// a stand-up before it obeys positions again), until the next begin(). The
+// NaN never reaches the next observation (the action history gets 0).
 #pragma once
 
 #include <memory>
@@ -59,6 +68,16 @@ class RobotController {
   const sim::Go2Joints& targets() const { return target_; }
   bool is_go2() const { return go2_; }
 
+  // Non-finite actions since construction (all rounds; see the file comment).
+  struct NonFiniteStats {
+    int64_t proposals = 0;  // steps whose proposal had a NaN/Inf entry
+    int64_t executed = 0;   // steps whose filter output had a NaN/Inf entry
+    int64_t halts = 0;      // rounds halted (damping for the rest of the round)
+  };
+  const NonFiniteStats& nonfinite() const { return nonfinite_; }
+  // This round was halted by a non-finite action: step() now writes damping.
+  bool halted() const { return halted_; }
+
   // The bare policy (or script) and filter calls of step(), on the
   // observations step() built last (for `s2c bench console`'s reference).
   void propose_and_filter();
@@ -80,6 +99,8 @@ class RobotController {
   std::vector<float> pobs_, fobs_, proposed_, executed_;
   std::vector<double> last_proposed_, last_executed_, action_d_;
   filter::Decision decision_;
+  NonFiniteStats nonfinite_;
+  bool halted_ = false;
   sim::Go2Joints target_{};
   // scripted
   const sim::Measurement* robot_m_ = nullptr;

@@ -16,6 +16,7 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
 #include <memory>
 #include <string>
 #include <vector>
@@ -26,6 +27,11 @@
 namespace s2c::console {
 
 inline constexpr const char* kDeployFormat = "s2c-deploy-v1";
+// Bounds read_manifest enforces before looking at any field: the file's size,
+// the JSON nesting depth (checked while parsing) and the number of methods.
+inline constexpr size_t kMaxManifestBytes = 1 << 20;
+inline constexpr int kMaxManifestDepth = 8;
+inline constexpr size_t kMaxManifestMethods = 256;
 
 struct ManifestMethod {
   std::string name;   // what the operator arms ([A-Za-z0-9_.+-], 1..64 characters)
@@ -43,7 +49,9 @@ struct DeployManifest {
 
 // DIR/manifest.json. InputError naming the file and the field for anything
 // missing or malformed (unknown keys, a bad name, a duplicate, a file outside
-// the folder).
+// the folder, a file over kMaxManifestBytes, nesting deeper than
+// kMaxManifestDepth, more than kMaxManifestMethods methods). Values quoted in
+// messages are escaped and cut to a short excerpt (base/text.h printable).
 DeployManifest read_manifest(const std::string& dir);
 // Writes DIR/manifest.json atomically (validated first).
 void write_manifest(const std::string& dir, const DeployManifest& m);
