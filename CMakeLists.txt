@@ -16,9 +16,12 @@ option(S2C_NATIVE "Optimize for this CPU (-march=native); turn off for portable 
 option(S2C_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(S2C_WERROR "Treat warnings as errors" ON)
 option(S2C_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(S2C_FUZZ "Build only the libFuzzer targets of tests/fuzz (clang; see tests/fuzz/README.md)" OFF)
 
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
-add_compile_options(-Wall -Wextra -Wshadow=local -Wnon-virtual-dtor)
+add_compile_options(-Wall -Wextra -Wnon-virtual-dtor)
+# -Wshadow=local is GCC's (clang, for the S2C_FUZZ build, has no such option).
+add_compile_options($<$<CXX_COMPILER_ID:GNU>:-Wshadow=local>)
 # GCC 12 reports false -Wrestrict positives inside std::string (GCC bug 105329).
 add_compile_options($<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
 if(S2C_WERROR)
@@ -29,6 +32,21 @@ if(S2C_NATIVE)
 endif()
 if(S2C_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+# --- S2C_FUZZ: the libFuzzer build (build-fuzz/, `make fuzz`) ---------------
+# Every object is instrumented for coverage and sanitized; only the fuzz
+# targets link libFuzzer's main (tests/fuzz/CMakeLists.txt adds -fsanitize=fuzzer).
+if(S2C_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "S2C_FUZZ needs clang (-DCMAKE_C_COMPILER=clang-14 -DCMAKE_CXX_COMPILER=clang++-14)")
+  endif()
+  set(CMAKE_CXX_FLAGS_RELEASE "-O1 -g -DNDEBUG")
+  set(CMAKE_C_FLAGS_RELEASE "-O1 -g -DNDEBUG")
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined
+                      # GCC-only names in `#pragma GCC diagnostic` lines
+                      -Wno-unknown-warning-option)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -56,6 +74,13 @@ add_compile_definitions(S2C_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                         S2C_VERSION="${PROJECT_VERSION}")
 
 add_subdirectory(backend)
+if(S2C_FUZZ)
+  # The fuzz targets need backend/ and hardware/ only: no training, UI, app,
+  # GoogleTest suites or package.
+  add_subdirectory(hardware)
+  add_subdirectory(tests/fuzz)
+  return()
+endif()
 add_subdirectory(training)
 add_subdirectory(hardware)
 add_subdirectory(ui)
