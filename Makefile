@@ -5,7 +5,7 @@ BUILD ?= build
 JOBS  ?= $(shell nproc)
 CMAKE_FLAGS ?=
 
-.PHONY: all deps configure build test demo bench deb clean asan
+.PHONY: all deps configure build test demo bench deb clean asan fuzz fuzz-build fuzz-smoke
 
 all: build
 
@@ -18,7 +18,10 @@ configure: deps
 build: configure
 	@cmake --build $(BUILD) -j$(JOBS)
 
+# The fuzz smoke runs first, so ctest's summary stays the last thing printed.
+FUZZ_SMOKE ?= 1
 test: build
+	@if [ "$(FUZZ_SMOKE)" = 1 ]; then $(MAKE) --no-print-directory fuzz-smoke; fi
 	@cd $(BUILD) && ctest --output-on-failure -j$(JOBS) --timeout 900
 
 # The main job on the shipped demo config: the filter, S2C and the baselines,
@@ -32,7 +35,26 @@ bench: build
 
 # ASan + UBSan build and tests in build-asan/.
 asan:
-	@$(MAKE) test BUILD=build-asan CMAKE_FLAGS="-DS2C_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo"
+	@$(MAKE) test BUILD=build-asan FUZZ_SMOKE=0 CMAKE_FLAGS="-DS2C_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo"
+
+# libFuzzer targets (tests/fuzz/README.md): clang-14, ASan + UBSan, in
+# $(FUZZ_BUILD)/. `make fuzz` runs each target for FUZZ_SECONDS, `make
+# fuzz-smoke` for FUZZ_SMOKE_SECONDS (what `make test` runs); both print the
+# inputs executed and the crashes per target and fail on any crash, with the
+# reproducer's path. FUZZ_TARGETS picks targets (default: all).
+FUZZ_BUILD ?= build-fuzz
+FUZZ_SECONDS ?= 1200
+FUZZ_SMOKE_SECONDS ?= 15
+FUZZ_TARGETS ?=
+fuzz-build: deps
+	@cmake -S . -B $(FUZZ_BUILD) -DCMAKE_BUILD_TYPE=Release -DS2C_FUZZ=ON \
+	  -DCMAKE_C_COMPILER=clang-14 -DCMAKE_CXX_COMPILER=clang++-14 > $(FUZZ_BUILD).configure.log 2>&1 \
+	  || (cat $(FUZZ_BUILD).configure.log; exit 1)
+	@cmake --build $(FUZZ_BUILD) -j$(JOBS) --target fuzz_all
+fuzz: fuzz-build
+	@tests/fuzz/run.sh $(FUZZ_BUILD) $(FUZZ_SECONDS) $(FUZZ_TARGETS)
+fuzz-smoke: fuzz-build
+	@tests/fuzz/run.sh $(FUZZ_BUILD) $(FUZZ_SMOKE_SECONDS) $(FUZZ_TARGETS)
 
 # Debian package (docs/PACKAGING.md): its own build folder, portable code (no
 # -march=native), installed under /usr so the compiled-in asset path is the

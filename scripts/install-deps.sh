@@ -15,8 +15,8 @@ PACKAGES=(
   libegl-dev libopengl-dev libegl-mesa0 libgl1-mesa-dri libgl-dev libglfw3-dev libimgui-dev libstb-dev
   # command line, configs, storage, crypto
   libtinyxml2-dev libcli11-dev libyaml-cpp-dev nlohmann-json3-dev libsqlite3-dev sqlite3 libssl-dev
-  # tests and benchmarks
-  libgtest-dev libgmock-dev libbenchmark-dev
+  # tests and benchmarks; clang + libFuzzer for the fuzz targets (make fuzz)
+  libgtest-dev libgmock-dev libbenchmark-dev clang-14 libclang-rt-14-dev
   # figures and video
   gnuplot-nox ffmpeg
   # DDS for the Go2 driver

@@ -1,10 +1,11 @@
 // Writes the seed corpora of tests/fuzz/corpus/ (small valid inputs for
-// every target). Built in the normal build as fuzz_make_seeds; run it after
+// every target) and the dictionaries tests/fuzz/{lcm,config,manifest}.dict. Built in the normal build as fuzz_make_seeds; run it after
 // a format change and commit what it writes:
 //
 //   build/tests/fuzz/fuzz_make_seeds tests/fuzz/corpus
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -319,6 +320,62 @@ void go2_seeds() {
   put("go2", "driver", p.b);
 }
 
+// ---------------------------------------------------------------- dicts
+std::string dict_entry(const std::string& bytes) {
+  std::string out = "\"";
+  for (unsigned char c : bytes) {
+    char buf[8];
+    if (c >= 0x20 && c < 0x7f && c != '"' && c != '\\') {
+      out += char(c);
+    } else {
+      std::snprintf(buf, sizeof buf, "\\x%02X", c);
+      out += buf;
+    }
+  }
+  return out + "\"\n";
+}
+template <class T>
+std::string fingerprint() {
+  uint64_t h = uint64_t(T::getHash());
+  std::string b;
+  for (int i = 7; i >= 0; --i) b.push_back(char((h >> (8 * i)) & 0xff));
+  return dict_entry(b);
+}
+
+void dicts() {
+  const fs::path dir = out_root.parent_path();
+  std::string lcm = "# LCM fingerprints (big-endian, the first 8 bytes of every message)\n";
+  lcm += fingerprint<s2c_lcm::console_status_t>() + fingerprint<s2c_lcm::filter_record_t>() +
+         fingerprint<s2c_lcm::job_status_t>() + fingerprint<s2c_lcm::link_health_t>() +
+         fingerprint<s2c_lcm::operator_cmd_t>() + fingerprint<s2c_lcm::player_state_t>() +
+         fingerprint<s2c_lcm::robot_cmd_t>() + fingerprint<s2c_lcm::robot_state_t>() +
+         fingerprint<s2c_lcm::round_event_t>() + fingerprint<s2c_lcm::tracker_pose_t>() +
+         fingerprint<s2c_lcm::trial_state_t>();
+  fuzz::write_bytes((dir / "lcm.dict").string(), lcm);
+  app::Config c;
+  std::string cfg = "# every key of the schema (app::Config)\n";
+  std::vector<std::string> seen;
+  for (const auto& k : config::keys(c)) {
+    for (size_t b = 0, e; b <= k.size(); b = e + 1) {
+      e = k.find('.', b);
+      if (e == std::string::npos) e = k.size();
+      std::string part = k.substr(b, e - b);
+      if (std::find(seen.begin(), seen.end(), part) == seen.end()) {
+        seen.push_back(part);
+        cfg += dict_entry(part + ":");
+      }
+    }
+  }
+  fuzz::write_bytes((dir / "config.dict").string(), cfg);
+  std::string man = "# manifest.json fields and values\n";
+  for (const char* w : {"\"format\"", "\"s2c-deploy-v1\"", "\"robot\"", "\"opponent\"", "\"variant\"",
+                        "\"methods\"", "\"name\"", "\"file\"", "\"filtered\"", "\"planar\"", "\"go2\"",
+                        "\"human\"", "\"asymmetric\"", "\"symmetric\"", "\"policies/p.ckpt\"", "true",
+                        "false", "null", "\"../\"", "\"\\u0000\""})
+    man += dict_entry(w);
+  fuzz::write_bytes((dir / "manifest.dict").string(), man);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -337,6 +394,7 @@ int main(int argc, char** argv) {
   manifest_seeds();
   store_seeds(tmp);
   go2_seeds();
+  dicts();
   fs::remove_all(tmp);
   std::printf("fuzz seeds written under %s\n", out_root.c_str());
   return 0;
