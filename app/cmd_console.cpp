@@ -21,7 +21,7 @@ namespace {
 struct ConsoleOptions {
   ConfigOptions cfg;
   std::string lcm, store;
-  bool twin = false, external_twin = false;
+  bool twin = false, external_twin = false, allow_unsigned = false;
   double duration = 0;
   std::string auto_round;
 };
@@ -42,6 +42,7 @@ void run_console(const ConsoleOptions& o) {
   Config c;
   std::vector<std::string> flags;
   if (!o.auto_round.empty()) flags.push_back("console.auto_round=" + o.auto_round);
+  if (o.allow_unsigned) flags.push_back("console.allow_unsigned=true");
   load_config(o.cfg, c, flags);
   if (o.duration < 0) throw_input("--duration", "duration", std::to_string(o.duration), "expected >= 0 seconds");
   if (o.lcm.empty()) throw_input("--lcm", "url", "", "expected an LCM URL (memq:// or udpm://...)");
@@ -68,6 +69,9 @@ void run_console(const ConsoleOptions& o) {
   std::printf("  robot %s, %s game, %.0f Hz, watchdog %.0f ms, %s\n", c.console.robot.c_str(),
               c.game.variant.c_str(), c.console.control_hz, c.console.watchdog_ms,
               c.console.key_file.empty() ? "no HMAC (session id only)" : "HMAC required");
+  if (c.console.key_file.empty() && !s.twin)
+    std::printf("  WARNING: operator commands are NOT authenticated (--allow-unsigned): anyone on this "
+                "network can arm, start and reset the e-stop\n");
   std::string names;
   for (const auto& n : con.methods().names()) names += (names.empty() ? "" : " ") + n;
   std::printf("  methods: %s%s\n", names.c_str(),
@@ -78,9 +82,18 @@ void run_console(const ConsoleOptions& o) {
 
   StopOnSignal stop;
   std::atomic<bool>& stop_flag = stop.flag();
-  std::thread timer;
+  // The --duration timer; joined on every way out of this scope (an
+  // exception from the loop must not leave a joinable thread behind).
+  struct Timer {
+    std::atomic<bool>& flag;
+    std::thread t;
+    ~Timer() {
+      flag.store(true);
+      if (t.joinable()) t.join();
+    }
+  } timer{stop_flag, {}};
   if (o.duration > 0)
-    timer = std::thread([d = o.duration, &stop_flag] {
+    timer.t = std::thread([d = o.duration, &stop_flag] {
       auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(d);
       while (!stop_flag.load() && std::chrono::steady_clock::now() < end)
         std::this_thread::sleep_for(std::chrono::milliseconds(20));
@@ -89,13 +102,13 @@ void run_console(const ConsoleOptions& o) {
   if (tw) tw->start();
   con.run(stop_flag);
   if (tw) tw->stop();
-  if (timer.joinable()) timer.join();
   const auto& k = con.counters();
   const auto t = con.timing(comm::Bus::monotonic_us());
   std::printf("s2c console: %lld ticks, %lld overruns; commands %lld accepted, %lld rejected; "
-              "%lld watchdog trips, %lld e-stops\n",
+              "%lld watchdog trips, %lld e-stops; %lld io errors\n",
               (long long)k.ticks, (long long)t.overruns, (long long)k.commands_accepted,
-              (long long)k.commands_rejected, (long long)k.watchdog_trips, (long long)k.estops);
+              (long long)k.commands_rejected, (long long)k.watchdog_trips, (long long)k.estops,
+              (long long)k.io_errors);
 }
 
 }  // namespace
@@ -116,6 +129,9 @@ void add_console_command(CLI::App& app) {
       ->excludes("--twin");
   cmd->add_option("--auto", o.auto_round,
                   "ROLE:METHOD: arm and start that round whenever idle (console.auto_round; demos, tests)");
+  cmd->add_flag("--allow-unsigned", o.allow_unsigned,
+                "hardware without console.key_file: accept unsigned operator commands "
+                "(console.allow_unsigned; anyone on the network can then command the robot)");
   cmd->add_option("--duration", o.duration, "stop after this many seconds (0: until Ctrl-C)")
       ->capture_default_str();
   cmd->callback([] { run_console(o); });

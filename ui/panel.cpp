@@ -167,6 +167,10 @@ void draw_panel(PanelState& s, const LiveState& live, OperatorClient& op, float 
                 static_cast<long long>(st.session_id));
     ImGui::Text("Game %s  robot %s  %s", st.game.c_str(), st.robot_model.c_str(),
                 op.signing() ? "HMAC on" : (st.hmac_required ? "HMAC REQUIRED (no --key)" : ""));
+    if (st.io_errors > 0)
+      ImGui::TextColored(ImVec4(1, 0.3f, 0.2f, 1), "I/O errors %d: %s", st.io_errors, st.io_error.c_str());
+    if (st.action_faults > 0)
+      ImGui::TextColored(ImVec4(1, 0.3f, 0.2f, 1), "Non-finite actions replaced: %d", st.action_faults);
   } else {
     ImGui::TextColored(ImVec4(1, 0.7f, 0.2f, 1), "No CONSOLE_STATUS yet");
   }

@@ -449,6 +449,9 @@ void Renderer::draw_overlays(const LiveState& live, mjrRect vp, const FrameInfo&
       row("Console", s.state + (s.twin ? " twin" : " hw") +
                          fmt("  cmds %d/%d%s", s.commands_accepted, s.commands_rejected,
                              s.hmac_required ? " HMAC" : ""));
+      if (s.io_errors > 0 || s.action_faults > 0)
+        row("Faults", fmt("io %d  action %d  %s !", s.io_errors, s.action_faults,
+                          s.io_error.substr(0, 40).c_str()));
       for (const auto& j : s.jobs)
         row(fmt("Job %d", j.job_id),
             fmt("%s %s %3.0f%%", j.kind.c_str(), j.state.c_str(), 100.0 * j.progress));

@@ -121,19 +121,26 @@ bool verify(const s2c_lcm::operator_cmd_t& cmd, const HmacKey& key) {
 
 bool ReplayGuard::fresh(const std::string& sender, int64_t seq) const {
   auto it = last_.find(sender);
-  return it == last_.end() || seq > it->second;
+  return it == last_.end() || seq > it->second.seq;
 }
 
-bool ReplayGuard::accept(const std::string& sender, int64_t seq) {
+bool ReplayGuard::accept(const std::string& sender, int64_t seq, int64_t utime) {
   if (!fresh(sender, seq)) return false;
-  last_[sender] = seq;
+  last_[sender] = Entry{seq, utime};
   return true;
 }
 
 std::optional<int64_t> ReplayGuard::last(const std::string& sender) const {
   auto it = last_.find(sender);
   if (it == last_.end()) return std::nullopt;
-  return it->second;
+  return it->second.seq;
+}
+
+void ReplayGuard::prune(int64_t before_utime) {
+  for (auto it = last_.begin(); it != last_.end();) {
+    if (it->second.utime < before_utime) it = last_.erase(it);
+    else ++it;
+  }
 }
 
 const char* to_string(AuthResult r) {
@@ -142,6 +149,7 @@ const char* to_string(AuthResult r) {
     case AuthResult::missing_hmac: return "missing hmac";
     case AuthResult::bad_hmac: return "bad hmac";
     case AuthResult::replayed: return "replayed seq";
+    case AuthResult::stale: return "utime outside the freshness window";
   }
   return "?";
 }
@@ -152,10 +160,13 @@ AuthResult CommandAuthenticator::check_hmac(const s2c_lcm::operator_cmd_t& cmd) 
   return verify(cmd, *key_) ? AuthResult::ok : AuthResult::bad_hmac;
 }
 
-AuthResult CommandAuthenticator::check(const s2c_lcm::operator_cmd_t& cmd) {
+AuthResult CommandAuthenticator::check(const s2c_lcm::operator_cmd_t& cmd, int64_t now_utime) {
   AuthResult r = check_hmac(cmd);
   if (r != AuthResult::ok) return r;
-  return replay_.accept(cmd.sender, cmd.seq) ? AuthResult::ok : AuthResult::replayed;
+  // Overflow-safe |utime - now| > window.
+  if (cmd.utime < now_utime - window_us_ || cmd.utime > now_utime + window_us_) return AuthResult::stale;
+  if (replay_.size() >= kPruneAbove) replay_.prune(now_utime - window_us_);
+  return replay_.accept(cmd.sender, cmd.seq, cmd.utime) ? AuthResult::ok : AuthResult::replayed;
 }
 
 }  // namespace s2c::comm

@@ -65,35 +65,52 @@ bool verify(const s2c_lcm::operator_cmd_t& cmd, const HmacKey& key);
 
 // Replays: per sender, seq must strictly increase. Senders should start seq at
 // their current time in microseconds so a restarted UI stays monotonic.
-// Commands from an earlier console session are already refused by their
-// session_id, so the table lives as long as the console.
+// Commands from an earlier console session are refused by their session_id
+// (random per session, so also across stores), and old ones by the freshness
+// window, so an entry whose last command is older than the window can go:
+// prune() keeps the table bounded whatever number of senders appears.
 class ReplayGuard {
  public:
   bool fresh(const std::string& sender, int64_t seq) const;
-  // Records seq as the sender's latest; returns false (and records nothing)
-  // when it is not fresh.
-  bool accept(const std::string& sender, int64_t seq);
+  // Records seq (sent at `utime`) as the sender's latest; returns false (and
+  // records nothing) when it is not fresh.
+  bool accept(const std::string& sender, int64_t seq, int64_t utime = 0);
   std::optional<int64_t> last(const std::string& sender) const;
+  // Forgets senders whose latest command was sent before `before_utime`.
+  void prune(int64_t before_utime);
+  size_t size() const { return last_.size(); }
 
  private:
-  std::map<std::string, int64_t> last_;
+  struct Entry {
+    int64_t seq = 0, utime = 0;
+  };
+  std::map<std::string, Entry> last_;
 };
 
-enum class AuthResult { ok, missing_hmac, bad_hmac, replayed };
+enum class AuthResult { ok, missing_hmac, bad_hmac, replayed, stale };
 const char* to_string(AuthResult r);
 
 // The console's gate for OPERATOR_CMD (the session-id check and the e-stop
-// exception are the console's). With a key: the HMAC must verify, then the
-// seq must be fresh. Without a key: HMACs are ignored, the seq must be fresh.
-// A sender's seq advances only when the whole check passes, so forged
-// commands cannot burn sequence numbers.
+// exception are the console's). With a key: the HMAC must verify; then the
+// command's utime must be within `window_us` of the console's clock (a
+// signed command captured earlier, e.g. from a round log, expires); then the
+// seq must be fresh. Without a key: HMACs are ignored, the rest holds. A
+// sender's seq advances only when the whole check passes, so forged commands
+// cannot burn sequence numbers.
 class CommandAuthenticator {
  public:
+  static constexpr int64_t kDefaultWindowUs = 30'000'000;
+  static constexpr size_t kPruneAbove = 256;  // senders kept before old ones are pruned
+
   CommandAuthenticator() = default;
-  explicit CommandAuthenticator(HmacKey key) : key_(std::move(key)) {}
+  explicit CommandAuthenticator(HmacKey key, int64_t window_us = kDefaultWindowUs)
+      : key_(std::move(key)), window_us_(window_us) {}
 
   bool hmac_required() const { return key_.has_value(); }
-  AuthResult check(const s2c_lcm::operator_cmd_t& cmd);
+  void set_window_us(int64_t w) { window_us_ = w; }
+  int64_t window_us() const { return window_us_; }
+  // `now_utime`: the console's wall clock (microseconds since the epoch).
+  AuthResult check(const s2c_lcm::operator_cmd_t& cmd, int64_t now_utime);
   // The HMAC part alone (no replay bookkeeping), e.g. for an e-stop that is
   // accepted regardless but logged as authenticated or not.
   AuthResult check_hmac(const s2c_lcm::operator_cmd_t& cmd) const;
@@ -101,6 +118,7 @@ class CommandAuthenticator {
 
  private:
   std::optional<HmacKey> key_;
+  int64_t window_us_ = kDefaultWindowUs;
   ReplayGuard replay_;
 };
 

@@ -52,13 +52,30 @@ Bus::~Bus() {
   lcm_.reset();
 }
 
-bool Bus::publish_raw(const std::string& channel, const void* data, size_t size) {
-  if (size > static_cast<size_t>(LCM_MAX_MESSAGE_SIZE) ||
-      lcm_->publish(channel, data, static_cast<unsigned int>(size)) != 0) {
-    publish_failures_++;
+bool Bus::publish_raw(const std::string& channel, const void* data, size_t size) noexcept {
+  if (size > static_cast<size_t>(LCM_MAX_MESSAGE_SIZE)) {
+    note_publish_failure(channel, "message too large for LCM");
+    return false;
+  }
+  if (lcm_->publish(channel, data, static_cast<unsigned int>(size)) != 0) {
+    note_publish_failure(channel, "LCM could not send it");
     return false;
   }
   return true;
+}
+
+void Bus::note_publish_failure(const std::string& channel, const char* why) noexcept {
+  publish_failures_++;
+  try {
+    std::lock_guard<std::mutex> lock(mu_);
+    last_publish_failure_ = channel + ": " + why;
+  } catch (...) {  // out of memory for the text: the count is enough
+  }
+}
+
+std::string Bus::last_publish_failure() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return last_publish_failure_;
 }
 
 void Bus::trampoline(const lcm::ReceiveBuffer* rbuf, const std::string& channel, Sub* sub) {

@@ -44,7 +44,14 @@ struct MessageInfo {
   const std::string& channel;  // the channel it arrived on
   int64_t recv_utime;          // LCM receive time, microseconds since the epoch
   size_t size;                 // encoded bytes
+  bool text_ok = true;         // false: a string holds NUL or invalid UTF-8 (TextPolicy::flag only)
 };
+
+// What a typed subscription does with a message whose strings are not text
+// (DecodeStatus::bad_text): reject it like a malformed one (the default), or
+// deliver it with MessageInfo::text_ok = false for a receiver that must still
+// act on its other fields (the console's e-stop).
+enum class TextPolicy { reject, flag };
 
 struct RawMessage {
   const std::string& channel;
@@ -66,15 +73,24 @@ class Bus {
 
   const std::string& url() const { return url_; }
 
-  // Encodes (fixing length fields from the vectors) and publishes. Returns
-  // false when LCM could not send; failures are counted in publish_failures().
+  // Encodes (fixing length fields from the vectors) and publishes. Never
+  // throws: returns false when the message cannot be encoded (a string with
+  // a NUL byte, a vector too long) or LCM could not send; failures are
+  // counted in publish_failures() and the latest reason kept.
   template <class T>
-  bool publish(const std::string& channel, const T& msg) {
-    auto buf = encode(msg);
+  bool publish(const std::string& channel, const T& msg) noexcept {
+    std::vector<uint8_t> buf;
+    try {
+      buf = encode(msg);
+    } catch (const std::exception& e) {
+      note_publish_failure(channel, e.what());
+      return false;
+    }
     return publish_raw(channel, buf.data(), buf.size());
   }
-  bool publish_raw(const std::string& channel, const void* data, size_t size);
+  bool publish_raw(const std::string& channel, const void* data, size_t size) noexcept;
   int64_t publish_failures() const { return publish_failures_.load(); }
+  std::string last_publish_failure() const;
 
   // Typed subscription. `channel` is an LCM channel pattern (a regular
   // expression anchored at both ends; plain names match themselves). The
@@ -82,7 +98,7 @@ class Bus {
   // false counts the message as rejected. Handlers run on the thread calling
   // handle()/drain() or on the receive thread; they must not unsubscribe.
   template <class T, class F>
-  SubscriptionId subscribe(const std::string& channel, F handler);
+  SubscriptionId subscribe(const std::string& channel, F handler, TextPolicy text = TextPolicy::reject);
 
   // Every message on matching channels, undecoded and uncounted (for logging).
   SubscriptionId subscribe_raw(const std::string& channel,
@@ -127,6 +143,7 @@ class Bus {
   SubscriptionId add(const std::string& channel,
                      std::function<void(const lcm::ReceiveBuffer*, const std::string&)> fn);
   void note_handler_error(std::exception_ptr e);
+  void note_publish_failure(const std::string& channel, const char* why) noexcept;
   std::exception_ptr take_handler_error();
 
   std::string url_;
@@ -135,7 +152,7 @@ class Bus {
   std::vector<std::unique_ptr<Sub>> retired_;
   SubscriptionId next_id_ = 1;
   std::exception_ptr pending_error_;
-  std::string last_error_;
+  std::string last_error_, last_publish_failure_;
   std::atomic<int64_t> handler_errors_{0};
   std::atomic<int64_t> publish_failures_{0};
   LinkMonitor links_;
@@ -145,21 +162,22 @@ class Bus {
 };
 
 template <class T, class F>
-Bus::SubscriptionId Bus::subscribe(const std::string& channel, F handler) {
+Bus::SubscriptionId Bus::subscribe(const std::string& channel, F handler, TextPolicy text) {
   using R = std::invoke_result_t<F&, const T&, const MessageInfo&>;
   static_assert(std::is_void_v<R> || std::is_same_v<R, bool>,
                 "Bus::subscribe handler must return void or bool");
   links_.watch(channel);
-  return add(channel, [this, h = std::move(handler)](const lcm::ReceiveBuffer* rbuf,
-                                                     const std::string& ch) mutable {
+  return add(channel, [this, text, h = std::move(handler)](const lcm::ReceiveBuffer* rbuf,
+                                                           const std::string& ch) mutable {
     T msg{};
     DecodeStatus st = decode(rbuf->data, rbuf->data_size, msg);
-    if (st != DecodeStatus::ok) {
+    const bool flagged = st == DecodeStatus::bad_text && text == TextPolicy::flag;
+    if (st != DecodeStatus::ok && !flagged) {
       links_.record(ch, st == DecodeStatus::wrong_type ? Reject::wrong_type : Reject::malformed,
                     monotonic_us());
       return;
     }
-    MessageInfo info{ch, rbuf->recv_utime, rbuf->data_size};
+    MessageInfo info{ch, rbuf->recv_utime, rbuf->data_size, !flagged};
     bool accepted = true;
     try {
       if constexpr (std::is_void_v<R>) {

@@ -19,7 +19,7 @@ namespace {
 constexpr uint8_t kLogMagic[4] = {0xED, 0xA1, 0xDA, 0x01};
 }  // namespace
 
-LogWriter::LogWriter(const std::string& path) : path_(path) {
+LogWriter::LogWriter(const std::string& path, int64_t max_bytes) : path_(path), max_bytes_(max_bytes) {
   std::filesystem::path p(path);
   if (p.has_parent_path()) make_dirs(p.parent_path().string());
   file_ = std::make_unique<lcm::LogFile>(partial_path(), "w");
@@ -37,11 +37,26 @@ LogWriter::~LogWriter() {
   }
 }
 
+namespace {
+// Bytes one event takes in the file: sync word, event number, timestamp,
+// channel length, data length, channel, data.
+int64_t event_bytes(const std::string& channel, size_t size) {
+  return 4 + 8 + 8 + 4 + 4 + int64_t(channel.size()) + int64_t(size);
+}
+}  // namespace
+
 void LogWriter::write(const std::string& channel, int64_t utime, const void* data, size_t size) {
   std::lock_guard<std::mutex> lock(mu_);
+  write_locked(channel, utime, data, size);
+}
+
+void LogWriter::write_locked(const std::string& channel, int64_t utime, const void* data, size_t size) {
   if (!file_) throw std::logic_error(path_ + ": LCM log already closed");
   if (size > static_cast<size_t>(LCM_MAX_MESSAGE_SIZE))
     throw std::length_error(path_ + ": message on " + channel + " too large for an LCM log");
+  const int64_t n = event_bytes(channel, size);
+  if (max_bytes_ > 0 && bytes_ + n > max_bytes_)
+    throw std::length_error(path_ + ": size cap of " + std::to_string(max_bytes_) + " bytes reached");
   lcm::LogEvent ev{};
   ev.timestamp = utime;
   ev.channel = channel;
@@ -50,16 +65,42 @@ void LogWriter::write(const std::string& channel, int64_t utime, const void* dat
   if (file_->writeEvent(&ev) != 0)
     throw std::runtime_error(partial_path() + ": write failed (" + std::strerror(errno) + ")");
   ++events_;
+  bytes_ += n;
 }
 
 Bus::SubscriptionId LogWriter::record_from(Bus& bus, const std::string& channels) {
   return bus.subscribe_raw(channels, [this](const RawMessage& m) {
-    write(m.channel, m.recv_utime, m.data, m.size);
+    std::lock_guard<std::mutex> lock(mu_);
+    if (!file_) return;  // stopped (failure_ says why) or closed
+    try {
+      write_locked(m.channel, m.recv_utime, m.data, m.size);
+    } catch (const std::exception& e) {
+      failure_ = e.what();
+      try {
+        close_locked();  // keep what was written, at its final name
+      } catch (const std::exception& c) {
+        failure_ += std::string("; ") + c.what();
+      }
+    }
   });
 }
 
 void LogWriter::close() {
   std::lock_guard<std::mutex> lock(mu_);
+  close_locked();
+}
+
+std::string LogWriter::failure() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return failure_;
+}
+
+int64_t LogWriter::bytes() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return bytes_;
+}
+
+void LogWriter::close_locked() {
   if (!file_) return;
   std::FILE* f = file_->getFilePtr();
   bool ok = f != nullptr && std::fflush(f) == 0 && ::fsync(::fileno(f)) == 0;

@@ -29,11 +29,16 @@ namespace s2c::comm {
 // Writes PATH.partial while open; close() (or the destructor) flushes, fsyncs
 // and renames it to PATH, so a log at its final name is always complete and a
 // crash leaves only a .partial file. Thread-safe (the receive thread writes).
+//
+// A recording (record_from) never throws into the bus: when a write fails
+// (disk full) or the next event would pass `max_bytes`, recording stops, the
+// file is closed and renamed as far as it got, and failure() says why; the
+// owner reports it and carries on.
 class LogWriter {
  public:
   // Creates parent folders. Throws std::runtime_error naming the path when it
-  // cannot be created.
-  explicit LogWriter(const std::string& path);
+  // cannot be created. max_bytes > 0 caps the file's size.
+  explicit LogWriter(const std::string& path, int64_t max_bytes = 0);
   ~LogWriter();
   LogWriter(const LogWriter&) = delete;
   LogWriter& operator=(const LogWriter&) = delete;
@@ -51,14 +56,22 @@ class LogWriter {
   void close();
   bool is_open() const;
   int64_t events() const;
+  int64_t bytes() const;
+  // Why recording stopped early ("" while it goes on or after a clean close).
+  std::string failure() const;
   const std::string& path() const { return path_; }
   std::string partial_path() const { return path_ + ".partial"; }
 
  private:
   std::string path_;
   mutable std::mutex mu_;
+  void close_locked();
+  void write_locked(const std::string& channel, int64_t utime, const void* data, size_t size);
+
   std::unique_ptr<lcm::LogFile> file_;
-  int64_t events_ = 0;
+  int64_t max_bytes_ = 0;
+  int64_t events_ = 0, bytes_ = 0;
+  std::string failure_;
 };
 
 struct LogEvent {

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "backend/base/text.h"
 #include "s2c_lcm/console_status_t.hpp"
 #include "s2c_lcm/filter_record_t.hpp"
 #include "s2c_lcm/job_status_t.hpp"
@@ -97,6 +98,49 @@ bool lengths_consistent(const T&) {
   return true;
 }
 
+// ---- text fields ---------------------------------------------------------
+// Strings from the network must be text: no NUL byte (lcm-gen sizes a string
+// by size() but writes strlen() bytes, so an embedded NUL breaks re-encoding
+// it) and valid UTF-8 (JSON, SQLite and terminals downstream expect it).
+// texts_valid checks every string field of a message (recursively).
+
+inline bool texts_valid(const s2c_lcm::operator_cmd_t& m) {
+  return valid_text(m.sender) && valid_text(m.role) && valid_text(m.method) && valid_text(m.text) &&
+         valid_text(m.outcome_override);
+}
+inline bool texts_valid(const s2c_lcm::tracker_pose_t& m) { return valid_text(m.tracker_id); }
+inline bool texts_valid(const s2c_lcm::round_event_t& m) {
+  return valid_text(m.method) && valid_text(m.robot_role) && valid_text(m.winner) &&
+         valid_text(m.cause) && valid_text(m.fault) && valid_text(m.reason);
+}
+inline bool texts_valid(const s2c_lcm::trial_state_t& m) {
+  return valid_text(m.game) && valid_text(m.method) && valid_text(m.robot_role) &&
+         valid_text(m.robot_model);
+}
+inline bool texts_valid(const s2c_lcm::link_health_t& m) { return valid_text(m.channel); }
+inline bool texts_valid(const s2c_lcm::job_status_t& m) {
+  return valid_text(m.kind) && valid_text(m.state) && valid_text(m.line);
+}
+inline bool texts_valid(const s2c_lcm::console_status_t& m) {
+  if (!(valid_text(m.state) && valid_text(m.game) && valid_text(m.robot_model) &&
+        valid_text(m.armed_method) && valid_text(m.armed_role) && valid_text(m.io_error)))
+    return false;
+  for (const auto& s : m.methods)
+    if (!valid_text(s)) return false;
+  for (const auto& l : m.links)
+    if (!texts_valid(l)) return false;
+  for (const auto& j : m.jobs)
+    if (!texts_valid(j)) return false;
+  return true;
+}
+// Types without strings (robot_state_t, robot_cmd_t, player_state_t,
+// filter_record_t): nothing to check. A new type with strings needs an
+// overload above; tests/comm/test_bus.cpp checks each one.
+template <class T>
+bool texts_valid(const T&) {
+  return true;
+}
+
 // Encodes a message (fingerprint included) after checking its length fields;
 // a copy is synced first when they disagree with the vectors.
 template <class T>
@@ -114,11 +158,14 @@ std::vector<uint8_t> encode(const T& msg) {
 }
 
 // Why a buffer did not decode as T.
-enum class DecodeStatus { ok, wrong_type, malformed };
+enum class DecodeStatus { ok, wrong_type, malformed, bad_text };
 
 // Decodes `data` as T: wrong_type when the fingerprint is not T's, malformed
 // when the body does not parse, is shorter or longer than the buffer, or has
-// inconsistent lengths. Never throws; `out` is only meaningful when ok.
+// inconsistent lengths; bad_text when it parses but a string holds a NUL
+// byte or invalid UTF-8 (`out` is then filled, for a receiver that must still
+// act on the non-text fields, as the console does for an e-stop). Never
+// throws; `out` is only meaningful when ok or bad_text.
 template <class T>
 DecodeStatus decode(const void* data, size_t size, T& out) {
   if (size < 8) return DecodeStatus::malformed;
@@ -130,7 +177,8 @@ DecodeStatus decode(const void* data, size_t size, T& out) {
   } catch (const std::exception&) {  // negative or absurd lengths make std::vector/string throw
     return DecodeStatus::malformed;
   }
-  return lengths_consistent(out) ? DecodeStatus::ok : DecodeStatus::malformed;
+  if (!lengths_consistent(out)) return DecodeStatus::malformed;
+  return texts_valid(out) ? DecodeStatus::ok : DecodeStatus::bad_text;
 }
 
 }  // namespace s2c::comm

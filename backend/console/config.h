@@ -33,6 +33,12 @@ struct ConsoleConfig {
   double max_human_cmd = 6;          // HUMAN_INPUT speeds above this are out of range (m/s)
   double max_position = 50;          // tracker positions beyond this are out of range (m)
   std::string auto_round;            // "ROLE:METHOD": arm and start whenever idle (demos, tests)
+  bool allow_unsigned = false;       // hardware without key_file: only when the operator says so
+  double command_window_s = 30;      // OPERATOR_CMD utime must be this close to the console's clock
+  double max_clock_skew_ms = 500;    // TRACKER_POSE utime later than arrival + this is refused
+  std::string log_channels =         // what a round's LCM log records (an LCM channel pattern)
+      "TRIAL_STATE|ROUND_EVENT|CONSOLE_STATUS|OPERATOR_CMD|ROBOT_STATE|ROBOT_CMD|TRACKER_POSE";
+  double log_max_mb = 64;            // a round log stops growing at this size (MB)
   trial::KinematicsParams human_metrics;  // human tracker: HPS/HPA and live speed
   trial::KinematicsParams robot_tracking;  // robot tracker: planar velocity estimate
 
@@ -68,6 +74,19 @@ struct ConsoleConfig {
     v.value("auto_round", auto_round, {},
             "ROLE:METHOD, e.g. attacker:goal: arm and start that round whenever idle with fresh inputs "
             "(unattended twin demos and tests); empty: the operator arms");
+    v.value("allow_unsigned", allow_unsigned,
+            "hardware trials without key_file: anyone on the network could then arm, start and reset "
+            "the e-stop; off by default (twins are always allowed without a key)");
+    v.value("command_window_s", command_window_s, 1, 3600,
+            "operator commands whose utime differs from the console's clock by more than this are "
+            "refused (a captured signed command expires) (s)");
+    v.value("max_clock_skew_ms", max_clock_skew_ms, 1, 60000,
+            "TRACKER_POSE samples stamped later than their arrival plus this are refused (a tracker "
+            "clock stepped forward) (ms)");
+    v.value("log_channels", log_channels, {},
+            "LCM channel pattern each round's log records (a regular expression; the project's "
+            "channels by default)");
+    v.value("log_max_mb", log_max_mb, 0.01, 100000, "a round log stops recording at this size (MB)");
     config::section(v, "human_metrics", human_metrics, "human tracker filter (HPS, HPA, live speed)");
     config::section(v, "robot_tracking", robot_tracking, "robot tracker filter (planar velocity)");
   }

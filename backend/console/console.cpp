@@ -14,6 +14,7 @@
 #include "backend/base/error.h"
 #include "backend/base/fileio.h"
 #include "backend/base/rng.h"
+#include "backend/base/text.h"
 #include "backend/sim/observation.h"
 #include "backend/sim/robots/registry.h"
 #include "backend/trial/export.h"
@@ -23,30 +24,6 @@ namespace fs = std::filesystem;
 using s2c_lcm::operator_cmd_t;
 using s2c_lcm::round_event_t;
 using s2c_lcm::trial_state_t;
-
-const char* phase_name(Phase p) {
-  switch (p) {
-    case Phase::idle: return "idle";
-    case Phase::armed: return "armed";
-    case Phase::countdown: return "countdown";
-    case Phase::running: return "running";
-    case Phase::finished: return "finished";
-    case Phase::estop: return "estop";
-  }
-  return "?";
-}
-
-int8_t phase_code(Phase p) {
-  switch (p) {
-    case Phase::idle: return trial_state_t::PHASE_IDLE;
-    case Phase::armed: return trial_state_t::PHASE_ARMED;
-    case Phase::countdown: return trial_state_t::PHASE_COUNTDOWN;
-    case Phase::running: return trial_state_t::PHASE_RUNNING;
-    case Phase::finished: return trial_state_t::PHASE_FINISHED;
-    case Phase::estop: return trial_state_t::PHASE_ESTOP;
-  }
-  return trial_state_t::PHASE_IDLE;
-}
 
 int role_seat(const std::string& role, game::Variant v) {
   if (v == game::Variant::Asymmetric) {
@@ -108,6 +85,11 @@ Console::Console(const ConsoleSetup& s, comm::Bus& bus, trial::TrialStore& store
     throw_input("config", "sim.robots.go2.kp/kd", "", "expected 3 values [hip, thigh, calf]");
   if (!s_.twin && cc.robot != "go2")
     throw_input("config", "console.robot", cc.robot, "hardware trials run go2 (planar needs a twin: --twin or --external-twin)");
+  if (!s_.twin && cc.key_file.empty() && !cc.allow_unsigned)
+    throw_input("config", "console.key_file", "",
+                "a hardware trial needs an HMAC key for operator commands (console.key_file; "
+                "openssl rand -hex 32 > console.key), or console.allow_unsigned / --allow-unsigned "
+                "to let anyone on the network command the robot");
   s_.rules.validate("config");
 
   // The world gives the models, the go2 soft limits and the opponent's height.
@@ -162,6 +144,7 @@ Console::Console(const ConsoleSetup& s, comm::Bus& bus, trial::TrialStore& store
   controller_ = std::make_unique<RobotController>(cs);
 
   if (!cc.key_file.empty()) auth_ = comm::CommandAuthenticator(comm::HmacKey::from_file(cc.key_file));
+  auth_.set_window_us(int64_t(cc.command_window_s * 1e6));
   log_dir_ = beside_store(cc.log_dir, s_.store_path, "logs");
   export_dir_ = beside_store(cc.export_dir, s_.store_path, "exports");
   jobs_ = std::make_unique<JobRunner>(cc.s2c_exe.empty() ? self_exe() : cc.s2c_exe,
@@ -185,10 +168,13 @@ Console::Console(const ConsoleSetup& s, comm::Bus& bus, trial::TrialStore& store
       [this](const s2c_lcm::robot_state_t& m, const comm::MessageInfo&) { return on_robot_state(m); }));
   subs_.push_back(bus_.subscribe<s2c_lcm::tracker_pose_t>(
       comm::channel::kTrackerPose,
-      [this](const s2c_lcm::tracker_pose_t& m, const comm::MessageInfo&) { return on_tracker(m); }));
+      [this](const s2c_lcm::tracker_pose_t& m, const comm::MessageInfo& i) { return on_tracker(m, i.recv_utime); }));
+  // Commands whose strings are not text still reach on_command (flagged): an
+  // e-stop must stop the robot whatever else it carries.
   subs_.push_back(bus_.subscribe<operator_cmd_t>(
       comm::channel::kOperatorCmd,
-      [this](const operator_cmd_t& m, const comm::MessageInfo&) { return on_command(m); }));
+      [this](const operator_cmd_t& m, const comm::MessageInfo& i) { return on_command(m, i.text_ok); },
+      comm::TextPolicy::flag));
 
   robot_m_.q.assign(size_t(robot_model_->joint_dim()), 0.0);
   robot_m_.dq.assign(size_t(robot_model_->joint_dim()), 0.0);
@@ -223,6 +209,11 @@ bool Console::on_robot_state(const s2c_lcm::robot_state_t& m) {
             m.mode >= 0 && m.mode <= 2;
   for (int i = 0; ok && i < 12; ++i) ok = std::fabs(m.q[i]) < 10 && std::fabs(m.dq[i]) < 1000;
   for (int i = 0; ok && i < 3; ++i) ok = std::fabs(m.gyroscope[i]) < 100;
+  // Foot-force readings (raw sensor counts) and the pack voltage (V) within
+  // what the hardware can report (a Go2 pack is ~29 V; 0 on a twin that does
+  // not model it).
+  ok = ok && std::isfinite(m.battery_voltage) && m.battery_voltage >= 0 && m.battery_voltage <= 60;
+  for (int i = 0; ok && i < 4; ++i) ok = m.foot_force[i] >= -100 && m.foot_force[i] <= 5000;
   if (!ok) {
     ++counters_.robot_states_rejected;
     return false;
@@ -231,11 +222,15 @@ bool Console::on_robot_state(const s2c_lcm::robot_state_t& m) {
   return true;
 }
 
-bool Console::on_tracker(const s2c_lcm::tracker_pose_t& m) {
+bool Console::on_tracker(const s2c_lcm::tracker_pose_t& m, int64_t recv_utime) {
   const auto& cc = s_.console;
   bool robot = m.tracker_id == cc.robot_tracker;
   bool human = m.tracker_id == cc.human_tracker;
-  bool ok = (robot || human) && m.utime > 0;
+  // Stamped at exposure, so never later than its arrival (plus the allowed
+  // clock skew between the tracker's host and ours): a future-dated sample
+  // would restart the tracker filter in the future and stall it.
+  const int64_t latest = recv_utime + int64_t(cc.max_clock_skew_ms * 1e3);
+  bool ok = (robot || human) && m.utime > 0 && (recv_utime <= 0 || m.utime <= latest);
   if (ok && m.valid) {
     ok = finite_all(m.position, 3) && finite_all(m.orientation, 4) &&
          std::fabs(quat_norm(m.orientation) - 1.0) < 0.05;
@@ -248,35 +243,50 @@ bool Console::on_tracker(const s2c_lcm::tracker_pose_t& m) {
   estimator_->on_tracker(m, robot, comm::Bus::monotonic_us());
   if (human && phase_ == Phase::running)
     human_track_.push_back({double(m.utime) * 1e-6, m.position[0], m.position[1], m.valid != 0});
-  return true;
+  // A lost tag (valid = false) is news, not fresh data: it does not count as
+  // accepted in link health, just as it does not feed the watchdog.
+  return m.valid != 0;
+}
+
+void Console::warn(const std::string& line) {
+  // At most 10 lines a second on stderr, whatever floods the bus; peer text
+  // in `line` is already escaped (printable()).
+  const int64_t now = comm::Bus::monotonic_us();
+  if (!stderr_throttle_.allow(now)) return;
+  int64_t skipped = stderr_throttle_.take_suppressed();
+  if (skipped > 0)
+    std::fprintf(stderr, "console: (%lld similar lines suppressed)\n", (long long)skipped);
+  std::fprintf(stderr, "console: %s\n", line.c_str());
+}
+
+void Console::io_error(const std::string& what, int64_t now) {
+  ++counters_.io_errors;
+  counters_.last_io_error = what;
+  status_due_ = true;
+  warn(what + " (control goes on)");
+  (void)now;
 }
 
 bool Console::reject(const operator_cmd_t& c, const std::string& why) {
   ++counters_.commands_rejected;
   counters_.last_rejection = why;
-  // At most 10 lines a second on stderr, whatever floods the bus.
-  int64_t now = comm::Bus::monotonic_us();
-  if (now - last_reject_print_ > 1'000'000) {
-    last_reject_print_ = now;
-    rejects_printed_ = 0;
-  }
-  if (rejects_printed_++ < 10)
-    std::fprintf(stderr, "console: OPERATOR_CMD %d from '%s' rejected: %s\n", int(c.command),
-                 c.sender.c_str(), why.c_str());
+  warn("OPERATOR_CMD " + std::to_string(int(c.command)) + " from '" + printable(c.sender, 64) +
+       "' rejected: " + printable(why, 200));
   return false;
 }
 
-bool Console::on_command(const operator_cmd_t& c) {
+bool Console::on_command(const operator_cmd_t& c, bool text_ok) {
   const int64_t now = comm::Bus::monotonic_us();
-  if (c.command == operator_cmd_t::ESTOP) {  // always accepted, first
-    cmd_estop(c, now);
+  if (c.command == operator_cmd_t::ESTOP) {  // always accepted, first, whatever it carries
+    cmd_estop(c, now, text_ok);
     ++counters_.commands_accepted;
     return true;
   }
+  if (!text_ok) return reject(c, "a string field holds a NUL byte or invalid UTF-8");
   if (c.session_id != session_)
     return reject(c, "session " + std::to_string(c.session_id) + " is not the announced session " +
                          std::to_string(session_));
-  comm::AuthResult a = auth_.check(c);
+  comm::AuthResult a = auth_.check(c, wall_us());
   if (a != comm::AuthResult::ok) return reject(c, comm::to_string(a));
   bool ok = false;
   try {
@@ -300,6 +310,9 @@ bool Console::on_command(const operator_cmd_t& c) {
     }
   } catch (const InputError& e) {
     return reject(c, e.what());
+  } catch (const std::exception& e) {  // a store or file failure: the command failed, control goes on
+    io_error(std::string("OPERATOR_CMD ") + std::to_string(int(c.command)) + ": " + e.what(), now);
+    return reject(c, e.what());
   }
   if (!ok) return false;  // the command function called reject()
   ++counters_.commands_accepted;
@@ -309,8 +322,7 @@ bool Console::on_command(const operator_cmd_t& c) {
 // ---------------------------------------------------------------- commands
 
 bool Console::cmd_arm(const operator_cmd_t& c, int64_t now) {
-  if (phase_ != Phase::idle && phase_ != Phase::finished && phase_ != Phase::armed)
-    return reject(c, std::string("ARM in state ") + phase_name(phase_));
+  if (!next_phase(phase_, Event::arm)) return reject(c, std::string("ARM in state ") + phase_name(phase_));
   int seat = role_seat(c.role, variant_);
   if (seat < 0) return reject(c, "role '" + c.role + "' is not a role of the " + s_.rules.variant + " game");
   const Method* m = methods_.find(c.method);
@@ -321,76 +333,88 @@ bool Console::cmd_arm(const operator_cmd_t& c, int64_t now) {
   if (phase_ == Phase::armed) abort_round("re-armed", now);
   if (log_) close_log();
 
+  // A round exists only once it is in the store: a store that cannot take it
+  // refuses the ARM (the robot stays as it is).
   trial::NewRound nr;
   nr.session = session_;
   nr.method = m->name;
   nr.role = c.role;
   nr.game = s_.rules.variant;
   nr.armed_us = wall_us();
-  round_ = store_.create_round(nr);
-  fs::path lp = fs::path(log_dir_) / ("session_" + std::to_string(session_)) /
-                ("round_" + std::to_string(round_) + ".lcmlog");
-  store_.set_log_path(round_, lp.string());
+  int64_t round = 0;
+  try {
+    round = store_.create_round(nr);
+  } catch (const std::exception& e) {
+    io_error(std::string("trial store: ") + e.what(), now);
+    return reject(c, std::string("ARM refused: trial store: ") + e.what());
+  }
+  round_ = round;
   method_ = m;
   method_name_ = m->name;
   role_ = c.role;
   seat_ = seat;
   safe_stop_ = false;
-  open_log();
-  set_phase(Phase::armed, now);
+  transition(Event::arm, now);
+  fs::path lp = fs::path(log_dir_) / ("session_" + std::to_string(session_)) /
+                ("round_" + std::to_string(round_) + ".lcmlog");
+  store_io("set_log_path", now, [&] { store_.set_log_path(round_, lp.string()); });
+  open_log(lp.string());
   publish_event(round_event_t::ARMED, "", now);
   return true;
 }
 
 bool Console::cmd_start(const operator_cmd_t& c, int64_t now) {
-  if (phase_ != Phase::armed) return reject(c, std::string("START in state ") + phase_name(phase_));
+  if (!next_phase(phase_, Event::start)) return reject(c, std::string("START in state ") + phase_name(phase_));
   std::string stale = stale_reason(now);
   if (!stale.empty()) return reject(c, "START refused: " + stale);
-  store_.set_countdown(round_, wall_us());
   countdown_end_ = now + int64_t(s_.console.countdown_s * 1e6);
-  set_phase(Phase::countdown, now);
+  transition(Event::start, now);
+  store_io("set_countdown", now, [&] { store_.set_countdown(round_, wall_us()); });
   if (s_.console.countdown_s <= 0 && stood(now)) begin_running(now);
   return true;
 }
 
 bool Console::cmd_abort(const operator_cmd_t& c, int64_t now) {
-  if (phase_ != Phase::armed && phase_ != Phase::countdown && phase_ != Phase::running)
-    return reject(c, std::string("ABORT in state ") + phase_name(phase_));
+  if (!next_phase(phase_, Event::abort)) return reject(c, std::string("ABORT in state ") + phase_name(phase_));
   abort_round(c.text.empty() ? "operator abort" : "operator abort: " + c.text, now);
   return true;
 }
 
-void Console::cmd_estop(const operator_cmd_t& c, int64_t now) {
-  // Acts first: the stop command goes out before anything is written.
-  RobotController::stop(cmd_);
-  cmd_.utime = wall_us();
-  cmd_.seq = ++cmd_seq_;
-  bus_.publish(comm::channel::kRobotCmd, cmd_);
-  ++counters_.estops;
-  bool authenticated = auth_.check_hmac(c) == comm::AuthResult::ok && c.session_id == session_;
-  bool live = round_ && (method_ != nullptr);
-  nlohmann::json p = {{"sender", c.sender}, {"authenticated", authenticated}};
-  try {
-    std::optional<int64_t> r;
-    if (live) r = round_;
-    store_.add_event(session_, r, wall_us(), "estop", p.dump());
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "console: store: %s\n", e.what());
-  }
-  if (live) {
-    abort_round("e-stop", now);
-  }
+void Console::cmd_estop(const operator_cmd_t& c, int64_t now, bool text_ok) {
+  // Takes effect before anything that can fail: the phase (so every later
+  // tick sends a stop) and this stop command. Then the bookkeeping, whose
+  // failures are reported and change nothing.
+  const bool live = is_live(phase_) && method_ != nullptr;
+  transition(Event::estop, now);
   standing_ = s_.console.robot != "go2";
-  set_phase(Phase::estop, now);
-  publish_event(round_event_t::ESTOP, "e-stop from '" + c.sender + "'", now);
+  send_command(now);
+  ++counters_.estops;
+
+  if (live) abort_round("e-stop", now);
+  bool authenticated = false;
+  try {  // verifying re-encodes the command, which a non-text string breaks
+    authenticated = text_ok && c.session_id == session_ && auth_.check_hmac(c) == comm::AuthResult::ok;
+  } catch (const std::exception&) {
+  }
+  const std::string sender = text_ok ? c.sender : printable(c.sender, 64);
+  std::optional<int64_t> r;
+  if (live) r = round_;
+  store_io("estop event", now, [&] {
+    store_.add_event(session_, r, wall_us(), "estop",
+                     nlohmann::json({{"sender", sender}, {"authenticated", authenticated}}).dump());
+  });
+  publish_event(round_event_t::ESTOP, "e-stop from '" + printable(c.sender, 64) + "'", now);
 }
 
 bool Console::cmd_reset_estop(const operator_cmd_t& c, int64_t now) {
-  if (phase_ != Phase::estop) return reject(c, std::string("RESET_ESTOP in state ") + phase_name(phase_));
-  store_.add_event(session_, std::nullopt, wall_us(), "estop_reset",
-                   nlohmann::json({{"sender", c.sender}}).dump());
+  if (!next_phase(phase_, Event::reset_estop))
+    return reject(c, std::string("RESET_ESTOP in state ") + phase_name(phase_));
   safe_stop_ = true;  // the robot stays damped until the next ARM stands it up
-  set_phase(Phase::idle, now);
+  transition(Event::reset_estop, now);
+  store_io("estop_reset event", now, [&] {
+    store_.add_event(session_, std::nullopt, wall_us(), "estop_reset",
+                     nlohmann::json({{"sender", c.sender}}).dump());
+  });
   return true;
 }
 
@@ -449,10 +473,22 @@ bool Console::cmd_job(const operator_cmd_t& c, int64_t now) {
 
 // ---------------------------------------------------------------- rounds
 
-void Console::set_phase(Phase p, int64_t now) {
-  phase_ = p;
+bool Console::transition(Event e, int64_t now) {
+  std::optional<Phase> to = next_phase(phase_, e);
+  if (!to) return false;
+  phase_ = *to;
   status_due_ = true;
   (void)now;
+  return true;
+}
+
+template <class F>
+void Console::store_io(const char* what, int64_t now, F&& f) {
+  try {
+    f();
+  } catch (const std::exception& e) {
+    io_error(std::string("trial store (") + what + "): " + e.what(), now);
+  }
 }
 
 std::string Console::robot_stale_reason(int64_t now) const {
@@ -490,8 +526,8 @@ std::string Console::stale_reason(int64_t now) const {
 
 void Console::begin_running(int64_t now) {
   started_wall_ = wall_us();
-  store_.start_round(round_, started_wall_);
   started_mono_ = now;
+  round_started_ = true;
   round_tick_ = 0;
   referee_.reset();
   robot_violated_ = false;
@@ -500,7 +536,8 @@ void Console::begin_running(int64_t now) {
   estimator_->reset_peaks();
   uint64_t seed = derive_seed(uint64_t(session_), uint64_t(round_), 0x636f6e736f6c65ull);
   controller_->begin(*method_, seat_, methods_.filter_for(*method_), seed);
-  set_phase(Phase::running, now);
+  transition(Event::go, now);
+  store_io("start_round", now, [&] { store_.start_round(round_, started_wall_); });
   publish_event(round_event_t::STARTED, "", now);
 }
 
@@ -518,7 +555,6 @@ void Console::finish_round(const game::Verdict& v, int64_t now) {
     o.hpa = hp.hpa;
   }
   o.interventions = interventions_;
-  store_.finish_round(round_, o);
 
   ++rounds_played_;
   if (o.winner == "robot") ++robot_wins_;
@@ -529,7 +565,11 @@ void Console::finish_round(const game::Verdict& v, int64_t now) {
   if (v.cause == game::Cause::TimeOut) ++timeouts_;
 
   finished_mono_ = now;
-  set_phase(Phase::finished, now);
+  round_started_ = false;
+  transition(Event::finish, now);
+  method_ = nullptr;
+  log_close_at_ = now + int64_t(std::min(1.0, s_.console.finished_hold_s) * 1e6);
+  store_io("finish_round", now, [&] { store_.finish_round(round_, o); });
   round_event_t ev{};
   ev.utime = o.finished_us;
   ev.session_id = session_;
@@ -546,16 +586,20 @@ void Console::finish_round(const game::Verdict& v, int64_t now) {
   ev.human_peak_accel = o.hpa ? float(*o.hpa) : -1.f;
   ev.interventions = o.interventions;
   bus_.publish(comm::channel::kRoundEvent, ev);
-  log_close_at_ = now + int64_t(std::min(1.0, s_.console.finished_hold_s) * 1e6);
-  method_ = nullptr;
 }
 
 void Console::abort_round(const std::string& reason, int64_t now) {
   if (!round_ || !method_) return;
-  bool running = phase_ == Phase::running;
-  store_.abort_round(round_, wall_us(), reason);
+  // In memory first: the round is over whatever the store or the bus say.
+  const bool running = round_started_;
+  round_started_ = false;
+  method_ = nullptr;
+  if (phase_ != Phase::estop) transition(Event::abort, now);
+  log_close_at_ = now + 200'000;
+  const int64_t t = wall_us();
+  store_io("abort_round", now, [&] { store_.abort_round(round_, t, reason); });
   round_event_t ev{};
-  ev.utime = wall_us();
+  ev.utime = t;
   ev.session_id = session_;
   ev.round_id = int32_t(round_);
   ev.kind = round_event_t::ABORTED;
@@ -568,9 +612,6 @@ void Console::abort_round(const std::string& reason, int64_t now) {
   ev.human_peak_accel = float(estimator_->human_peak_accel());
   ev.interventions = interventions_;
   bus_.publish(comm::channel::kRoundEvent, ev);
-  method_ = nullptr;
-  if (phase_ != Phase::estop) set_phase(Phase::idle, now);
-  log_close_at_ = now + 200'000;
 }
 
 void Console::publish_event(int8_t kind, const std::string& reason, int64_t now) {
@@ -587,26 +628,39 @@ void Console::publish_event(int8_t kind, const std::string& reason, int64_t now)
   (void)now;
 }
 
-void Console::open_log() {
-  auto rec = store_.round(round_);
-  const std::string path = rec ? rec->log_path : "";
+void Console::open_log(const std::string& path) {
+  const int64_t now = comm::Bus::monotonic_us();
   try {
-    log_ = std::make_unique<comm::LogWriter>(path);
-    log_sub_ = log_->record_from(bus_);
+    log_ = std::make_unique<comm::LogWriter>(path, int64_t(s_.console.log_max_mb * 1e6));
+    log_sub_ = log_->record_from(bus_, s_.console.log_channels);
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "console: round %lld: no LCM log (%s)\n", (long long)round_, e.what());
+    io_error("round " + std::to_string(round_) + ": no LCM log (" + e.what() + ")", now);
     log_.reset();
   }
+  log_failure_seen_ = false;
   log_close_at_ = -1;
+}
+
+void Console::check_log(int64_t now) {
+  if (!log_ || log_failure_seen_) return;
+  std::string why = log_->failure();
+  if (why.empty()) return;
+  // Recording stopped (disk full, size cap): say so once; the round goes on.
+  log_failure_seen_ = true;
+  io_error("round " + std::to_string(round_) + ": LCM log stopped: " + why, now);
+  store_io("log event", now, [&] {
+    store_.add_event(session_, round_, wall_us(), "log_stopped", nlohmann::json({{"reason", why}}).dump());
+  });
 }
 
 void Console::close_log() {
   if (!log_) return;
   bus_.unsubscribe(log_sub_);
+  check_log(comm::Bus::monotonic_us());
   try {
     log_->close();
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "console: LCM log: %s\n", e.what());
+    io_error(std::string("LCM log: ") + e.what(), comm::Bus::monotonic_us());
   }
   log_.reset();
   log_close_at_ = -1;
@@ -617,15 +671,18 @@ void Console::close_log() {
 void Console::tick(int64_t now) {
   ++counters_.ticks;
   // Watchdog: a live round needs fresh robot and tracker data.
-  if (phase_ == Phase::armed || phase_ == Phase::countdown || phase_ == Phase::running) {
+  if (is_live(phase_)) {
     std::string stale = phase_ == Phase::armed ? robot_stale_reason(now) : stale_reason(now);
     if (!stale.empty()) {
       ++counters_.watchdog_trips;
       safe_stop_ = true;
       standing_ = s_.console.robot != "go2";
       send_command(now);  // safe stop first
-      store_.add_event(session_, round_, wall_us(), "watchdog", nlohmann::json({{"reason", stale}}).dump());
+      const int64_t r = round_;
       abort_round("watchdog: " + stale, now);
+      store_io("watchdog event", now, [&] {
+        store_.add_event(session_, r, wall_us(), "watchdog", nlohmann::json({{"reason", stale}}).dump());
+      });
     }
   } else if ((phase_ == Phase::idle || phase_ == Phase::finished) && !safe_stop_ &&
              !robot_stale_reason(now).empty() && estimator_->robot_state_count() > 0) {
@@ -652,12 +709,31 @@ void Console::tick(int64_t now) {
   }
   if (phase_ == Phase::countdown && now >= countdown_end_ && stood(now)) begin_running(now);
   if (phase_ == Phase::finished && now - finished_mono_ >= int64_t(s_.console.finished_hold_s * 1e6))
-    set_phase(Phase::idle, now);
+    transition(Event::hold_over, now);
 
   if (phase_ == Phase::running) {
     double t = double(round_tick_) * s_.rules.control_dt;
     double left = std::max(0.0, 1.0 - t / s_.rules.episode_s);
-    controller_->step(robot_m_, human_, t, left, cmd_);
+    try {
+      controller_->step(robot_m_, human_, t, left, cmd_);
+    } catch (const std::exception& e) {
+      // The policy or the filter failed: damp the robot and end the round.
+      ++counters_.handler_errors;
+      safe_stop_ = true;
+      warn(std::string("controller: ") + e.what());
+      abort_round(std::string("controller: ") + e.what(), now);
+    }
+    const auto& nf = controller_->nonfinite();
+    counters_.action_faults = nf.proposals + nf.executed;
+    if (phase_ == Phase::running && controller_->halted()) {
+      // A NaN/Inf action with nothing finite to fall back on: the controller
+      // damps the robot; the round ends here.
+      safe_stop_ = true;
+      warn("non-finite action: robot damped, round aborted");
+      abort_round("non-finite action", now);
+    }
+  }
+  if (phase_ == Phase::running) {
     if (controller_->decision().mode != filter::Mode::Pass) ++interventions_;
     report_ = referee_.step(*seats[0], *seats[1]);
     ++round_tick_;
@@ -669,6 +745,7 @@ void Console::tick(int64_t now) {
   publish_trial_state(now);
   if (phase_ == Phase::running && report_.verdict.terminal) finish_round(report_.verdict, now);
 
+  check_log(now);
   if (log_ && log_close_at_ >= 0 && now >= log_close_at_) close_log();
   const int64_t status_period = int64_t(1e6 / s_.console.status_hz);
   if (status_due_ || last_status_ < 0 || now - last_status_ >= status_period) publish_status(now);
@@ -791,6 +868,10 @@ void Console::publish_status(int64_t now) {
   st.commands_accepted = int32_t(counters_.commands_accepted);
   st.commands_rejected = int32_t(counters_.commands_rejected);
   st.jobs = jobs_->status();
+  st.io_errors = int32_t(counters_.io_errors);
+  st.io_error = printable(counters_.last_io_error, 400);
+  st.action_faults = int32_t(counters_.action_faults);
+  st.estops = int32_t(counters_.estops);
   bus_.publish(comm::channel::kConsoleStatus, st);
   last_status_ = now;
   status_due_ = false;
@@ -798,12 +879,9 @@ void Console::publish_status(int64_t now) {
 
 void Console::shutdown(const std::string& reason) {
   const int64_t now = comm::Bus::monotonic_us();
-  if (method_ && (phase_ == Phase::armed || phase_ == Phase::countdown || phase_ == Phase::running)) {
-    safe_stop_ = true;
-    send_command(now);
-    abort_round(reason, now);
-  }
   safe_stop_ = true;
+  send_command(now);
+  if (method_ && is_live(phase_)) abort_round(reason, now);
   send_command(now);
   if (log_) close_log();
   publish_status(now);
@@ -826,7 +904,7 @@ void Console::run(const std::atomic<bool>& stop) {
         }
       } catch (const std::exception& e) {
         ++counters_.handler_errors;
-        std::fprintf(stderr, "console: handler error: %s\n", e.what());
+        warn(std::string("handler error: ") + e.what());
       }
     }
     if (stop.load()) break;
@@ -839,14 +917,22 @@ void Console::run(const std::atomic<bool>& stop) {
     try {
       tick(start);
     } catch (const std::exception& e) {
+      // Whatever failed, a command still goes out this tick: a stop in
+      // estop, damping otherwise.
       ++counters_.handler_errors;
-      std::fprintf(stderr, "console: tick error: %s\n", e.what());
+      warn(std::string("tick error: ") + e.what());
+      safe_stop_ = true;
+      send_command(start);
     }
     int64_t end = comm::Bus::monotonic_us();
     timing_.record(start, end, next + period);
     next += period;
   }
-  shutdown("console stopped");
+  try {
+    shutdown("console stopped");
+  } catch (const std::exception& e) {
+    warn(std::string("shutdown: ") + e.what());
+  }
 }
 
 }  // namespace s2c::console

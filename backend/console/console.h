@@ -5,22 +5,28 @@
 //   console::Console c(setup, bus, store);   // opens a session, announces it
 //   c.run(stop);                             // 50 Hz until stop is set
 //
-// Round state machine (docs/CONSOLE.md): idle -> armed (role, method) ->
-// countdown -> running -> finished (outcome) -> idle; ABORT from armed,
-// countdown or running; ESTOP from any state (-> estop until RESET_ESTOP).
-// Every transition is written to the trial store (with its event, in one
-// transaction) and published as ROUND_EVENT; each round's LCM traffic, from
-// arming to a moment after its end, goes into its own LCM log.
+// Round state machine (round_machine.h, docs/CONSOLE.md): idle -> armed
+// (role, method) -> countdown -> running -> finished (outcome) -> idle; ABORT
+// from armed, countdown or running; ESTOP from any state (-> estop until
+// RESET_ESTOP, and nothing else leaves it). The phase changes first; then the
+// transition is written to the trial store and published as ROUND_EVENT. A
+// failed write is an io error (counted, in CONSOLE_STATUS, on stderr), never a
+// reason to stay in a phase. Each round's LCM traffic on the project's
+// channels, from arming to a moment after its end, goes into its own capped
+// LCM log.
 //
 // Each tick: watchdog (robot state, robot tracker, human tracker ages) ->
 // estimate -> observe -> task policy -> safety filter -> ROBOT_CMD ->
 // referee -> TRIAL_STATE; CONSOLE_STATUS at status_hz and on every
 // transition. Handlers run on the loop's thread (run() dispatches the bus
-// between ticks), so an e-stop is acted on as soon as it is dispatched — a
-// MODE_STOP command goes out before anything else is done — and within one
-// tick at the latest. Every OPERATOR_CMD except ESTOP must carry the
-// announced session id and pass the authenticator (HMAC when a key file is
-// configured, replay guard always); anything else is rejected and counted.
+// between ticks), so an e-stop is acted on as soon as it is dispatched — the
+// phase becomes estop and a MODE_STOP command goes out before anything that
+// can fail — and every tick after sends MODE_STOP again. An ESTOP is obeyed
+// whatever it carries (any session, HMAC or none, strings that are not text).
+// Every other OPERATOR_CMD must be text, carry the announced (random) session
+// id and pass the authenticator (HMAC when a key file is configured; utime
+// within console.command_window_s; replay guard always); anything else is
+// rejected and counted.
 #pragma once
 
 #include <atomic>
@@ -37,18 +43,17 @@
 #include "backend/console/estimator.h"
 #include "backend/console/jobs.h"
 #include "backend/console/methods.h"
+#include "backend/console/round_machine.h"
 #include "backend/console/timing.h"
 #include "backend/filter/filter.h"
 #include "backend/game/referee.h"
 #include "backend/sim/config.h"
 #include "backend/sim/world.h"
 #include "backend/trial/store.h"
+#include "backend/base/text.h"
 
 namespace s2c::console {
 
-enum class Phase { idle, armed, countdown, running, finished, estop };
-const char* phase_name(Phase p);  // "idle" ... "estop" (console_status_t.state)
-int8_t phase_code(Phase p);       // trial_state_t::PHASE_*
 
 struct ConsoleSetup {
   ConsoleConfig console;
@@ -71,7 +76,10 @@ struct ConsoleCounters {
   int64_t watchdog_trips = 0;
   int64_t estops = 0;
   int64_t handler_errors = 0;
+  int64_t io_errors = 0;       // store or log writes that failed (control went on)
+  int64_t action_faults = 0;   // non-finite policy/filter outputs replaced by a safe action
   std::string last_rejection;  // why the last command was refused
+  std::string last_io_error;   // the latest io error
 };
 
 class Console {
@@ -110,15 +118,15 @@ class Console {
  private:
   // handlers
   bool on_robot_state(const s2c_lcm::robot_state_t& m);
-  bool on_tracker(const s2c_lcm::tracker_pose_t& m);
-  bool on_command(const s2c_lcm::operator_cmd_t& c);
+  bool on_tracker(const s2c_lcm::tracker_pose_t& m, int64_t recv_utime);
+  bool on_command(const s2c_lcm::operator_cmd_t& c, bool text_ok = true);
   bool reject(const s2c_lcm::operator_cmd_t& c, const std::string& why);
 
   // commands
   bool cmd_arm(const s2c_lcm::operator_cmd_t& c, int64_t now);
   bool cmd_start(const s2c_lcm::operator_cmd_t& c, int64_t now);
   bool cmd_abort(const s2c_lcm::operator_cmd_t& c, int64_t now);
-  void cmd_estop(const s2c_lcm::operator_cmd_t& c, int64_t now);
+  void cmd_estop(const s2c_lcm::operator_cmd_t& c, int64_t now, bool text_ok);
   bool cmd_reset_estop(const s2c_lcm::operator_cmd_t& c, int64_t now);
   bool cmd_annotate(const s2c_lcm::operator_cmd_t& c, int64_t now);
   bool cmd_export(const s2c_lcm::operator_cmd_t& c, int64_t now);
@@ -128,7 +136,14 @@ class Console {
   void begin_running(int64_t now);
   void finish_round(const game::Verdict& v, int64_t now);
   void abort_round(const std::string& reason, int64_t now);
-  void set_phase(Phase p, int64_t now);
+  // The only way the phase changes (round_machine.h); false when illegal.
+  bool transition(Event e, int64_t now);
+  // Runs a trial-store write; a failure is an io_error, never a control-flow break.
+  template <class F>
+  void store_io(const char* what, int64_t now, F&& f);
+  void io_error(const std::string& what, int64_t now);
+  // One throttled stderr line (at most 10 a second); `line` must be escaped.
+  void warn(const std::string& line);
   std::string stale_reason(int64_t now) const;  // "" when every input is fresh
   std::string robot_stale_reason(int64_t now) const;
 
@@ -136,7 +151,8 @@ class Console {
   void send_command(int64_t now);
   void publish_trial_state(int64_t now);
   void publish_event(int8_t kind, const std::string& reason, int64_t now);
-  void open_log();
+  void open_log(const std::string& path);
+  void check_log(int64_t now);  // reports a round log that stopped recording
   void close_log();
 
   static int64_t wall_us();
@@ -164,6 +180,7 @@ class Console {
   int seat_ = 0;
   int64_t countdown_end_ = 0, started_mono_ = 0, finished_mono_ = 0;
   int64_t round_tick_ = 0;
+  bool round_started_ = false;  // the current round reached running
   int64_t started_wall_ = 0;
   bool robot_violated_ = false;
   int interventions_ = 0;
@@ -194,8 +211,8 @@ class Console {
   std::string auto_role_, auto_method_;  // console.auto_round
   int64_t auto_next_ = 0;
   ConsoleCounters counters_;
-  int64_t last_reject_print_ = 0;
-  int rejects_printed_ = 0;
+  bool log_failure_seen_ = false;
+  LineThrottle stderr_throttle_{10, 1'000'000};
 };
 
 }  // namespace s2c::console

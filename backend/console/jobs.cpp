@@ -14,6 +14,7 @@
 #include <filesystem>
 
 #include "backend/base/error.h"
+#include "backend/base/text.h"
 #include "backend/base/fileio.h"
 
 namespace s2c::console {
@@ -149,7 +150,7 @@ void JobRunner::read_output(Job* j) {
       std::string line = pending.substr(0, pos);
       pending.erase(0, pos + 1);
       if (line.empty()) continue;
-      if (line.size() > 200) line.resize(200);
+      line = printable(line, 200);  // a child's bytes: one safe line for CONSOLE_STATUS
       double p = parse_progress(line);
       std::lock_guard<std::mutex> lock(mu_);
       j->line = line;
@@ -161,17 +162,35 @@ void JobRunner::read_output(Job* j) {
 }
 
 void JobRunner::poll() {
-  std::lock_guard<std::mutex> lock(mu_);
-  for (auto& j : jobs_) {
-    if (j->state != "running" || j->pid <= 0) continue;
-    int st = 0;
-    pid_t r = ::waitpid(j->pid, &st, WNOHANG);
-    if (r != j->pid) continue;
-    j->exit_code = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
-    j->state = j->exit_code == 0 ? "finished" : "failed";
-    if (j->exit_code == 0) j->progress = 1.0;
-    j->pid = -1;
+  std::vector<std::unique_ptr<Job>> done;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    for (auto& j : jobs_) {
+      if (j->state != "running" || j->pid <= 0) continue;
+      int st = 0;
+      pid_t r = ::waitpid(j->pid, &st, WNOHANG);
+      if (r != j->pid) continue;
+      j->exit_code = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+      j->state = j->exit_code == 0 ? "finished" : "failed";
+      if (j->exit_code == 0) j->progress = 1.0;
+      j->pid = -1;
+    }
+    // Bounded list: every running job and the newest kKeepEnded that ended.
+    size_t ended = 0;
+    for (auto it = jobs_.rbegin(); it != jobs_.rend(); ++it)
+      if ((*it)->state != "running" && ++ended > kKeepEnded) (*it)->pid = -2;  // mark
+    for (auto it = jobs_.begin(); it != jobs_.end();) {
+      if ((*it)->pid == -2) {
+        done.push_back(std::move(*it));
+        it = jobs_.erase(it);
+      } else {
+        ++it;
+      }
+    }
   }
+  // Their output readers end at EOF (the child has exited): join outside the lock.
+  for (auto& j : done)
+    if (j->reader.joinable()) j->reader.join();
 }
 
 std::vector<s2c_lcm::job_status_t> JobRunner::status() const {

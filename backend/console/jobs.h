@@ -29,6 +29,8 @@ double parse_progress(const std::string& line);
 
 class JobRunner {
  public:
+  static constexpr size_t kKeepEnded = 8;  // ended jobs kept in status() (the newest)
+
   JobRunner(std::string exe, std::string jobs_dir, int max_jobs);
   ~JobRunner();
   JobRunner(const JobRunner&) = delete;
@@ -38,7 +40,8 @@ class JobRunner {
   // (synthesize | train), a config file that does not exist, or too many
   // running jobs; std::runtime_error when the process cannot be started.
   int start(const std::string& kind, const std::string& config_path);
-  // Reaps children that exited (call from the loop, cheaply, any rate).
+  // Reaps children that exited and forgets all but the newest kKeepEnded
+  // ended jobs (their folders stay) (call from the loop, cheaply, any rate).
   void poll();
   std::vector<s2c_lcm::job_status_t> status() const;
   int running() const;

@@ -313,7 +313,16 @@ bool HumanKinematics::update(const TrackSample& s) {
     return true;
   }
   double dt = s.t - t_;
-  if (dt <= 0) return false;
+  if (dt <= 0) {
+    // Out of order, or the filter's clock is ahead of the tracker's (one
+    // future-dated sample, a clock stepped back): drop a few, then restart
+    // here, so no single sample can stall the estimate.
+    if (++rejects_ >= p_.max_rejects) {
+      start();
+      return true;
+    }
+    return false;
+  }
   if (dt > p_.max_gap_s) {
     start();
     return true;

@@ -5,10 +5,12 @@
 #include <sys/file.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <random>
 #include <stdexcept>
 
 #include "backend/base/error.h"
@@ -364,18 +366,43 @@ void TrialStore::transaction(const std::function<void()>& fn) {
 
 // ---- sessions --------------------------------------------------------------
 
+void TrialStore::limit_size(int64_t bytes) {
+  sql::Stmt ps(db_, path_, "PRAGMA page_size");
+  int64_t page = ps.step() ? ps.i64(0) : 4096;
+  const std::string q = "PRAGMA max_page_count = " + std::to_string(std::max<int64_t>(1, bytes / page));
+  sql::exec(db_, path_, q.c_str());
+}
+
+namespace {
+int64_t random_session_id() {
+  static std::random_device rd;  // the kernel's CSPRNG on Linux
+  uint64_t v = (uint64_t(rd()) << 32) ^ uint64_t(rd());
+  v &= (uint64_t(1) << 53) - 1;
+  return int64_t(v == 0 ? 1 : v);
+}
+}  // namespace
+
 int64_t TrialStore::create_session(const SessionInfo& s) {
   if (!s.game.empty() && !valid_game(s.game))
     throw_input(path_, "session.game", s.game, "expected symmetric|asymmetric");
   int64_t id = 0;
   transaction([&] {
+    // A random id (53 bits: exact in JSON), not the next row number: commands
+    // are bound to their session by it, so one captured in another session or
+    // another store never matches (docs/RELIABILITY.md).
+    for (int attempt = 0;; ++attempt) {
+      id = random_session_id();
+      sql::Stmt exists(db_, path_, "SELECT 1 FROM sessions WHERE id = ?");
+      exists.bind(1, id);
+      if (!exists.step()) break;
+      if (attempt > 100) throw std::runtime_error(path_ + ": no free session id");
+    }
     sql::Stmt q(db_, path_,
-                "INSERT INTO sessions (started_us, config, robot, game, twin, notes) "
-                "VALUES (?, ?, ?, ?, ?, ?)");
-    q.bind(1, s.started_us).bind(2, s.config).bind(3, s.robot).bind(4, s.game).bind(5, s.twin)
-        .bind(6, s.notes)
+                "INSERT INTO sessions (id, started_us, config, robot, game, twin, notes) "
+                "VALUES (?, ?, ?, ?, ?, ?, ?)");
+    q.bind(1, id).bind(2, s.started_us).bind(3, s.config).bind(4, s.robot).bind(5, s.game)
+        .bind(6, s.twin).bind(7, s.notes)
         .run();
-    id = sqlite3_last_insert_rowid(db_);
     nlohmann::json p = {{"robot", s.robot}, {"game", s.game}, {"twin", s.twin}};
     add_event(id, std::nullopt, s.started_us, "session_started", p.dump());
   });
@@ -400,7 +427,7 @@ std::optional<SessionInfo> TrialStore::session(int64_t id) const {
 
 std::vector<SessionInfo> TrialStore::sessions() const {
   std::vector<SessionInfo> out;
-  sql::Stmt q(db_, path_, "SELECT id FROM sessions ORDER BY id");
+  sql::Stmt q(db_, path_, "SELECT id FROM sessions ORDER BY started_us");
   while (q.step()) out.push_back(*session(q.i64(0)));
   return out;
 }

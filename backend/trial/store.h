@@ -42,7 +42,7 @@ RoundState parse_round_state(const std::string& s, const std::string& where = "s
 bool is_live(RoundState s);  // armed, countdown or running
 
 struct SessionInfo {
-  int64_t id = 0;           // assigned by create_session
+  int64_t id = 0;           // assigned by create_session: random, never reused
   int64_t started_us = 0;   // microseconds since the epoch
   std::string config;       // the console config (YAML text or path)
   std::string robot;        // robot model, e.g. "go2"
@@ -133,6 +133,11 @@ class TrialStore {
   const std::vector<int64_t>& recovered_rounds() const { return recovered_; }
   // Whether this store holds the console lock.
   bool owns_lock() const { return lock_fd_ >= 0; }
+
+  // Caps the database file at about `bytes` (SQLite's max_page_count): a
+  // write past it fails with "database or disk is full", as on a full disk.
+  // For tests of what happens then, and for a store on a small partition.
+  void limit_size(int64_t bytes);
 
   int64_t create_session(const SessionInfo& s);
   std::optional<SessionInfo> session(int64_t id) const;

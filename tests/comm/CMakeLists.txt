@@ -3,5 +3,6 @@
 # transport inside a private network namespace (label `lcm`).
 # CommUdpm runs only inside the wrapper, which gives it a network namespace
 # whose only interface is loopback.
-s2c_add_test(test_comm SOURCES test_bus.cpp test_auth.cpp test_log.cpp test_udpm.cpp LIBS s2c_comm
+s2c_add_test(test_comm SOURCES test_bus.cpp test_auth.cpp test_log.cpp test_hostile_text.cpp test_udpm.cpp
+             LIBS s2c_comm
              NETNS CommUdpm NETNS_TEST comm_udpm_in_netns)

@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <limits>
 
 #include "backend/base/error.h"
 #include "backend/comm/auth.h"
@@ -25,6 +26,9 @@ std::string hex(const uint8_t* p, size_t n) {
   }
   return s;
 }
+
+// The console's clock in these tests: the sample command's own send time.
+constexpr int64_t kNow = 1717171719000000;
 
 HmacKey key_a() { return HmacKey::from_bytes("0123456789abcdef-console-key-A"); }
 HmacKey key_b() { return HmacKey::from_bytes("0123456789abcdef-console-key-B"); }
@@ -94,11 +98,11 @@ TEST(Hmac, AcceptsSignedRejectsWrongKeyTamperedAndMissing) {
   CommandAuthenticator auth(key_a());
   EXPECT_TRUE(auth.hmac_required());
   auto missing = sample_operator_cmd();
-  EXPECT_EQ(auth.check(missing), AuthResult::missing_hmac);
+  EXPECT_EQ(auth.check(missing, kNow), AuthResult::missing_hmac);
   auto wrong = sample_operator_cmd();
   sign(wrong, key_b());
-  EXPECT_EQ(auth.check(wrong), AuthResult::bad_hmac);
-  EXPECT_EQ(auth.check(cmd), AuthResult::ok);
+  EXPECT_EQ(auth.check(wrong, kNow), AuthResult::bad_hmac);
+  EXPECT_EQ(auth.check(cmd, kNow), AuthResult::ok);
 }
 
 TEST(Hmac, ReplayedAndOlderSequenceNumbersAreRejected) {
@@ -106,30 +110,30 @@ TEST(Hmac, ReplayedAndOlderSequenceNumbersAreRejected) {
   auto c1 = sample_operator_cmd();
   c1.seq = 100;
   sign(c1, key_a());
-  EXPECT_EQ(auth.check(c1), AuthResult::ok);
-  EXPECT_EQ(auth.check(c1), AuthResult::replayed);  // the very same bytes again
+  EXPECT_EQ(auth.check(c1, kNow), AuthResult::ok);
+  EXPECT_EQ(auth.check(c1, kNow), AuthResult::replayed);  // the very same bytes again
 
   auto older = sample_operator_cmd();
   older.seq = 99;
   sign(older, key_a());
-  EXPECT_EQ(auth.check(older), AuthResult::replayed);
+  EXPECT_EQ(auth.check(older, kNow), AuthResult::replayed);
 
   // Another sender has its own sequence.
   auto other = sample_operator_cmd();
   other.sender = "ctl@laptop";
   other.seq = 5;
   sign(other, key_a());
-  EXPECT_EQ(auth.check(other), AuthResult::ok);
+  EXPECT_EQ(auth.check(other, kNow), AuthResult::ok);
 
   // A forged command must not burn sequence numbers.
   auto forged = sample_operator_cmd();
   forged.seq = 1000;
   sign(forged, key_b());
-  EXPECT_EQ(auth.check(forged), AuthResult::bad_hmac);
+  EXPECT_EQ(auth.check(forged, kNow), AuthResult::bad_hmac);
   auto next = sample_operator_cmd();
   next.seq = 101;
   sign(next, key_a());
-  EXPECT_EQ(auth.check(next), AuthResult::ok);
+  EXPECT_EQ(auth.check(next, kNow), AuthResult::ok);
   EXPECT_EQ(auth.replay().last("ui@operator"), 101);
 }
 
@@ -137,8 +141,55 @@ TEST(Hmac, WithoutAKeyOnlyReplaysAreRejected) {
   CommandAuthenticator auth;
   EXPECT_FALSE(auth.hmac_required());
   auto c = sample_operator_cmd();
-  EXPECT_EQ(auth.check(c), AuthResult::ok);
-  EXPECT_EQ(auth.check(c), AuthResult::replayed);
+  EXPECT_EQ(auth.check(c, kNow), AuthResult::ok);
+  EXPECT_EQ(auth.check(c, kNow), AuthResult::replayed);
+}
+
+TEST(Hmac, SignedCommandsExpireOutsideTheFreshnessWindow) {
+  CommandAuthenticator auth(key_a(), 30'000'000);
+  auto hour_old = sample_operator_cmd();
+  hour_old.utime = kNow - 3600'000'000LL;
+  hour_old.seq = 1;
+  sign(hour_old, key_a());
+  EXPECT_EQ(auth.check(hour_old, kNow), AuthResult::stale);
+  auto future = sample_operator_cmd();
+  future.utime = kNow + 31'000'000LL;
+  future.seq = 2;
+  sign(future, key_a());
+  EXPECT_EQ(auth.check(future, kNow), AuthResult::stale);
+  // Extreme values do not overflow into acceptance.
+  auto extreme = sample_operator_cmd();
+  extreme.utime = std::numeric_limits<int64_t>::min();
+  extreme.seq = 3;
+  sign(extreme, key_a());
+  EXPECT_EQ(auth.check(extreme, kNow), AuthResult::stale);
+  auto recent = sample_operator_cmd();
+  recent.utime = kNow - 29'000'000LL;
+  recent.seq = 4;
+  sign(recent, key_a());
+  EXPECT_EQ(auth.check(recent, kNow), AuthResult::ok);
+  // An expired command does not burn the sender's sequence either.
+  EXPECT_EQ(auth.replay().last(recent.sender), 4);
+}
+
+TEST(Hmac, ReplayTableStaysBoundedWithManySenders) {
+  CommandAuthenticator auth;  // keyless: anyone can invent senders
+  int64_t now = kNow;
+  for (int i = 0; i < 5000; ++i) {
+    auto c = sample_operator_cmd();
+    c.sender = "flood-" + std::to_string(i);
+    c.utime = now;
+    c.seq = 1;
+    ASSERT_EQ(auth.check(c, now), AuthResult::ok);
+    now += 100'000;  // 10 senders a second: the window holds ~300 of them
+  }
+  EXPECT_LE(auth.replay().size(), CommandAuthenticator::kPruneAbove + 301);
+  // A sender still inside the window keeps its replay protection.
+  auto again = sample_operator_cmd();
+  again.sender = "flood-4999";
+  again.utime = now - 100'000;
+  again.seq = 1;
+  EXPECT_EQ(auth.check(again, now), AuthResult::replayed);
 }
 
 TEST(Hmac, SignedCommandSurvivesTheBus) {
@@ -147,7 +198,7 @@ TEST(Hmac, SignedCommandSurvivesTheBus) {
   std::vector<AuthResult> results;
   bus.subscribe<s2c_lcm::operator_cmd_t>(channel::kOperatorCmd,
                                          [&](const s2c_lcm::operator_cmd_t& m, const MessageInfo&) {
-                                           results.push_back(auth.check(m));
+                                           results.push_back(auth.check(m, kNow));
                                            return results.back() == AuthResult::ok;
                                          });
   auto cmd = sample_operator_cmd();

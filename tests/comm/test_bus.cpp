@@ -268,7 +268,12 @@ TEST(Bus, LengthFieldsFollowTheVectors) {
   EXPECT_EQ(got.joint_position, m.joint_position);
 
   m.executed.pop_back();  // proposed and executed must have the same length
-  EXPECT_THROW(bus.publish(channel::kTrialState, m), std::length_error);
+  EXPECT_THROW(encode(m), std::length_error);
+  // Publishing reports it instead of throwing into a control loop.
+  const int64_t failures = bus.publish_failures();
+  EXPECT_FALSE(bus.publish(channel::kTrialState, m));
+  EXPECT_EQ(bus.publish_failures(), failures + 1);
+  EXPECT_NE(bus.last_publish_failure().find("executed"), std::string::npos) << bus.last_publish_failure();
 }
 
 TEST(Bus, ReceiveThreadDeliversAndStops) {

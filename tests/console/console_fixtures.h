@@ -109,7 +109,10 @@ class Recorder {
             std::optional<int64_t> session = std::nullopt, const std::string& text = "",
             const std::string& override_ = "", int32_t round = 0, bool sign = true) {
     s2c_lcm::operator_cmd_t c{};
-    c.utime = 1;
+    // Sent now (the console refuses commands outside its freshness window).
+    c.utime = std::chrono::duration_cast<std::chrono::microseconds>(
+                  std::chrono::system_clock::now().time_since_epoch())
+                  .count();
     c.session_id = session ? *session : session_id();
     c.seq = ++seq_;
     c.sender = "test-ui";

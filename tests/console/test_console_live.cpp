@@ -243,7 +243,11 @@ TEST(ConsoleLive, BadInputIsRejectedCountedAndTheLoopKeepsTicking) {
   ui.arm("goalkeeper", "goal");
   ui.arm("player0", "goal");  // a role of the other game variant
   ui.send(int8_t(42));
+  const int64_t sent_now = std::chrono::duration_cast<std::chrono::microseconds>(
+                               std::chrono::system_clock::now().time_since_epoch())
+                               .count();
   s2c_lcm::operator_cmd_t fast{};
+  fast.utime = sent_now;
   fast.session_id = live.console->session_id();
   fast.seq = 1'000'000;
   fast.sender = "pad";
@@ -256,6 +260,7 @@ TEST(ConsoleLive, BadInputIsRejectedCountedAndTheLoopKeepsTicking) {
   ui.send(operator_cmd_t::JOB, "", "dance", std::nullopt, "/nonexistent.yaml");
   // A replay of an already-used seq from the same sender.
   s2c_lcm::operator_cmd_t rep{};
+  rep.utime = sent_now;
   rep.session_id = live.console->session_id();
   rep.seq = 5;
   rep.sender = "replayer";

@@ -1,6 +1,8 @@
 // Trial store: schema, CRUD, transitions, annotations, crash recovery
 // (closed without finishing, and SIGKILL mid-transaction), locking, bad files.
 #include <gtest/gtest.h>
+
+#include <set>
 #include <signal.h>
 #include <sqlite3.h>
 #include <sys/wait.h>
@@ -278,10 +280,11 @@ TEST(Store, RoundLeftRunningIsAbortedOnReopen) {
 TEST(Store, ConsoleKilledMidTransactionReopensClean) {
   auto d = temp_dir();
   std::string path = (d / "trials.db").string();
-  int64_t done = 0;
+  int64_t done = 0, session = 0;
   {
     TrialStore s(path);
-    done = add_round(s, add_session(s), {});
+    session = add_session(s);
+    done = add_round(s, session, {});
   }
   int fds[2];
   ASSERT_EQ(pipe(fds), 0);
@@ -293,10 +296,10 @@ TEST(Store, ConsoleKilledMidTransactionReopensClean) {
     close(fds[0]);
     try {
       TrialStore s(path);
-      int64_t r = s.create_round({1, "s2c", "attacker", "asymmetric", 10, ""});
+      int64_t r = s.create_round({session, "s2c", "attacker", "asymmetric", 10, ""});
       s.start_round(r, 11);
       s.transaction([&] {
-        for (int i = 0; i < 500; ++i) s.add_event(1, r, 12 + i, "tick");
+        for (int i = 0; i < 500; ++i) s.add_event(session, r, 12 + i, "tick");
         s.annotate(done, 99, "", "void");
         char ok = 'k';
         if (write(fds[1], &ok, 1) != 1) _exit(3);
@@ -405,4 +408,30 @@ TEST(Store, BadFilesAreInputErrorsAndStayUntouched) {
   { std::ofstream e(empty); }
   EXPECT_NE(input_error([&] { TrialStore t(empty, StoreMode::tool); }).find("empty database"),
             std::string::npos);
+}
+
+TEST(Store, SessionIdsAreRandomAndUniqueAcrossStores) {
+  auto d = temp_dir();
+  TrialStore a((d / "a.db").string()), b((d / "b.db").string());
+  std::set<int64_t> ids;
+  std::vector<int64_t> in_a;
+  for (int i = 0; i < 20; ++i) {
+    SessionInfo si;
+    si.started_us = 1'700'000'000'000'000 + i;
+    si.robot = "planar";
+    si.game = "asymmetric";
+    in_a.push_back(a.create_session(si));
+    ids.insert(in_a.back());
+    ids.insert(add_session(b));
+  }
+  EXPECT_EQ(ids.size(), 40u);  // no two alike, in one store or across two
+  for (int64_t id : ids) {
+    EXPECT_GT(id, 0);
+    EXPECT_LT(id, int64_t(1) << 53);  // exact in JSON exports
+  }
+  EXPECT_GT(*ids.rbegin(), 1000) << "row numbers, not random ids";
+  // Sessions list in the order they were started, not by id.
+  auto listed = a.sessions();
+  ASSERT_EQ(listed.size(), 20u);
+  for (size_t i = 0; i < listed.size(); ++i) EXPECT_EQ(listed[i].id, in_a[i]);
 }
