@@ -173,12 +173,29 @@ bool valid_override(const std::string& s) { return in(s, {"", "robot", "human", 
 // ---- open ----------------------------------------------------------------
 
 TrialStore::TrialStore(const std::string& path, StoreMode mode) : path_(path) {
-  try {
-    open_checked(mode);
-  } catch (...) {
+  auto close = [this] {
     if (db_) sqlite3_close(db_);
     db_ = nullptr;
     unlock();
+  };
+  try {
+    open_checked(mode);
+  } catch (const InputError&) {
+    close();
+    throw;
+  } catch (const std::runtime_error& e) {
+    // A file whose header passed but whose schema or pages are damaged fails
+    // a statement of the open path (integrity or foreign-key check, WAL
+    // switch, migration, recovery): a bad file, not a runtime failure. I/O
+    // and resource errors (disk full, no memory, locked) stay runtime errors.
+    const int code = db_ ? (sqlite3_errcode(db_) & 0xff) : SQLITE_OK;
+    close();
+    if (code == SQLITE_ERROR || code == SQLITE_CORRUPT || code == SQLITE_NOTADB || code == SQLITE_MISMATCH ||
+        code == SQLITE_CONSTRAINT || code == SQLITE_FORMAT || code == SQLITE_RANGE)
+      throw_input(path_, "store", e.what(), "a readable s2c trial store (the database is damaged)");
+    throw;
+  } catch (...) {
+    close();
     throw;
   }
 }
