@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 #include <random>
 #include <stdexcept>
+#include <utility>
 
 #include "backend/base/error.h"
 #include "backend/base/fileio.h"
@@ -332,6 +333,22 @@ void TrialStore::check_integrity() {
     if (q.step())
       throw_input(path_, "foreign key check", q.text(0) + " row " + std::to_string(q.i64(1)),
                   "a row points at a missing parent");
+  }
+  // Every column the store reads must exist (a damaged or foreign schema
+  // would otherwise fail later, in the middle of a session).
+  const std::pair<const char*, std::string> tables[] = {
+      {"sessions", "id, started_us, config, robot, game, twin, notes"},
+      {"rounds", kRoundColumns},
+      {"annotations", "id, round, time_us, text, outcome_override"},
+      {"events", "id, session, round, time_us, kind, payload"}};
+  for (const auto& [table, columns] : tables) {
+    const std::string q = "SELECT " + columns + " FROM " + table + " LIMIT 0";
+    sqlite3_stmt* st = nullptr;
+    const int rc = sqlite3_prepare_v2(db_, q.c_str(), -1, &st, nullptr);
+    const std::string err = rc == SQLITE_OK ? "" : sqlite3_errmsg(db_);
+    sqlite3_finalize(st);
+    if (rc != SQLITE_OK)
+      throw_input(path_, "schema", std::string(table) + " (" + err + ")", "the tables of an s2c trial store");
   }
 }
 
