@@ -422,11 +422,10 @@ bool Console::cmd_annotate(const operator_cmd_t& c, int64_t now) {
   int64_t r = c.round_id > 0 ? c.round_id : store_.last_round_id();
   if (r <= 0) return reject(c, "ANNOTATE: no round to annotate");
   store_.annotate(r, wall_us(), c.text, c.outcome_override);
-  round_event_t ev{};
-  ev.utime = wall_us();
-  ev.session_id = session_;
+  round_event_t ev = round_event(round_event_t::ANNOTATED, wall_us());
   ev.round_id = int32_t(r);
-  ev.kind = round_event_t::ANNOTATED;
+  ev.robot_safe = false;
+  ev.method = ev.robot_role = "";
   if (auto rec = store_.round(r)) {
     ev.method = rec->method;
     ev.robot_role = rec->role;
@@ -449,11 +448,9 @@ bool Console::cmd_export(const operator_cmd_t& c, int64_t now) {
   write_file_atomic(out.string(), text);
   store_.add_event(session_, std::nullopt, wall_us(), "exported",
                    nlohmann::json({{"path", out.string()}, {"format", c.text}}).dump());
-  round_event_t ev{};
-  ev.utime = wall_us();
-  ev.session_id = session_;
-  ev.round_id = int32_t(round_);
-  ev.kind = round_event_t::EXPORTED;
+  round_event_t ev = round_event(round_event_t::EXPORTED, wall_us());
+  ev.method = ev.robot_role = "";
+  ev.robot_safe = false;
   ev.reason = out.string();
   bus_.publish(comm::channel::kRoundEvent, ev);
   (void)now;
@@ -570,13 +567,7 @@ void Console::finish_round(const game::Verdict& v, int64_t now) {
   method_ = nullptr;
   log_close_at_ = now + int64_t(std::min(1.0, s_.console.finished_hold_s) * 1e6);
   store_io("finish_round", now, [&] { store_.finish_round(round_, o); });
-  round_event_t ev{};
-  ev.utime = o.finished_us;
-  ev.session_id = session_;
-  ev.round_id = int32_t(round_);
-  ev.kind = round_event_t::FINISHED;
-  ev.method = method_name_;
-  ev.robot_role = role_;
+  round_event_t ev = round_event(round_event_t::FINISHED, o.finished_us);
   ev.winner = o.winner;
   ev.cause = o.cause;
   ev.fault = o.fault;
@@ -598,15 +589,8 @@ void Console::abort_round(const std::string& reason, int64_t now) {
   log_close_at_ = now + 200'000;
   const int64_t t = wall_us();
   store_io("abort_round", now, [&] { store_.abort_round(round_, t, reason); });
-  round_event_t ev{};
-  ev.utime = t;
-  ev.session_id = session_;
-  ev.round_id = int32_t(round_);
-  ev.kind = round_event_t::ABORTED;
-  ev.method = method_name_;
-  ev.robot_role = role_;
+  round_event_t ev = round_event(round_event_t::ABORTED, t);
   ev.reason = reason;
-  ev.robot_safe = !robot_violated_;
   ev.duration_s = running ? float(double(round_tick_) * s_.rules.control_dt) : 0.f;
   ev.human_peak_speed = float(estimator_->human_peak_speed());
   ev.human_peak_accel = float(estimator_->human_peak_accel());
@@ -614,16 +598,21 @@ void Console::abort_round(const std::string& reason, int64_t now) {
   bus_.publish(comm::channel::kRoundEvent, ev);
 }
 
-void Console::publish_event(int8_t kind, const std::string& reason, int64_t now) {
+round_event_t Console::round_event(int8_t kind, int64_t utime) const {
   round_event_t ev{};
-  ev.utime = wall_us();
+  ev.utime = utime;
   ev.session_id = session_;
   ev.round_id = int32_t(round_);
   ev.kind = kind;
   ev.method = method_name_;
   ev.robot_role = role_;
-  ev.reason = reason;
   ev.robot_safe = !robot_violated_;
+  return ev;
+}
+
+void Console::publish_event(int8_t kind, const std::string& reason, int64_t now) {
+  round_event_t ev = round_event(kind, wall_us());
+  ev.reason = reason;
   bus_.publish(comm::channel::kRoundEvent, ev);
   (void)now;
 }

@@ -150,6 +150,8 @@ class Console {
   // outputs
   void send_command(int64_t now);
   void publish_trial_state(int64_t now);
+  // A ROUND_EVENT of the current round (session, round, method, role, robot_safe filled).
+  s2c_lcm::round_event_t round_event(int8_t kind, int64_t utime) const;
   void publish_event(int8_t kind, const std::string& reason, int64_t now);
   void open_log(const std::string& path);
   void check_log(int64_t now);  // reports a round log that stopped recording
