@@ -30,7 +30,7 @@ Go2Bridge::Go2Bridge(const Go2BridgeOptions& o, const Go2BridgeConfig& cfg,
       comm::channel::kRobotCmd,
       [this](const s2c_lcm::robot_cmd_t& m, const comm::MessageInfo&) {
         std::lock_guard<std::mutex> lock(core_mu_);
-        return core_.on_command(m, mono_us());
+        return core_.on_command(m, mono_us(), wall_us());
       });
 }
 
@@ -42,14 +42,47 @@ Go2Bridge::~Go2Bridge() {
 }
 
 void Go2Bridge::take_states(int64_t now_us) {
+  // Every sample is checked (head, CRC, finite joints); the newest good one
+  // is published. Bad ones are dropped and counted (BridgeStats::lowstate_*).
   LowState newest{};
-  int n = states_->take([&](const LowState& s, const dds_sample_info_t&) { newest = s; });
+  bool good = false;
+  int64_t dropped = 0;
+  int n = states_->take([&](const LowState& s, const dds_sample_info_t&) {
+    std::lock_guard<std::mutex> lock(core_mu_);
+    if (core_.on_lowstate(s, now_us)) {
+      newest = s;
+      good = true;
+    } else {
+      ++dropped;
+    }
+  });
   if (n == 0) return;
-  const RobotSample s = read_lowstate(newest, JointMap::standard());
+  if (dropped > 0 && drop_lines_.allow(now_us)) {
+    BridgeStats st;
+    {
+      std::lock_guard<std::mutex> lock(core_mu_);
+      st = core_.stats();
+    }
+    std::fprintf(stderr,
+                 "s2c go2-bridge: dropping rt/lowstate frames: %lld so far (bad head %lld, bad CRC "
+                 "%lld, non-finite %lld)\n",
+                 (long long)st.lowstate_dropped(), (long long)st.lowstate_bad_header,
+                 (long long)st.lowstate_bad_crc, (long long)st.lowstate_nonfinite);
+  }
+  if (!good) {
+    BridgeStats st;
+    {
+      std::lock_guard<std::mutex> lock(core_mu_);
+      st = core_.stats();
+    }
+    std::lock_guard<std::mutex> lock(mu_);
+    report_.states_received += n;
+    report_.core = st;  // the drop counters are visible before run() too
+    return;
+  }
   int8_t mode;
   {
     std::lock_guard<std::mutex> lock(core_mu_);
-    core_.on_state(s.q, s.dq, now_us);
     mode = core_.robot_state_mode();
   }
   bool publish = last_state_pub_us_ < 0 ||

@@ -1,7 +1,7 @@
 // `s2c go2-bridge` as a class: the Go2 low-level driver between the robot's
 // DDS topics and the console's LCM messages.
 //
-//   rt/lowstate --(SDK order -> model order)--> ROBOT_STATE   (at most state_hz)
+//   rt/lowstate --(head + CRC checked, SDK order -> model order)--> ROBOT_STATE   (at most state_hz)
 //   ROBOT_CMD (50 Hz) --> Go2BridgeCore (hold/interpolate, watchdogs, limits,
 //                         stand/sit) --> rt/lowcmd at command_hz, CRC sealed
 //
@@ -21,6 +21,7 @@
 #include <memory>
 #include <mutex>
 
+#include "backend/base/text.h"
 #include "backend/comm/bus.h"
 #include "hardware/go2/bridge_core.h"
 #include "hardware/go2/dds.h"
@@ -41,7 +42,7 @@ struct BridgeReport {
   int64_t frames_sent = 0;        // rt/lowcmd frames written (0 in a dry run)
   int64_t frames_printed = 0;     // dry run: frames printed
   int64_t write_failures = 0;
-  int64_t states_received = 0;    // rt/lowstate samples
+  int64_t states_received = 0;    // rt/lowstate samples (good or not; core.lowstate_* counts the dropped)
   int64_t states_published = 0;   // ROBOT_STATE messages
   int64_t overruns = 0;           // loop periods that started late by more than one period
 };
@@ -81,6 +82,7 @@ class Go2Bridge {
   std::unique_ptr<DdsReader<LowState>> states_;
   std::unique_ptr<DdsWriter<LowCmd>> writer_;
   int64_t start_us_ = 0, last_state_pub_us_ = -1, last_print_us_ = -1;
+  LineThrottle drop_lines_{1, 5'000'000};  // "dropping rt/lowstate" at most every 5 s
 
   mutable std::mutex mu_;  // guards report_
   BridgeReport report_;

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "hardware/go2/crc.h"
+
 namespace s2c::go2 {
 
 const char* mode_name(BridgeMode m) {
@@ -65,11 +67,30 @@ int8_t Go2BridgeCore::robot_state_mode() const {
   return 0;
 }
 
-void Go2BridgeCore::on_state(const Joints& q, const Joints& dq, int64_t now_us) {
-  if (!all_finite(q) || !all_finite(dq)) return;  // a broken sample is no news
+bool Go2BridgeCore::on_lowstate(const LowState& f, int64_t now_us) {
+  if (cfg_.check_lowstate) {
+    if (f.head[0] != kHead0 || f.head[1] != kHead1) {
+      ++stats_.lowstate_bad_header;
+      return false;
+    }
+    if (!crc_ok(f)) {
+      ++stats_.lowstate_bad_crc;
+      return false;
+    }
+  }
+  const RobotSample s = read_lowstate(f, JointMap::standard());
+  return on_state(s.q, s.dq, now_us);
+}
+
+bool Go2BridgeCore::on_state(const Joints& q, const Joints& dq, int64_t now_us) {
+  if (!all_finite(q) || !all_finite(dq)) {  // a broken sample is no news
+    ++stats_.lowstate_nonfinite;
+    return false;
+  }
   meas_q_ = q;
   meas_dq_ = dq;
   state_us_ = now_us;
+  return true;
 }
 
 bool Go2BridgeCore::state_fresh(int64_t now_us) const {
@@ -110,7 +131,8 @@ double Go2BridgeCore::alpha(int64_t now_us) const {
   return std::clamp(double(now_us - ramp_.t0) / double(ramp_.dur), 0.0, 1.0);
 }
 
-bool Go2BridgeCore::on_command(const s2c_lcm::robot_cmd_t& c, int64_t now_us) {
+bool Go2BridgeCore::on_command(const s2c_lcm::robot_cmd_t& c, int64_t now_us,
+                               std::optional<int64_t> wall_us) {
   using M = s2c_lcm::robot_cmd_t;
   const bool known = c.mode == M::MODE_POSITION || c.mode == M::MODE_DAMPING ||
                      c.mode == M::MODE_STOP || c.mode == M::MODE_STAND_UP ||
@@ -126,6 +148,20 @@ bool Go2BridgeCore::on_command(const s2c_lcm::robot_cmd_t& c, int64_t now_us) {
   }
   const bool motion = c.mode == M::MODE_POSITION || c.mode == M::MODE_STAND_UP ||
                       c.mode == M::MODE_SIT_DOWN;
+  // Replays and reordering: the last accepted command is still in force.
+  const bool cmd_fresh = cmd_us_ >= 0 && now_us - cmd_us_ <= us_of(cfg_.cmd_timeout_s);
+  const bool newer = !any_seq_ || c.seq > last_seq_ || !cmd_fresh;
+  if (motion && !newer) {
+    ++stats_.refused_out_of_order;
+    return false;
+  }
+  if (motion && wall_us) {
+    const double age = double(*wall_us) - double(c.utime);  // double: no overflow for any utime
+    if (age > 1e6 * cfg_.cmd_max_age_s || -age > 1e6 * cfg_.cmd_max_future_s) {
+      ++stats_.refused_stale;
+      return false;
+    }
+  }
   if (motion && !state_fresh(now_us)) {
     ++stats_.refused_no_state;
     return false;
@@ -176,7 +212,11 @@ bool Go2BridgeCore::on_command(const s2c_lcm::robot_cmd_t& c, int64_t now_us) {
     }
   }
   cmd_us_ = now_us;
-  stats_.last_seq = c.seq;
+  if (newer) {
+    last_seq_ = c.seq;
+    any_seq_ = true;
+    stats_.last_seq = c.seq;
+  }
   ++stats_.commands_accepted;
   return true;
 }

@@ -2,9 +2,22 @@
 // in, microseconds on any monotonic clock), so every rule is testable:
 //
 //   Go2BridgeCore core(cfg, go2_model_limits(sim, rules));
-//   core.on_state(q, dq, now);              // every rt/lowstate
-//   core.on_command(robot_cmd, now);        // every ROBOT_CMD (false: refused)
+//   core.on_lowstate(frame, now);           // every rt/lowstate (false: dropped)
+//   core.on_command(robot_cmd, now, wall);  // every ROBOT_CMD (false: refused)
 //   if (auto frame = core.tick(now)) ...;   // every 2 ms: the joints to send
+//
+// Hostile input. A rt/lowstate frame whose head is not FE EF or whose CRC is
+// wrong (check_lowstate), or whose joints are not finite, is dropped and
+// counted: it neither moves the measured pose nor feeds the state watchdog.
+// A motion ROBOT_CMD (position, stand up, sit down) is refused and counted
+// when its seq is not greater than the last accepted command's while that
+// command is still fresh (within cmd_timeout_s: a console restarted after a
+// longer silence starts its seq again), or when its utime (wall clock, us) is
+// older than cmd_max_age_s or ahead by more than cmd_max_future_s at arrival.
+// MODE_DAMPING and MODE_STOP are never refused for their seq or utime (they
+// can only make the robot safer); an older seq does not move last_seq.
+// A refused command changes nothing: the driver keeps what it was doing, and
+// the command watchdog keeps running.
 //
 // Modes (robot_cmd_t.mode asks for them):
 //   damping     kp 0, kd damping_kd, q = measured. At start (no command yet),
@@ -51,14 +64,21 @@ struct BridgeStats {
   int64_t refused_not_standing = 0; // MODE_POSITION before a completed stand-up
   int64_t refused_stopped = 0;      // MODE_POSITION while stopped
   int64_t refused_no_state = 0;     // a motion mode while rt/lowstate is stale
+  int64_t refused_out_of_order = 0; // motion ROBOT_CMD whose seq is not newer than the last accepted
+  int64_t refused_stale = 0;        // motion ROBOT_CMD whose utime is too old or too far ahead
+  int64_t lowstate_bad_header = 0;  // rt/lowstate frames dropped: head not FE EF
+  int64_t lowstate_bad_crc = 0;     // rt/lowstate frames dropped: CRC mismatch
+  int64_t lowstate_nonfinite = 0;   // rt/lowstate frames dropped: a NaN/Inf joint value
   int64_t cmd_timeouts = 0;         // watchdog trips: ROBOT_CMD silent
   int64_t state_timeouts = 0;       // watchdog trips: rt/lowstate silent
   int64_t clamped_q = 0;            // joint targets moved by the soft or torque limits
   int64_t clamped_other = 0;        // gains, velocity targets or feed-forward torques clamped
   int64_t last_seq = -1;            // seq of the last accepted command
   int64_t refused() const {
-    return refused_invalid + refused_not_standing + refused_stopped + refused_no_state;
+    return refused_invalid + refused_not_standing + refused_stopped + refused_no_state +
+           refused_out_of_order + refused_stale;
   }
+  int64_t lowstate_dropped() const { return lowstate_bad_header + lowstate_bad_crc + lowstate_nonfinite; }
 };
 
 class Go2BridgeCore {
@@ -66,13 +86,19 @@ class Go2BridgeCore {
   // Throws InputError when the config does not fit together (see Go2BridgeConfig::validate).
   Go2BridgeCore(const Go2BridgeConfig& cfg, const Go2Limits& model);
 
-  // A measured state (model order).
-  void on_state(const Joints& q, const Joints& dq, int64_t now_us);
+  // A rt/lowstate frame: checked (head, CRC when check_lowstate), then its
+  // joints go to on_state. False when dropped (counted in stats()).
+  bool on_lowstate(const LowState& frame, int64_t now_us);
+  // A measured state (model order). False (counted) for a non-finite value.
+  bool on_state(const Joints& q, const Joints& dq, int64_t now_us);
   bool has_state() const { return state_us_ >= 0; }
 
   // A ROBOT_CMD. Returns false when refused (counted in stats()); only an
-  // accepted command refreshes the command watchdog.
-  bool on_command(const s2c_lcm::robot_cmd_t& cmd, int64_t now_us);
+  // accepted command refreshes the command watchdog. `wall_us`: the driver's
+  // wall clock at arrival (us since the epoch, like robot_cmd_t.utime);
+  // without it the utime check is skipped (the seq check still applies).
+  bool on_command(const s2c_lcm::robot_cmd_t& cmd, int64_t now_us,
+                  std::optional<int64_t> wall_us = std::nullopt);
 
   // The frame to send now; nullopt while no rt/lowstate has ever arrived
   // (the driver sends nothing before it knows where the joints are).
@@ -112,6 +138,8 @@ class Go2BridgeCore {
   bool stood_ = false, shut_ = false;
   Joints meas_q_{}, meas_dq_{};
   int64_t state_us_ = -1, cmd_us_ = -1;
+  int64_t last_seq_ = 0;
+  bool any_seq_ = false;  // a command has been accepted (last_seq_ is meaningful)
   Ramp ramp_;
   JointCommand cmd_{};  // position mode: the command's dq, kp, kd, tau (q ramps)
   std::optional<JointCommand> last_out_;

@@ -58,6 +58,9 @@ struct Go2BridgeConfig {
   double state_hz = 200;            // ROBOT_STATE publish rate (at most the lowstate rate)
   double exit_damping_s = 0.2;      // on exit: stream damping this long before stopping
   double dry_run_print_hz = 10;     // --dry-run: frames printed per second
+  double cmd_max_age_s = 0.1;       // motion ROBOT_CMD whose utime is older than this at arrival: refused
+  double cmd_max_future_s = 0.1;    // ... or ahead of the driver's wall clock by more than this
+  bool check_lowstate = true;       // drop rt/lowstate frames with a bad head or CRC
   Go2SimPortConfig sim_port;        // the simulated robot (s2c go2-sim-port)
 
   void visit(config::Visitor& v) {
@@ -91,6 +94,13 @@ struct Go2BridgeConfig {
     v.value("state_hz", state_hz, 1, 2000, "ROBOT_STATE publish rate, at most one per lowstate (Hz)");
     v.value("exit_damping_s", exit_damping_s, 0, 5, "on exit, stream damping for this long (s)");
     v.value("dry_run_print_hz", dry_run_print_hz, 0.1, 2000, "--dry-run: frames printed per second");
+    v.value("cmd_max_age_s", cmd_max_age_s, 0.005, 10,
+            "refuse a motion ROBOT_CMD whose utime is older than this when it arrives (s; the "
+            "console's and the driver's wall clocks must agree to well within it)");
+    v.value("cmd_max_future_s", cmd_max_future_s, 0.001, 10,
+            "refuse a motion ROBOT_CMD whose utime is ahead of the driver's wall clock by more (s)");
+    v.value("check_lowstate", check_lowstate,
+            "drop (and count) rt/lowstate frames whose head is not FE EF or whose CRC is wrong");
     config::section(v, "sim_port", sim_port, "s2c go2-sim-port: the simulated robot on the DDS side");
   }
   // What the visitor cannot check (lengths, gains that must fit the limits);

@@ -37,5 +37,6 @@ uint32_t frame_crc(const LowState& s);
 inline void seal(LowCmd& c) { c.crc = frame_crc(c); }
 inline void seal(LowState& s) { s.crc = frame_crc(s); }
 inline bool crc_ok(const LowCmd& c) { return c.crc == frame_crc(c); }
+inline bool crc_ok(const LowState& s) { return s.crc == frame_crc(s); }
 
 }  // namespace s2c::go2

@@ -4,6 +4,7 @@
 // limits (soft position limits, torque, gains).
 #include <gtest/gtest.h>
 
+#include <climits>
 #include <cmath>
 #include <optional>
 
@@ -11,6 +12,8 @@
 #include "backend/game/rules.h"
 #include "backend/sim/config.h"
 #include "hardware/go2/bridge_core.h"
+#include "hardware/go2/crc.h"
+#include "hardware/go2/frames.h"
 
 using namespace s2c::go2;
 using Cmd = s2c_lcm::robot_cmd_t;
@@ -24,9 +27,17 @@ const Go2Limits& model_limits() {
   return L;
 }
 
+// Every command gets a new, larger seq (the driver refuses motion commands
+// whose seq is not newer than the last accepted one).
+int64_t next_seq() {
+  static int64_t seq = 0;
+  return ++seq;
+}
+
 Cmd command(int8_t mode) {
   Cmd c{};
   c.mode = mode;
+  c.seq = next_seq();
   return c;
 }
 
@@ -55,7 +66,9 @@ struct Harness {
     while (now < end) {
       if (state) core.on_state(q, dq, now);
       if (cmd && now >= next_cmd) {
-        core.on_command(*cmd, now);
+        Cmd c = *cmd;
+        c.seq = next_seq();
+        core.on_command(c, now);
         next_cmd += 20 * kMs;
       }
       last = core.tick(now);
@@ -358,4 +371,146 @@ TEST(Go2Limits, ReadFromTheModel) {
   EXPECT_NEAR(L.tau_max[10], 23.7, 1e-9);  // RR thigh
   // Rear thighs have their own range: [-0.524, 4.538].
   EXPECT_NEAR(L.q_hi[7], 0.5 * (4.538 - 0.524) + 0.5 * (4.538 + 0.524) * 0.95, 1e-9);
+}
+
+// ---------------------------------------------------------------- hostile input (issue 12 item 11)
+
+namespace {
+LowState sealed_lowstate(const Joints& q) {
+  RobotSample s;
+  s.q = q;
+  LowState f;
+  fill_lowstate(s, JointMap::standard(), f);
+  return f;
+}
+}  // namespace
+
+TEST(Go2BridgeCoreHostile, LowstateWithABadCrcOrHeadIsDroppedAndCounted) {
+  Harness h;
+  Joints q = lying();
+  LowState bad_crc = sealed_lowstate(q);
+  bad_crc.crc ^= 1u;
+  EXPECT_FALSE(h.core.on_lowstate(bad_crc, 0));
+  EXPECT_FALSE(h.core.has_state()) << "a frame with a wrong CRC counted as a state";
+  EXPECT_FALSE(h.core.tick(0).has_value());
+  LowState bad_head = sealed_lowstate(q);
+  bad_head.head[1] = 0x00;
+  seal(bad_head);  // a valid CRC does not make a bad head good
+  EXPECT_FALSE(h.core.on_lowstate(bad_head, 0));
+  // A frame corrupted after sealing (a joint changed): CRC mismatch.
+  LowState flipped = sealed_lowstate(q);
+  flipped.motor_state[4].q += 0.5f;
+  EXPECT_FALSE(h.core.on_lowstate(flipped, 0));
+  EXPECT_EQ(h.core.stats().lowstate_bad_crc, 2);
+  EXPECT_EQ(h.core.stats().lowstate_bad_header, 1);
+  EXPECT_EQ(h.core.stats().lowstate_dropped(), 3);
+  EXPECT_FALSE(h.core.has_state());
+
+  // A good frame is taken; later bad ones change neither the measured pose
+  // nor the state watchdog's clock.
+  ASSERT_TRUE(h.core.on_lowstate(sealed_lowstate(q), 0));
+  auto f = h.core.tick(0);
+  ASSERT_TRUE(f.has_value());
+  expect_damping(*f, h.cfg.damping_kd, q);
+  Joints moved = q;
+  moved[1] += 0.3f;
+  LowState forged = sealed_lowstate(moved);
+  forged.crc = 0;
+  for (int k = 1; k <= 60; ++k) EXPECT_FALSE(h.core.on_lowstate(forged, k * 2 * kMs));
+  EXPECT_EQ(h.core.stats().lowstate_bad_crc, 62);
+  f = h.core.tick(120 * kMs);
+  expect_damping(*f, h.cfg.damping_kd, q);  // still the last good pose
+  // Motion needs a fresh state: the dropped frames did not refresh it.
+  EXPECT_FALSE(h.core.on_command(command(Cmd::MODE_STAND_UP), 120 * kMs));
+  EXPECT_EQ(h.core.stats().refused_no_state, 1);
+
+  // Non-finite joints are counted too.
+  LowState nan_frame = sealed_lowstate(q);
+  nan_frame.motor_state[0].q = std::nanf("");
+  seal(nan_frame);
+  EXPECT_FALSE(h.core.on_lowstate(nan_frame, 122 * kMs));
+  EXPECT_EQ(h.core.stats().lowstate_nonfinite, 1);
+
+  // check_lowstate: false accepts unsealed frames (a simulator that does not seal).
+  Go2BridgeConfig lax;
+  lax.check_lowstate = false;
+  Harness l(lax);
+  EXPECT_TRUE(l.core.on_lowstate(forged, 0));
+  EXPECT_EQ(l.core.stats().lowstate_dropped(), 0);
+}
+
+TEST(Go2BridgeCoreHostile, ReplayedAndOutOfOrderCommandsAreRefused) {
+  Harness h;
+  h.stand_up();
+  Joints target = h.stand();
+  target[1] += 0.1f;
+  Cmd c = h.position(target);
+  ASSERT_TRUE(h.core.on_command(c, h.now));
+  EXPECT_EQ(h.core.stats().last_seq, c.seq);
+  // The same seq again (a replay), and an older one: refused, counted.
+  EXPECT_FALSE(h.core.on_command(c, h.now + 2 * kMs));
+  Cmd older = h.position(h.stand());
+  older.seq = c.seq - 5;
+  EXPECT_FALSE(h.core.on_command(older, h.now + 4 * kMs));
+  EXPECT_EQ(h.core.stats().refused_out_of_order, 2);
+  EXPECT_EQ(h.core.stats().last_seq, c.seq);
+  // The driver keeps the last accepted target.
+  auto f = h.core.tick(h.now + 40 * kMs);
+  EXPECT_FLOAT_EQ(f->q[1], target[1]);
+  // A newer seq is obeyed.
+  Cmd next = h.position(h.stand());
+  ASSERT_GT(next.seq, c.seq);
+  EXPECT_TRUE(h.core.on_command(next, h.now + 6 * kMs));
+  // Damping with an old seq is still obeyed (it only makes the robot safer)
+  // and does not move last_seq back.
+  Cmd damp = command(Cmd::MODE_DAMPING);
+  damp.seq = 1;
+  EXPECT_TRUE(h.core.on_command(damp, h.now + 8 * kMs));
+  EXPECT_EQ(h.core.mode(), BridgeMode::damping);
+  EXPECT_EQ(h.core.stats().last_seq, next.seq);
+
+  // A console restarted after a silence longer than cmd_timeout_s starts its
+  // seq again: accepted.
+  Harness r;
+  r.stand_up();
+  const int64_t t = r.now + int64_t(r.cfg.cmd_timeout_s * 1e6) + 10 * kMs;
+  r.core.on_state(r.q, r.dq, t);
+  Cmd restart = command(Cmd::MODE_STAND_UP);
+  restart.seq = 1;
+  EXPECT_TRUE(r.core.on_command(restart, t));
+  EXPECT_EQ(r.core.stats().last_seq, 1);
+}
+
+TEST(Go2BridgeCoreHostile, StaleOrFutureUtimeIsRefused) {
+  Harness h;
+  h.stand_up();
+  const int64_t wall = 1'700'000'000'000'000;  // us since the epoch
+  Joints target = h.stand();
+  target[2] -= 0.1f;
+  Cmd ok = h.position(target);
+  ok.utime = wall - 50 * kMs;
+  ASSERT_TRUE(h.core.on_command(ok, h.now, wall));
+  Cmd stale = h.position(h.stand());
+  stale.utime = wall - int64_t(h.cfg.cmd_max_age_s * 1e6) - kMs;
+  EXPECT_FALSE(h.core.on_command(stale, h.now + 2 * kMs, wall));
+  Cmd future = h.position(h.stand());
+  future.utime = wall + int64_t(h.cfg.cmd_max_future_s * 1e6) + kMs;
+  EXPECT_FALSE(h.core.on_command(future, h.now + 4 * kMs, wall));
+  // Extreme values do not overflow into acceptance.
+  Cmd ancient = h.position(h.stand());
+  ancient.utime = INT64_MIN;
+  EXPECT_FALSE(h.core.on_command(ancient, h.now + 6 * kMs, wall));
+  Cmd far = h.position(h.stand());
+  far.utime = INT64_MAX;
+  EXPECT_FALSE(h.core.on_command(far, h.now + 8 * kMs, wall));
+  EXPECT_EQ(h.core.stats().refused_stale, 4);
+  EXPECT_EQ(h.core.stats().last_seq, ok.seq) << "refused commands do not move last_seq";
+  // The last accepted target is still what the driver holds.
+  auto f = h.core.tick(h.now + 40 * kMs);
+  EXPECT_FLOAT_EQ(f->q[2], target[2]);
+  // A stale stop still stops.
+  Cmd stop = command(Cmd::MODE_STOP);
+  stop.utime = 0;
+  EXPECT_TRUE(h.core.on_command(stop, h.now + 10 * kMs, wall));
+  EXPECT_EQ(h.core.mode(), BridgeMode::stopped);
 }

@@ -8,6 +8,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <future>
 #include <mutex>
@@ -64,6 +65,37 @@ TEST(Go2Cli, HelpListsTheFlags) {
   auto keys = run("config keys");
   EXPECT_NE(keys.out.find("go2_bridge.cmd_timeout_s"), std::string::npos);
   EXPECT_NE(keys.out.find("go2_bridge.sim_port.physics_dt"), std::string::npos);
+}
+
+// Issue 12 item 10 through the CLI: a directory, an empty file, duplicate
+// keys and a non-scalar value are bad input (exit 2, one line naming the file
+// and the key), not defaults or "bad conversion" with exit 1.
+TEST(Go2Cli, HostileConfigFilesExit2) {
+  const std::string dir = tmp("cfgdir");
+  std::filesystem::create_directories(dir);
+  auto r = run("go2-bridge --iface lo --lcm memq:// --config " + dir);
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_EQ(lines(r.out), 1) << r.out;
+  EXPECT_NE(r.out.find(dir), std::string::npos) << r.out;
+  struct Case {
+    const char* name;
+    const char* text;
+    const char* must;
+  };
+  for (const Case& c : {Case{"empty.yaml", "", "empty"},
+                        Case{"dup.yaml", "go2_bridge:\n  kp_max: 50\n  kp_max: 90\n", "go2_bridge.kp_max"},
+                        Case{"map.yaml", "go2_bridge:\n  kp_max: {a: 1}\n", "go2_bridge.kp_max"},
+                        Case{"key.yaml", "go2_bridge:\n  ? [kp_max]\n  : 1\n", "go2_bridge"}}) {
+    const std::string f = tmp(c.name);
+    { std::ofstream(f) << c.text; }
+    r = run("go2-bridge --iface lo --lcm memq:// --config " + f);
+    EXPECT_EQ(r.code, 2) << c.name << ": " << r.out;
+    EXPECT_EQ(lines(r.out), 1) << c.name << ": " << r.out;
+    EXPECT_NE(r.out.find(f), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find(c.must), std::string::npos) << c.name << ": " << r.out;
+    EXPECT_EQ(r.out.find("bad conversion"), std::string::npos) << r.out;
+  }
+  std::filesystem::remove_all(dir);
 }
 
 TEST(Go2Cli, BadInputIsOneLineAndExit2) {
@@ -167,6 +199,9 @@ TEST(Go2CliNetns, ProcessesStandUpThenDampWhenRobotCmdStops) {
   auto next = std::chrono::steady_clock::now();
   for (int k = 0; k < 100; ++k) {
     c.seq = k;
+    c.utime = std::chrono::duration_cast<std::chrono::microseconds>(
+                  std::chrono::system_clock::now().time_since_epoch())
+                  .count();  // wall clock, as the console stamps it
     bus.publish(s2c::comm::channel::kRobotCmd, c);
     next += std::chrono::milliseconds(20);
     std::this_thread::sleep_until(next);

@@ -71,7 +71,9 @@ void send_for(comm::Bus& bus, Cmd c, double seconds, int64_t& seq) {
   auto next = std::chrono::steady_clock::now();
   while (std::chrono::steady_clock::now() < end) {
     c.seq = seq++;
-    c.utime = comm::Bus::monotonic_us();
+    c.utime = std::chrono::duration_cast<std::chrono::microseconds>(
+                  std::chrono::system_clock::now().time_since_epoch())
+                  .count();  // wall clock, as the console stamps it
     bus.publish(comm::channel::kRobotCmd, c);
     next += std::chrono::milliseconds(20);
     std::this_thread::sleep_until(next);
@@ -147,6 +149,40 @@ TEST(Go2Dds, BridgeRefusesToStartWithoutLowstate) {
   Go2Bridge bridge(o, cfg, go2_model_limits({}, {}), bus);
   std::atomic<bool> stop{false};
   EXPECT_FALSE(bridge.wait_for_state(stop));
+}
+
+TEST(Go2Dds, BridgeDropsLowstateWithAWrongCrc) {
+  S2C_REQUIRE_LOOPBACK_ONLY();
+  Go2BridgeConfig cfg;
+  cfg.startup_wait_s = 0.6;
+  comm::Bus bus("memq://");
+  Go2BridgeOptions o;
+  o.dds = kLo;
+  Go2Bridge bridge(o, cfg, go2_model_limits({}, {}), bus);
+  DdsParticipant robot(kLo);
+  DdsWriter<LowState> writer(robot, lowstate_descriptor(), kLowStateTopic);
+  ASSERT_TRUE(wait_until([&] { return writer.matched() >= 1; }, 5.0)) << "no DDS match on lo";
+  RobotSample s;
+  s.q[1] = 1.2f;
+  LowState good;
+  fill_lowstate(s, JointMap::standard(), good);
+  LowState forged = good;
+  forged.motor_state[1].q = 0.3f;  // changed after sealing
+  std::atomic<bool> stop{false}, writing{true};
+  std::atomic<const LowState*> frame{&forged};
+  std::thread w([&] {
+    while (writing) {
+      writer.write(*frame.load());
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+  });
+  EXPECT_FALSE(bridge.wait_for_state(stop)) << "started on frames with a wrong CRC";
+  EXPECT_GT(bridge.report().core.lowstate_bad_crc, 10);
+  EXPECT_GT(bridge.report().states_received, 10);
+  frame = &good;
+  EXPECT_TRUE(bridge.wait_for_state(stop));
+  writing = false;
+  w.join();
 }
 
 TEST(Go2Dds, DryRunPublishesNothing) {
