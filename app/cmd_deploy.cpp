@@ -115,10 +115,8 @@ void run_deploy(const DeployOptions& o) {
     fs::remove_all(stage);
     throw;
   }
-  const fs::path old = out.string() + ".old." + std::to_string(::getpid());
-  if (fs::exists(out)) fs::rename(out, old);
-  fs::rename(stage, out);
-  fs::remove_all(old);
+  // One step: a crash leaves either the old folder or the new one at --out.
+  replace_dir_atomic(stage.string(), out.string());
 
   std::printf("deploy folder %s: robot %s vs %s, %s game\n", o.out.c_str(), man.robot.c_str(),
               man.opponent.c_str(), man.variant.c_str());

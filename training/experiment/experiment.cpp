@@ -348,8 +348,7 @@ class Experiment {
       for (const char* f : {"networks.ckpt", "filter.yaml"})
         write_file_atomic(tmp + "/filter/" + f, read_file(filter_dir_ + "/" + f));
     console::write_manifest(tmp, man);
-    fs::remove_all(dir);
-    fs::rename(tmp, dir);
+    replace_dir_atomic(tmp, dir);  // the old folder or the new one at `dir`, whatever happens
     res_.deploy_dirs.push_back(dir);
   }
 
