@@ -11,6 +11,7 @@
 
 #include "backend/base/error.h"
 #include "backend/base/hash.h"
+#include "backend/base/text.h"
 
 namespace s2c::config {
 namespace {
@@ -119,7 +120,7 @@ class Loader final : public Visitor {
       const std::string k = kv.first.as<std::string>();
       if (std::find(f.seen.begin(), f.seen.end(), k) == f.seen.end()) {
         std::string full = f.path.empty() ? k : f.path + "." + k;
-        throw InputError(at(kv.first) + ": key '" + full + "' is unknown (expected one of: " +
+        throw InputError(at(kv.first) + ": key '" + printable(full) + "' is unknown (expected one of: " +
                          join(f.seen) + ")");
       }
     }
@@ -166,6 +167,14 @@ class Loader final : public Visitor {
   std::string text(const YAML::Node& n, const char* key,
                    const std::vector<std::string>& choices) const {
     std::string s = scalar(n, key, "a string");
+    // NUL, control characters and bad UTF-8 cannot be written back by to_yaml
+    // (and have no business in a name or a path).
+    const bool controls = std::any_of(s.begin(), s.end(), [](char c) {
+      return (static_cast<unsigned char>(c) < 0x20 && c != '\t') || c == 0x7f;
+    });
+    if (controls || !valid_text(s))
+      throw InputError(bad_value(at(n), path(key), printable(s),
+                                 "expected text without control characters, NUL bytes or invalid UTF-8"));
     if (!choices.empty() && std::find(choices.begin(), choices.end(), s) == choices.end())
       throw InputError(bad_value(at(n), path(key), s, "expected one of: " + join(choices, " | ")));
     return s;
@@ -210,7 +219,7 @@ void check_tree(const YAML::Node& n, const std::string& path, const std::string&
       const std::string k = kv.first.Scalar();
       const std::string full = path.empty() ? k : path + "." + k;
       if (std::find(seen.begin(), seen.end(), k) != seen.end())
-        throw InputError(at(kv.first) + ": key '" + full + "' appears twice");
+        throw InputError(at(kv.first) + ": key '" + printable(full) + "' appears twice");
       seen.push_back(k);
       check_tree(kv.second, full, where, depth + 1);
     }

@@ -192,3 +192,37 @@ TEST(ConfigHostile, DeepNestingIsAnInputError) {
   e = strict_error_of(std::string(100000, '{') + "\n");
   EXPECT_NE(e.find("x.yaml"), std::string::npos) << e;
 }
+
+TEST(ConfigHostile, StringsWithNulOrControlCharactersAreRefused) {
+  // Found by fuzz_config: a NUL byte set through an override loaded, but
+  // to_yaml could not write it back (the round trip changed the config).
+  struct S {
+    std::string name = "x";
+    void visit(config::Visitor& v) { v.value("name", name, {}, "free text"); }
+  } st;
+  for (const std::string& set : {std::string("name=a\0b", 8), std::string("name=[\0", 7)}) {
+    try {
+      config::apply_overrides({set}, st);
+      EXPECT_EQ(st.name.find('\0'), std::string::npos) << "a NUL byte accepted";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("name"), std::string::npos) << e.what();
+      EXPECT_EQ(std::string(e.what()).find('\0'), std::string::npos);
+    }
+  }
+  for (const std::string& bad : {std::string("name: \"a\\nb\"\n"), std::string("name: \"\\e[2J\"\n"),
+                                 std::string("name: \"a\\x7fb\"\n"), std::string("name: \"\xff\xfe\"\n")}) {
+    try {
+      config::load_text(bad, "x.yaml", st);
+      ADD_FAILURE() << "accepted: " << bad;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("name"), std::string::npos) << e.what();
+      EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos) << e.what();
+    }
+  }
+  // Ordinary text (UTF-8, tabs, spaces, punctuation) still round-trips.
+  config::load_text("name: \"caf\xc3\xa9 \\t ok: #1\"\n", "x.yaml", st);
+  EXPECT_EQ(st.name, "caf\xc3\xa9 \t ok: #1");
+  S back;
+  config::load_text(config::to_yaml(st), "y.yaml", back);
+  EXPECT_EQ(back.name, st.name);
+}
