@@ -64,8 +64,11 @@ std::string to_yaml(Root& root, const std::string& title);
 std::vector<std::string> keys(Root& root);
 }  // namespace detail
 
-// Loads `path` into `cfg`. Missing file, YAML syntax errors, unknown keys and
-// bad values are InputErrors.
+// Loads `path` into `cfg`. Missing file, a directory, an empty document, YAML
+// syntax errors, unknown or duplicate keys, non-scalar keys, nesting deeper
+// than 32 levels and bad values (a list or mapping where a scalar belongs,
+// text with NUL or control characters) are InputErrors naming the file, line
+// and key.
 template <class T>
 void load_file(const std::string& path, T& cfg);
 
