@@ -6,7 +6,6 @@
 // s2c::InputError is the documented rejection; anything else is a finding.
 #include <cstdio>
 #include <cstdlib>
-#include <cstring>
 #include <string>
 #include <vector>
 
@@ -31,11 +30,6 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   } catch (const InputError&) {
     return 0;
   }
-  // Known finding, reported to the config loader's owner: a string value
-  // holding a NUL byte (set through an override) loads, but to_yaml does not
-  // write it back faithfully, so the round trip changes the config. Until
-  // that is fixed, inputs with a NUL byte only check that loading is safe.
-  if (std::memchr(data, 0, size) != nullptr) return 0;
   const std::string yaml = config::to_yaml(cfg, "fuzz");
   app::Config back;
   try {
