@@ -95,7 +95,9 @@ Bus::SubscriptionId Bus::add(const std::string& channel,
   Sub* raw = sub.get();
   std::lock_guard<std::mutex> lock(mu_);
   // Subscribe under the lock so a concurrent unsubscribe cannot see a half-made entry.
-  raw->lcm_sub = lcm_->subscribeFunction<Sub*>(channel, &Bus::trampoline, raw);
+  // LCM anchors a pattern as ^PATTERN$, which leaves the inner alternatives
+  // of "A|B" unanchored ("A2" would match): group it so all of it is.
+  raw->lcm_sub = lcm_->subscribeFunction<Sub*>("(" + channel + ")", &Bus::trampoline, raw);
   if (raw->lcm_sub == nullptr) throw std::runtime_error("LCM subscribe failed for channel " + channel);
   // Input channels can burst (trackers at several hundred Hz); keep more than LCM's 30.
   raw->lcm_sub->setQueueCapacity(1000);

@@ -150,6 +150,8 @@ TEST(HostileText, RoundLogStopsAtItsCapAndKeepsWhatItHas) {
     for (int i = 0; i < 100; ++i) {
       bus.publish_raw(channel::kTrialState, big.data(), big.size());
       bus.publish_raw("SOMEONE_ELSES_CHANNEL", big.data(), big.size());  // not recorded
+      bus.publish_raw("TRIAL_STATE_2", big.data(), 10);  // nor what only starts or ends like a name
+      bus.publish_raw("X_ROUND_EVENT", big.data(), 10);
       EXPECT_NO_THROW(bus.drain());
     }
     EXPECT_NE(log.failure().find("size cap"), std::string::npos) << log.failure();

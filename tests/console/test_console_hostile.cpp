@@ -258,11 +258,14 @@ TEST(ConsoleHostile, RoundsUnderThirtySecondsOfHostileTraffic) {
       auto b = estop_with_nul_sender(session);
       t_estop = mono_us();
       ui.bus().publish_raw(comm::channel::kOperatorCmd, b.data(), b.size());
-      hp.set_estop_window(true);  // forged resets and e-stops from now on
+      hp.set_estop_window(true);  // forged resets from now on
       std::this_thread::sleep_for(std::chrono::duration<double>(kEstopHoldS));
+      // Forged e-stops would (rightly) e-stop again after the reset: the
+      // forger stops sending them, and what it sent drains, first.
+      hp.set_estop_window(false);
+      std::this_thread::sleep_for(std::chrono::milliseconds(300));
       t_reset = mono_us();
       reset_rc = ctl({"reset-estop"});
-      hp.set_estop_window(false);
       estopped = true;
       continue;
     }

@@ -257,8 +257,8 @@ void HostilePublisher::send_one(uint64_t r) {
                           int8_t(99),                          int8_t(-1)};
   const bool window = estop_window_.load();
   uint64_t k = r % 1000;
-  if (window && k < 150) {  // forged resets (and e-stops) while e-stopped
-    RawCmd c = forged((k % 3) ? s2c_lcm::operator_cmd_t::RESET_ESTOP : s2c_lcm::operator_cmd_t::ESTOP);
+  if (window && k < 150) {  // forged resets while e-stopped (an e-stop, forged or not, is obeyed)
+    RawCmd c = forged(s2c_lcm::operator_cmd_t::RESET_ESTOP);
     switch (rnd() % 4) {
       case 0: c.session = session + 1; break;            // wrong session
       case 1: c.hmac.assign(32, uint8_t(rnd())); break;  // bad HMAC

@@ -65,7 +65,7 @@ class HostilePublisher {
   bool running() const { return running_.load(); }
 
   // While set, forged RESET_ESTOPs (wrong session, no or bad HMAC, NUL and
-  // escapes in the sender) and forged ESTOPs are mixed in as well.
+  // escapes in the sender) are mixed in as well.
   void set_estop_window(bool on) { estop_window_.store(on); }
 
   // Messages sent so far by kind (e.g. "garbage", "forged_cmd", ...).
