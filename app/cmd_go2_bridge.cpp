@@ -63,14 +63,18 @@ void run_bridge(const BridgeOptions& o) {
   const auto& s = r.core;
   std::printf(
       "s2c go2-bridge: %lld frames %s, %lld rt/lowstate in, %lld ROBOT_STATE out; ROBOT_CMD %lld "
-      "accepted, %lld refused (invalid %lld, not standing %lld, stopped %lld, stale state %lld); "
+      "accepted, %lld refused (invalid %lld, not standing %lld, stopped %lld, stale state %lld, "
+      "out of order %lld, stale or future utime %lld); rt/lowstate dropped %lld (header %lld, "
+      "CRC %lld, non-finite %lld); "
       "watchdog trips: ROBOT_CMD %lld, rt/lowstate %lld; clamped frames %lld; overruns %lld; "
       "final mode %s (%s)\n",
       (long long)(o.dry_run ? r.frames_printed : r.frames_sent),
       o.dry_run ? "printed (not sent)" : "sent", (long long)r.states_received,
       (long long)r.states_published, (long long)s.commands_accepted, (long long)s.refused(),
       (long long)s.refused_invalid, (long long)s.refused_not_standing,
-      (long long)s.refused_stopped, (long long)s.refused_no_state, (long long)s.cmd_timeouts,
+      (long long)s.refused_stopped, (long long)s.refused_no_state, (long long)s.refused_out_of_order,
+      (long long)s.refused_stale, (long long)s.lowstate_dropped(), (long long)s.lowstate_bad_header,
+      (long long)s.lowstate_bad_crc, (long long)s.lowstate_nonfinite, (long long)s.cmd_timeouts,
       (long long)s.state_timeouts, (long long)s.clamped_q, (long long)r.overruns,
       go2::mode_name(r.mode), go2::cause_name(r.cause));
   if (r.write_failures > 0) {
