@@ -9,7 +9,7 @@ namespace s2c::trial::sql {
 void fail(sqlite3* db, const std::string& path, const std::string& what) {
   std::string msg = path + ": " + what;
   if (db) msg += std::string(" (") + sqlite3_errmsg(db) + ")";
-  throw std::runtime_error(msg);
+  throw Error(msg, db ? sqlite3_errcode(db) & 0xff : SQLITE_ERROR);
 }
 
 Stmt::Stmt(sqlite3* db, const std::string& path, const char* sql) : db_(db), path_(path) {
@@ -79,10 +79,11 @@ std::optional<double> Stmt::opt_f64(int col) const {
 
 void exec(sqlite3* db, const std::string& path, const char* sql) {
   char* err = nullptr;
-  if (sqlite3_exec(db, sql, nullptr, nullptr, &err) != SQLITE_OK) {
+  int rc = sqlite3_exec(db, sql, nullptr, nullptr, &err);
+  if (rc != SQLITE_OK) {
     std::string msg = path + ": '" + sql + "' failed (" + (err ? err : "?") + ")";
     sqlite3_free(err);
-    throw std::runtime_error(msg);
+    throw Error(msg, rc & 0xff);
   }
 }
 

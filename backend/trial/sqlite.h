@@ -7,11 +7,23 @@
 
 #include <cstdint>
 #include <optional>
+#include <stdexcept>
 #include <string>
 
 namespace s2c::trial::sql {
 
-// A failed SQLite call: what, the file and SQLite's own message.
+// A failed SQLite call, with SQLite's primary result code at the failure
+// (a later ROLLBACK resets the connection's own).
+class Error : public std::runtime_error {
+ public:
+  Error(const std::string& what, int code) : std::runtime_error(what), code_(code) {}
+  int code() const { return code_; }  // SQLITE_CONSTRAINT, SQLITE_FULL, ...
+
+ private:
+  int code_;
+};
+
+// Throws Error: what, the file and SQLite's own message.
 [[noreturn]] void fail(sqlite3* db, const std::string& path, const std::string& what);
 
 class Stmt {

@@ -189,7 +189,9 @@ TrialStore::TrialStore(const std::string& path, StoreMode mode) : path_(path) {
     // a statement of the open path (integrity or foreign-key check, WAL
     // switch, migration, recovery): a bad file, not a runtime failure. I/O
     // and resource errors (disk full, no memory, locked) stay runtime errors.
-    const int code = db_ ? (sqlite3_errcode(db_) & 0xff) : SQLITE_OK;
+    // The code where it failed (a rollback since has reset the connection's).
+    const auto* sq = dynamic_cast<const sql::Error*>(&e);
+    const int code = sq ? sq->code() : db_ ? (sqlite3_errcode(db_) & 0xff) : SQLITE_OK;
     close();
     if (code == SQLITE_ERROR || code == SQLITE_CORRUPT || code == SQLITE_NOTADB || code == SQLITE_MISMATCH ||
         code == SQLITE_CONSTRAINT || code == SQLITE_FORMAT || code == SQLITE_RANGE)

@@ -1,8 +1,11 @@
-// The console's handlers in-process: a fresh console::Console per input
-// (twin mode, planar robot, asymmetric game, memq:// bus, a trial store in
-// the scratch folder) fed a program decoded from the input: raw or
-// structured ROBOT_STATE / TRACKER_POSE / OPERATOR_CMD messages through the
-// Bus, interleaved with tick() calls at advancing times.
+// The console's handlers in-process: a console::Console (twin mode, planar
+// robot, asymmetric game, memq:// bus, a trial store in the scratch folder)
+// fed a program decoded from the input: raw or structured ROBOT_STATE /
+// TRACKER_POSE / OPERATOR_CMD messages through the Bus, interleaved with
+// tick() calls at advancing times. Building a console (its MuJoCo world, the
+// store) costs far more than an input, so one console serves kInputsPerConsole
+// inputs in a row (its state carries over, as it would on the field), then a
+// fresh one is built; each console ends with shutdown().
 //
 // Program: a sequence of ops, each one byte (op % 8) and its operands:
 //   0 raw ROBOT_STATE   u16 n, n bytes        1 raw TRACKER_POSE   u16 n, n bytes
@@ -73,22 +76,54 @@ int64_t wall_us() {
   std::abort();
 }
 
+constexpr int kInputsPerConsole = 500;
+
+// One console and what it runs on (destroyed in reverse: console, store, bus).
+struct Rig {
+  std::string dir;
+  comm::Bus bus{"memq://"};
+  std::unique_ptr<trial::TrialStore> store;
+  std::unique_ptr<console::Console> con;
+  std::vector<std::string> methods;
+  int64_t now = 0, seq = 0, utime = 1;
+  int inputs = 0;
+
+  explicit Rig(std::string d) : dir(std::move(d)) {
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    fuzz::write_bytes(dir + "/job.yaml", "seed: 1\n");
+    store = std::make_unique<trial::TrialStore>(dir + "/trials.db");
+    con = std::make_unique<console::Console>(make_setup(dir + "/trials.db"), bus, *store);
+    methods = con->methods().names();
+    now = comm::Bus::monotonic_us();
+  }
+  ~Rig() {
+    try {
+      con->shutdown("fuzz console done");
+      bus.drain();
+    } catch (const std::exception& e) {
+      finding("Console::shutdown", e);
+    }
+  }
+};
+
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  static const std::string dir = fuzz::scratch_dir() + "/console";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  const std::string store_path = dir + "/trials.db";
-  fuzz::write_bytes(dir + "/job.yaml", "seed: 1\n");
-
-  comm::Bus bus("memq://");
-  trial::TrialStore store(store_path);
-  console::Console con(make_setup(store_path), bus, store);
-  const std::vector<std::string> methods = con.methods().names();
+  static std::unique_ptr<Rig> rig;
+  if (!rig || rig->inputs >= kInputsPerConsole) {
+    rig.reset();
+    rig = std::make_unique<Rig>(fuzz::scratch_dir() + "/console");
+  }
+  ++rig->inputs;
+  const std::string& dir = rig->dir;
+  comm::Bus& bus = rig->bus;
+  console::Console& con = *rig->con;
+  const std::vector<std::string>& methods = rig->methods;
   const int64_t period = 20000;  // 1 / control_hz, microseconds
-  int64_t now = comm::Bus::monotonic_us();
-  int64_t seq = 0, utime = 1;
+  int64_t& now = rig->now;
+  int64_t& seq = rig->seq;
+  int64_t& utime = rig->utime;
   int ticks = 0;
 
   auto dispatch = [&] {
@@ -205,12 +240,6 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
                  ticks, console::phase_name(con.phase()), (long long)con.round_id(), (long long)k.commands_accepted,
                  (long long)k.commands_rejected, (long long)k.robot_states_rejected,
                  (long long)k.tracker_poses_rejected, (long long)k.watchdog_trips, (long long)k.estops);
-  }
-  try {
-    con.shutdown("fuzz input done");
-    dispatch();
-  } catch (const std::exception& e) {
-    finding("Console::shutdown", e);
   }
   return 0;
 }
