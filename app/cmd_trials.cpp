@@ -66,13 +66,14 @@ int64_t resolve_round(const trial::TrialStore& s, int64_t id) {
 void run_list(const TrialsOptions& o) {
   trial::TrialStore s(o.store, trial::StoreMode::tool);
   auto views = trial::load_rounds(s, filter_of(o));
-  std::printf("%5s %4s %-10s %-9s %-9s %-7s %-14s %-4s %6s %6s %6s  %s\n", "round", "sess", "method",
+  // Session ids are random 16-digit numbers (docs/CONSOLE.md).
+  std::printf("%5s %16s %-10s %-9s %-9s %-7s %-14s %-4s %6s %6s %6s  %s\n", "round", "session", "method",
               "role", "state", "winner", "cause", "safe", "HPS", "HPA", "dur_s", "started (UTC)");
   for (const auto& v : views) {
     const auto& r = v.round;
     std::string winner = v.is_void ? "void" : v.winner;
     if (!v.outcome_override.empty() && !v.is_void && v.winner != r.winner) winner += "*";
-    std::printf("%5lld %4lld %-10s %-9s %-9s %-7s %-14s %-4s %6s %6s %6s  %s\n",
+    std::printf("%5lld %16lld %-10s %-9s %-9s %-7s %-14s %-4s %6s %6s %6s  %s\n",
                 static_cast<long long>(r.id), static_cast<long long>(r.session), r.method.c_str(),
                 r.role.c_str(), trial::to_string(r.state), winner.empty() ? "-" : winner.c_str(),
                 v.cause.empty() ? (r.aborted_reason.empty() ? "-" : "aborted") : v.cause.c_str(),
