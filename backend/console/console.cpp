@@ -198,6 +198,7 @@ Console::Console(const ConsoleSetup& s, comm::Bus& bus, trial::TrialStore& store
 Console::~Console() {
   for (auto id : subs_) bus_.unsubscribe(id);
   if (log_) close_log();
+  close_retired_logs();
 }
 
 // ---------------------------------------------------------------- inputs
@@ -331,7 +332,12 @@ bool Console::cmd_arm(const operator_cmd_t& c, int64_t now) {
   std::string stale = robot_stale_reason(now);
   if (!stale.empty()) return reject(c, "ARM refused: " + stale);
   if (phase_ == Phase::armed) abort_round("re-armed", now);
-  if (log_) close_log();
+  // Handlers must not unsubscribe (LCM then leaks the subscription): the old
+  // round's log closes at the next tick, outside the dispatch.
+  if (log_) {
+    check_log(now);
+    retired_logs_.push_back({std::move(log_), log_sub_});
+  }
 
   // A round exists only once it is in the store: a store that cannot take it
   // refuses the ARM (the robot stays as it is).
@@ -642,6 +648,18 @@ void Console::check_log(int64_t now) {
   });
 }
 
+void Console::close_retired_logs() {
+  for (auto& r : retired_logs_) {
+    bus_.unsubscribe(r.sub);
+    try {
+      r.log->close();
+    } catch (const std::exception& e) {
+      io_error(std::string("LCM log: ") + e.what(), comm::Bus::monotonic_us());
+    }
+  }
+  retired_logs_.clear();
+}
+
 void Console::close_log() {
   if (!log_) return;
   bus_.unsubscribe(log_sub_);
@@ -659,6 +677,7 @@ void Console::close_log() {
 
 void Console::tick(int64_t now) {
   ++counters_.ticks;
+  if (!retired_logs_.empty()) close_retired_logs();
   // Watchdog: a live round needs fresh robot and tracker data.
   if (is_live(phase_)) {
     std::string stale = phase_ == Phase::armed ? robot_stale_reason(now) : stale_reason(now);
@@ -873,6 +892,7 @@ void Console::shutdown(const std::string& reason) {
   if (method_ && is_live(phase_)) abort_round(reason, now);
   send_command(now);
   if (log_) close_log();
+  close_retired_logs();
   publish_status(now);
 }
 

@@ -156,6 +156,7 @@ class Console {
   void open_log(const std::string& path);
   void check_log(int64_t now);  // reports a round log that stopped recording
   void close_log();
+  void close_retired_logs();  // logs of earlier rounds, closed outside the bus dispatch
 
   static int64_t wall_us();
 
@@ -209,6 +210,11 @@ class Console {
   std::unique_ptr<comm::LogWriter> log_;
   comm::Bus::SubscriptionId log_sub_ = 0;
   int64_t log_close_at_ = -1;
+  struct RetiredLog {
+    std::unique_ptr<comm::LogWriter> log;
+    comm::Bus::SubscriptionId sub;
+  };
+  std::vector<RetiredLog> retired_logs_;
   std::vector<comm::Bus::SubscriptionId> subs_;
   std::string auto_role_, auto_method_;  // console.auto_round
   int64_t auto_next_ = 0;
