@@ -48,7 +48,7 @@ console::ConsoleSetup make_setup(const std::string& store) {
   // Inputs are stamped on arrival with the real monotonic clock while the
   // ticks run on the input's clock, which runs ahead (a tick every 20 ms of
   // input time, as fast as the machine goes). A 10 s watchdog stays quiet
-  // over the at most 400 ticks (8 s) of an input; op 7 jumps past it.
+  // over the at most kMaxTicks ticks of an input; op 7 jumps past it.
   s.console.watchdog_ms = 10000;
   s.console.s2c_exe = "/bin/true";  // JOB commands must not start this fuzzer again
   s.console.max_jobs = 1;
@@ -77,6 +77,9 @@ int64_t wall_us() {
 }
 
 constexpr int kInputsPerConsole = 500;
+// Ticks one input may run (1.3 s of console time; a round spans inputs,
+// since the console's state carries over from one input to the next).
+constexpr int kMaxTicks = 64;
 
 // One console and what it runs on (destroyed in reverse: console, store, bus).
 struct Rig {
@@ -121,7 +124,13 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   console::Console& con = *rig->con;
   const std::vector<std::string>& methods = rig->methods;
   const int64_t period = 20000;  // 1 / control_hz, microseconds
+  // The console stamps arrivals with the real monotonic clock, and an input's
+  // ticks run ahead of it (kMaxTicks periods, as fast as the machine goes), so
+  // each input starts from the real clock again: its messages stay fresh for
+  // the watchdog. (Time then steps back by at most kMaxTicks periods between
+  // inputs; the console only compares such times.)
   int64_t& now = rig->now;
+  now = comm::Bus::monotonic_us();
   int64_t& seq = rig->seq;
   int64_t& utime = rig->utime;
   int ticks = 0;
@@ -143,7 +152,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   };
 
   fuzz::Reader in(data, size);
-  for (int op_count = 0; !in.empty() && op_count < 2000 && ticks < 400; ++op_count) {
+  for (int op_count = 0; !in.empty() && op_count < 2000 && ticks < kMaxTicks; ++op_count) {
     const uint8_t op = in.u8();
     switch (op % 8) {
       case 0:
