@@ -53,8 +53,11 @@ fuzz-build: deps
 	@cmake --build $(FUZZ_BUILD) -j$(JOBS) --target fuzz_all
 fuzz: fuzz-build
 	@tests/fuzz/run.sh $(FUZZ_BUILD) $(FUZZ_SECONDS) $(FUZZ_TARGETS)
+# The smoke run explores with a fixed seed (FUZZ_SMOKE_SEED), so CI does the
+# same search each time; `make fuzz` searches anew on every run.
+FUZZ_SMOKE_SEED ?= 1
 fuzz-smoke: fuzz-build
-	@tests/fuzz/run.sh $(FUZZ_BUILD) $(FUZZ_SMOKE_SECONDS) $(FUZZ_TARGETS)
+	@FUZZ_SEED=$(FUZZ_SMOKE_SEED) tests/fuzz/run.sh $(FUZZ_BUILD) $(FUZZ_SMOKE_SECONDS) $(FUZZ_TARGETS)
 
 # Debian package (docs/PACKAGING.md): its own build folder, portable code (no
 # -march=native), installed under /usr so the compiled-in asset path is the

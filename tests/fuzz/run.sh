@@ -7,6 +7,8 @@
 # BUILD/fuzz-findings/TARGET/ and its path printed.
 #
 #   tests/fuzz/run.sh BUILD SECONDS [TARGET...]   (default: every target)
+#   FUZZ_SEED=N: libFuzzer's -seed (make fuzz-smoke fixes it, so a CI run
+#   explores the same way each time; make fuzz leaves it random)
 set -uo pipefail
 
 build=${1:?usage: tests/fuzz/run.sh BUILD SECONDS [TARGET...]}
@@ -36,6 +38,7 @@ for t in "${targets[@]}"; do
   args=(-max_total_time="$seconds" -rss_limit_mb=2048 -timeout=10 -print_final_stats=1
         -artifact_prefix="$work/artifacts/")
   [ -f "$here/$t.dict" ] && args+=(-dict="$here/$t.dict")
+  [ -n "${FUZZ_SEED:-}" ] && args+=(-seed="$FUZZ_SEED")
   (cd "$work" && "$exe" "${args[@]}" "$work/corpus" >"$work/log" 2>&1)
   rc=$?
   units=$(sed -n 's/^stat::number_of_executed_units: *//p' "$work/log" | tail -1)
