@@ -85,11 +85,6 @@ Console::Console(const ConsoleSetup& s, comm::Bus& bus, trial::TrialStore& store
     throw_input("config", "sim.robots.go2.kp/kd", "", "expected 3 values [hip, thigh, calf]");
   if (!s_.twin && cc.robot != "go2")
     throw_input("config", "console.robot", cc.robot, "hardware trials run go2 (planar needs a twin: --twin or --external-twin)");
-  if (!s_.twin && cc.key_file.empty() && !cc.allow_unsigned)
-    throw_input("config", "console.key_file", "",
-                "a hardware trial needs an HMAC key for operator commands (console.key_file; "
-                "openssl rand -hex 32 > console.key), or console.allow_unsigned / --allow-unsigned "
-                "to let anyone on the network command the robot");
   s_.rules.validate("config");
 
   // The world gives the models, the go2 soft limits and the opponent's height.
@@ -143,6 +138,12 @@ Console::Console(const ConsoleSetup& s, comm::Bus& bus, trial::TrialStore& store
     cs.law = sim::go2_action_law(sc.robots.go2, world_->model(), sim::World::prefix(0));
   controller_ = std::make_unique<RobotController>(cs);
 
+  // After every other setting is known good, so its errors come first.
+  if (!s_.twin && cc.key_file.empty() && !cc.allow_unsigned)
+    throw_input("config", "console.key_file", "",
+                "a hardware trial needs an HMAC key for operator commands (console.key_file; "
+                "openssl rand -hex 32 > console.key), or console.allow_unsigned / --allow-unsigned "
+                "to let anyone on the network command the robot");
   if (!cc.key_file.empty()) auth_ = comm::CommandAuthenticator(comm::HmacKey::from_file(cc.key_file));
   auth_.set_window_us(int64_t(cc.command_window_s * 1e6));
   log_dir_ = beside_store(cc.log_dir, s_.store_path, "logs");

@@ -138,6 +138,8 @@ TEST(ConsoleCli, BadInputIsOneLineAndExitCode2) {
        "console.auto_round"},
       {"console --lcm memq:// --store " + store + " --set console.key_file=" + (dir / "no.key").string(),
        "no.key"},
+      // Hardware without a key: refused unless the operator says --allow-unsigned.
+      {"console --lcm memq:// --store " + store, "console.key_file"},
       {"twin --lcm memq:// --set console.robot=planar --set twin.human=replay", "twin.replay_file"},
       {"twin --lcm memq:// --set twin.human_strategy=moonwalk", "moonwalk"},
       {"deploy --out " + (dir / "d").string() + " --method x=" + (dir / "nothing").string(), "nothing"},
@@ -319,6 +321,9 @@ TEST(ConsoleUdpm, ConsoleAndTwinAsSeparateProcesses) {
   int64_t seq = 1;
   auto send = [&](int8_t command) {
     s2c_lcm::operator_cmd_t c{};
+    c.utime = std::chrono::duration_cast<std::chrono::microseconds>(
+                  std::chrono::system_clock::now().time_since_epoch())
+                  .count();  // inside the console's freshness window
     c.session_id = session;
     c.seq = ++seq;
     c.sender = "udpm-test";
