@@ -49,6 +49,12 @@ operator_cmd_t command(Live& live, int8_t kind, int64_t seq) {
   return c;
 }
 
+// Writes a key file into `dir` and points the console at it.
+void configure_key(app::Config& c, const fs::path& dir) {
+  std::ofstream(dir / "console.key") << "00112233445566778899aabbccddeeff00112233445566778899aabbccddeeff\n";
+  c.console.key_file = (dir / "console.key").string();
+}
+
 // Waits for a running round armed and started through the recorder.
 void run_a_round(Live& live) {
   auto& ui = *live.ui;
@@ -146,8 +152,7 @@ TEST(RoundMachine, EstopFromEveryPhaseAndOnlyResetLeavesIt) {
 TEST(ConsoleFaults, EstopWithANulInItsSenderLatchesWhileAKeyIsConfigured) {
   auto c = quick_config();
   auto dir = temp_dir();
-  std::ofstream(dir / "console.key") << "00112233445566778899aabbccddeeff00112233445566778899aabbccddeeff\n";
-  c.console.key_file = (dir / "console.key").string();
+  configure_key(c, dir);
   auto key = comm::HmacKey::from_file(c.console.key_file);
   Live live(c, key, dir);
   run_a_round(live);
@@ -298,8 +303,7 @@ TEST(TrackerFilter, OneFutureSampleCannotStallTheEstimate) {
 TEST(ConsoleFaults, SignedCommandsOutsideTheFreshnessWindowAreRefused) {
   auto c = quick_config();
   auto dir = temp_dir();
-  std::ofstream(dir / "console.key") << "00112233445566778899aabbccddeeff00112233445566778899aabbccddeeff\n";
-  c.console.key_file = (dir / "console.key").string();
+  configure_key(c, dir);
   c.console.command_window_s = 10;
   auto key = comm::HmacKey::from_file(c.console.key_file);
   Live live(c, key, dir);
