@@ -2,7 +2,7 @@
 // assets/idl/unitree_go.idl (module unitree_go::msg::dds_), short aliases,
 // the constants of the contract (header, level flag, "no loop" sentinels,
 // slot counts, topic names) and compile-time checks that the generated
-// layout is the reference one (../shared/reference/GO2_LOWLEVEL.md).
+// layout is the one of Unitree's published unitree_go LowCmd/LowState types.
 #pragma once
 
 #include <cstddef>

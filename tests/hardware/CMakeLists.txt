@@ -1,7 +1,7 @@
 # hardware/go2: CRC, generated type layout, joint mapping, the driver's logic
 # (injected clock), and the DDS path end to end. The DDS tests skip outside
 # a loopback-only network namespace; the `lcm`-labelled entries run the same
-# binaries inside tests/tools/lcm-netns (or ../shared/tools/lcm-netns), where
+# binaries inside tests/tools/lcm-netns, where
 # Cyclone is restricted to `lo`.
 s2c_add_test(test_hardware
   SOURCES test_go2_crc.cpp test_go2_layout.cpp test_go2_joint_map.cpp test_go2_bridge_core.cpp

@@ -1,5 +1,5 @@
 // The generated unitree_go::msg::dds_ types have the reference layout
-// (../shared/reference/GO2_LOWLEVEL.md): sizes, field offsets, type names.
+// (Unitree's unitree_go LowCmd/LowState): sizes, field offsets, type names.
 #include <gtest/gtest.h>
 
 #include <cstddef>
