@@ -19,6 +19,8 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev clang-14 libclang-rt-14-dev
   # figures and video
   gnuplot-nox ffmpeg
+  # Debian package checks (the lintian test of tests/packaging)
+  lintian
   # DDS for the Go2 driver
   cyclonedds-dev cyclonedds-tools
   # network namespaces for LCM multicast tests, virtual display for window tests
