@@ -25,6 +25,9 @@ PACKAGES=(
   cyclonedds-dev cyclonedds-tools
   # network namespaces for LCM multicast tests, virtual display for window tests
   iproute2 util-linux xvfb xauth
+  # the robot's CPU (tests/cross): aarch64 cross compiler (with libc6-dev-arm64-cross),
+  # qemu-aarch64, and the arm64 libraries backend/base links (Debian multiarch)
+  g++-aarch64-linux-gnu qemu-user libssl-dev:arm64 libyaml-cpp-dev:arm64
 )
 
 missing=()
@@ -44,5 +47,9 @@ fi
 
 echo "install-deps: installing ${#missing[@]} missing package(s): ${missing[*]}"
 export DEBIAN_FRONTEND=noninteractive
+# A NAME:ARCH package needs its architecture enabled before apt-get update.
+for p in "${missing[@]}"; do
+  case "$p" in *:*) dpkg --print-foreign-architectures | grep -qx "${p##*:}" || dpkg --add-architecture "${p##*:}" ;; esac
+done
 apt-get update -qq
 apt-get install -y -qq --no-install-recommends "${missing[@]}"
