@@ -2,3 +2,5 @@ s2c_add_test(test_training_math SOURCES test_gae.cpp test_cpo_step.cpp test_meth
 s2c_add_test(test_synthesis SOURCES test_synthesis.cpp LIBS s2c_training LABELS e2e TIMEOUT 600)
 s2c_add_test(test_training_runs SOURCES test_learning.cpp test_resume.cpp test_baselines.cpp
              LIBS s2c_training LABELS "e2e;slow" TIMEOUT 900)
+# Fidelity to the paper and the reference implementations (issue 13); seconds in all.
+s2c_add_test(test_fidelity SOURCES test_fidelity_cpo.cpp LIBS s2c_training)

@@ -83,8 +83,7 @@ class CpoMethod final : public SafeMethod {
       const MatrixXf& mean = net.forward(*in.obs, ws2);
       double lr1, lc1, kl1;
       surrogates(mean, log_std, lr1, lc1, kl1);
-      bool ok = kl1 <= c_.target_kl && std::isfinite(lr1) &&
-                (dir.optim_case == 0 || lr1 >= lr0) && (lc1 - lc0) <= std::max(0.0, -c);
+      const bool ok = cpo::line_search_accepts(dir.optim_case, kl1, c_.target_kl, lr0, lr1, lc0, lc1, c);
       st.backtracks = j;
       st.kl = kl1;
       if (ok) {

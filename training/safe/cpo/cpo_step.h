@@ -31,6 +31,17 @@ struct CpoStep {
 CpoStep cpo_direction(const Eigen::VectorXd& g, const Eigen::VectorXd& b, double c, double delta,
                       const Eigen::VectorXd& x, const Eigen::VectorXd& p);
 
+// The line search's acceptance test for a trial step (safety-starter-agents'
+// CPO, ALGORITHMS.md section 6): the KL within delta, a finite reward
+// surrogate, the cost surrogate risen by at most max(0, -c), and the reward
+// surrogate improved only in the cases whose step maximizes it (optim_case > 1:
+// cases 2, 3, 4, feasible). Cases 0 and 1 start infeasible: their step is a
+// recovery step that may trade reward for cost, so demanding a reward gain
+// there would reject the very steps that restore feasibility.
+// lr0/lc0: reward/cost surrogates at the old policy, lr1/lc1 at the trial step.
+bool line_search_accepts(int optim_case, double kl, double target_kl, double lr0, double lr1,
+                         double lc0, double lc1, double c);
+
 // Conjugate gradient for H x = rhs with H given as a product function.
 template <class Hv>
 Eigen::VectorXd conjugate_gradient(const Hv& hv, const Eigen::VectorXd& rhs, int iters,
