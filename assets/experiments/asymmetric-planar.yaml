@@ -164,8 +164,8 @@ train:
   # dense locomotion shaping, annealed
   shaping:
     coef: 2                               # dense reward per metre gained on the opponent toward the line [0, 100]
-    hold: 0.5                             # full shaping until this fraction of training [0, 1]
-    end: 1                                # shaping reaches zero at this fraction of training [0, 1]
+    hold: 0.2                             # full shaping until this fraction of training [0, 1]
+    end: 0.4                              # shaping reaches zero at this fraction of training [0, 1]
   # safe-RL baseline settings
   methods:
     # reward penalty
