@@ -166,6 +166,12 @@ train:
     coef: 2                               # dense reward per metre gained on the opponent toward the line [0, 100]
     hold: 0.2                             # full shaping until this fraction of training [0, 1]
     end: 0.4                              # shaping reaches zero at this fraction of training [0, 1]
+  # checkpoint selection against a fixed reference set
+  select:
+    games: 4                              # evaluation games per (candidate, reference); 0: select by the training self-play payoff [0, 1048576]
+    snapshots: 2                          # the other seat's snapshots (evenly spaced, the last included) in the reference set [0, 1048576]
+    scripted: [default]                   # scripted strategies in the reference set ('default': the other seat's default)
+    deterministic: true                   # candidates and references play their mean actions
   # safe-RL baseline settings
   methods:
     # reward penalty

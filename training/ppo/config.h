@@ -95,6 +95,32 @@ struct ShapingConfig {
   }
 };
 
+// Which snapshot becomes selected.ckpt (section `train.select`). Each learning
+// seat's candidates (every snapshot) play the same fixed reference set from the
+// same start states: the other seat's snapshots at `snapshots` evenly spaced
+// points of the run (the last included; behind their filter when the method
+// trains inside one) and the scripted strategies `scripted` ("default": the
+// other seat's default strategy); against a scripted seat the reference set is
+// that strategy alone. The candidate with the best mean payoff (+1 win, 0 draw,
+// -1 loss) is selected (ties: the earlier). Deterministic given train.seed.
+// games = 0: the old rule, the self-play payoff of the training window (both
+// seats' payoffs then come from the same episodes, payoff_0 = -payoff_1).
+struct SelectConfig {
+  int games = 4;                     // evaluation games per (candidate, reference)
+  int snapshots = 2;                 // the other seat's snapshots in the reference set
+  std::vector<std::string> scripted{"default"};  // scripted references
+  bool deterministic = true;         // policies play their mean action (as deployed)
+  void visit(config::Visitor& v) {
+    v.value("games", games, 0, 1 << 20,
+            "evaluation games per (candidate, reference); 0: select by the training self-play payoff");
+    v.value("snapshots", snapshots, 0, 1 << 20,
+            "the other seat's snapshots (evenly spaced, the last included) in the reference set");
+    v.value("scripted", scripted, {},
+            "scripted strategies in the reference set ('default': the other seat's default)");
+    v.value("deterministic", deterministic, "candidates and references play their mean actions");
+  }
+};
+
 struct TrainConfig {
   std::string method = "s2c";   // s2c | et | nom | cpo | lag
   int64_t seed = 1;
@@ -104,6 +130,7 @@ struct TrainConfig {
   PpoConfig ppo;
   PoolConfig pool;
   ShapingConfig shaping;
+  SelectConfig select;
   safe::MethodsConfig methods;
   void visit(config::Visitor& v) {
     v.value("method", method, {"s2c", "et", "nom", "cpo", "lag"}, "training method");
@@ -114,6 +141,7 @@ struct TrainConfig {
     config::section(v, "ppo", ppo, "PPO / IPPO hyper-parameters");
     config::section(v, "pool", pool, "opponent pool (fictitious self-play with PFSP)");
     config::section(v, "shaping", shaping, "dense locomotion shaping, annealed");
+    config::section(v, "select", select, "checkpoint selection against a fixed reference set");
     config::section(v, "methods", methods, "safe-RL baseline settings");
   }
 };

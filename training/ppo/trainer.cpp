@@ -23,6 +23,7 @@
 #include "backend/sim/controllers.h"
 #include "backend/sim/observation.h"
 #include "backend/sim/vec_env.h"
+#include "training/arena/arena.h"
 #include "training/ppo/agent.h"
 #include "training/ppo/filter_hook.h"
 #include "training/ppo/gae.h"
@@ -73,6 +74,15 @@ class Trainer {
       learner_[p] = tc_.players[p] == "learn";
       if (!learner_[p]) sim::make_strategy(tc_.players[p]);  // validates the name
     }
+    for (const auto& name : tc_.select.scripted)
+      if (name != "default") {
+        try {
+          sim::make_strategy(name);
+        } catch (const std::exception&) {
+          throw InputError(bad_value("config", "train.select.scripted", name,
+                                     "a scripted strategy name or 'default'"));
+        }
+      }
     if (!learner_[0] && !learner_[1])
       throw InputError("config: train.players: at least one seat must be 'learn'");
     nn::set_threads(pc_.threads);
@@ -154,6 +164,7 @@ class Trainer {
       want.act_dim = ve_->action_dim(p);
       std::shared_ptr<const filter::SafetyFilter> f = filter::load_filter(dir, s_.filter, want);
       hook_[p] = std::make_unique<FilterHook>(f, N_, tpool_.size());
+      filter_[p] = f;
     }
   }
 
@@ -551,27 +562,8 @@ class Trainer {
     for (int p = 0; p < 2; ++p)
       if (learner_[p]) agent_[p].policy(meta(p, it_)).save(fin, "seat" + std::to_string(p));
     fin.save(dir_ + "/final.ckpt");
-    auto rows = csv_parse(read_file(dir_ + "/checkpoints/index.csv"));
     nn::Checkpoint sel;
-    nlohmann::json selected;
-    for (int p = 0; p < 2; ++p) {
-      if (!learner_[p]) continue;
-      double best = -1e300;
-      std::string best_file;
-      int64_t best_it = 0;
-      for (size_t r = 1; r < rows.size(); ++r) {
-        if (rows[r].size() < 7 || std::stoi(rows[r][1]) != p) continue;
-        double payoff = std::stod(rows[r][2]);
-        if (payoff > best) {  // ties: the earlier snapshot
-          best = payoff;
-          best_file = rows[r][6];
-          best_it = std::stoll(rows[r][0]);
-        }
-      }
-      auto ck = nn::Checkpoint::load(dir_ + "/checkpoints/" + best_file);
-      policy::TaskPolicy::load(ck, "seat" + std::to_string(p)).save(sel, "seat" + std::to_string(p));
-      selected["seat" + std::to_string(p)] = {{"iteration", best_it}, {"selfplay_payoff", best}};
-    }
+    nlohmann::json selected = select_checkpoints(sel);
     sel.save(dir_ + "/selected.ckpt");
     TrainSummary sum;
     sum.iterations = it_;
@@ -585,6 +577,118 @@ class Trainer {
                         {"steps_per_second", sum.steps_per_second}, {"selected", selected}};
     write_file_atomic(dir_ + "/train.json", j.dump(2) + "\n");
     return sum;
+  }
+
+  // ------------------------------------------------------------ selection
+  struct Candidate {
+    int64_t iteration = 0;
+    std::string file;
+    double selfplay = 0;  // the training window's payoff (index.csv)
+    std::shared_ptr<const policy::TaskPolicy> policy;
+  };
+
+  // Picks each learning seat's snapshot into `sel` (train.select) and writes
+  // DIR/checkpoints/selection.csv (one row per candidate and reference).
+  nlohmann::json select_checkpoints(nn::Checkpoint& sel) {
+    const SelectConfig& sc = tc_.select;
+    auto rows = csv_parse(read_file(dir_ + "/checkpoints/index.csv"));
+    std::array<std::vector<Candidate>, 2> cand;
+    for (size_t r = 1; r < rows.size(); ++r) {
+      if (rows[r].size() < 7) continue;
+      const int p = std::stoi(rows[r][1]);
+      if (p < 0 || p > 1 || !learner_[p]) continue;
+      Candidate c;
+      c.iteration = std::stoll(rows[r][0]);
+      c.selfplay = std::stod(rows[r][2]);
+      c.file = rows[r][6];
+      auto ck = nn::Checkpoint::load(dir_ + "/checkpoints/" + c.file);
+      c.policy = std::make_shared<const policy::TaskPolicy>(
+          policy::TaskPolicy::load(ck, "seat" + std::to_string(p)));
+      cand[size_t(p)].push_back(std::move(c));
+    }
+    std::string table = csv_line({"iteration", "seat", "reference", "games", "payoff"});
+    nlohmann::json selected;
+    for (int p = 0; p < 2; ++p) {
+      if (!learner_[p] || cand[size_t(p)].empty()) continue;
+      const int q = 1 - p;
+      const auto& cp = cand[size_t(p)];
+      // The fixed reference set of seat p.
+      std::vector<arena::Player> refs;
+      auto scripted_ref = [&](const std::string& name) {
+        arena::Player r;
+        r.label = name;
+        r.scripted = name;
+        refs.push_back(r);
+      };
+      if (!learner_[q]) {
+        scripted_ref(tc_.players[q]);
+      } else {
+        const auto& cq = cand[size_t(q)];
+        const size_t C = cq.size(), S = std::min(size_t(sc.snapshots), C);
+        for (size_t k = 0; k < S; ++k) {
+          const Candidate& c = cq[(k + 1) * C / S - 1];
+          arena::Player r;
+          r.label = "seat" + std::to_string(q) + "@" + std::to_string(c.iteration);
+          r.policy = c.policy;
+          r.filter = filter_[q];
+          r.deterministic = sc.deterministic;
+          refs.push_back(r);
+        }
+        for (const auto& name : sc.scripted)
+          scripted_ref(name == "default" ? sim::default_strategy(s_.rules, q) : name);
+      }
+      size_t best = 0;
+      double best_payoff = -1e300;
+      const bool by_reference = sc.games > 0 && !refs.empty();
+      for (size_t k = 0; k < cp.size(); ++k) {
+        double payoff = cp[k].selfplay;
+        if (by_reference) {
+          arena::Player me;
+          me.label = "candidate";
+          me.policy = cp[k].policy;
+          me.filter = filter_[p];
+          me.deterministic = sc.deterministic;
+          double sum = 0;
+          for (size_t j = 0; j < refs.size(); ++j) {
+            arena::MatchOptions mo;
+            mo.games = sc.games;
+            mo.parallel = sc.games;
+            // The same start states for every candidate of this seat.
+            mo.seed = derive_seed(derive_seed(uint64_t(tc_.seed), 11, uint64_t(p)), uint64_t(j));
+            auto res = p == 0 ? arena::play(world_, me, refs[j], mo, &tpool_)
+                              : arena::play(world_, refs[j], me, mo, &tpool_);
+            double s = 0;
+            for (const auto& g : res) {
+              const int w = g.summary.verdict.winner;
+              s += w == p ? 1.0 : w < 0 ? 0.0 : -1.0;
+            }
+            sum += s;
+            table += csv_line({std::to_string(cp[k].iteration), std::to_string(p), refs[j].label,
+                               std::to_string(res.size()), fmt(s / double(std::max<size_t>(1, res.size())))});
+          }
+          payoff = sum / double(refs.size() * size_t(sc.games));
+        }
+        if (payoff > best_payoff) {  // ties: the earlier snapshot
+          best_payoff = payoff;
+          best = k;
+        }
+      }
+      policy::TaskPolicy::load(nn::Checkpoint::load(dir_ + "/checkpoints/" + cp[best].file),
+                               "seat" + std::to_string(p))
+          .save(sel, "seat" + std::to_string(p));
+      nlohmann::json j = {{"iteration", cp[best].iteration},
+                          {"selfplay_payoff", cp[best].selfplay},
+                          {"rule", by_reference ? "reference" : "selfplay"}};
+      if (by_reference) {
+        j["reference_payoff"] = best_payoff;
+        nlohmann::json names = nlohmann::json::array();
+        for (const auto& r : refs) names.push_back(r.label);
+        j["references"] = names;
+      }
+      selected["seat" + std::to_string(p)] = j;
+    }
+    write_file_atomic(dir_ + "/checkpoints/selection.csv", table);
+    return selected;
   }
 
   // ------------------------------------------------------------ resume
@@ -707,6 +811,7 @@ class Trainer {
   std::array<Agent, 2> agent_;
   std::array<std::unique_ptr<sim::Controller>, 2> scripted_;
   std::array<std::unique_ptr<FilterHook>, 2> hook_;
+  std::array<std::shared_ptr<const filter::SafetyFilter>, 2> filter_;
   std::array<Buf, 2> buf_;
   std::array<std::vector<float>, 2> act_;
   std::array<std::vector<double>, 2> ep_ret_, disc_ret_;

@@ -6,8 +6,10 @@
 //   DIR/checkpoints/iter_N.ckpt  policy snapshots of the learning seats
 //   DIR/checkpoints/index.csv    iteration, seat, self-play payoff, ... per snapshot
 //   DIR/state.ckpt           everything needed to resume bit for bit
-//   DIR/final.ckpt           the last policies;  DIR/selected.ckpt the
-//                            snapshot with the best self-play payoff per seat
+//   DIR/checkpoints/selection.csv  each snapshot's payoff against the fixed
+//                            reference set (train.select), per reference
+//   DIR/final.ckpt           the last policies;  DIR/selected.ckpt per seat the
+//                            snapshot with the best payoff against that set
 //   DIR/train.json           summary (written last: the run is complete)
 // Policies in .ckpt files live under "seat0" / "seat1" (policy::TaskPolicy).
 #pragma once
