@@ -95,6 +95,8 @@ synthesis:
   lr: 3e-04                               # Adam learning rate of all networks [0, 1]
   tau: 0.01                               # Polyak factor of the target critics [0, 1]
   target_every: 2                         # gradient steps between target updates [1, 1000]
+  # not the paper's 0.99 -> 0.999 -> 0.9999: at 0.9999 the avoid value is a min over ~200 s, far
+  # beyond the 6 s safety episodes and this budget; the certified share fell (docs/TRAINING.md)
   gammas: [0.99, 0.995]                   # discounts of the avoid backup, in order
   gamma_at: [0, 0.5]                      # fraction of training at which each discount starts
   init_alpha: 0.02                        # initial temperatures [1e-06, 100]

@@ -4,5 +4,5 @@ s2c_add_test(test_training_runs SOURCES test_learning.cpp test_resume.cpp test_b
              LIBS s2c_training LABELS "e2e;slow" TIMEOUT 900)
 # Fidelity to the paper and the reference implementations (issue 13); seconds in all.
 s2c_add_test(test_fidelity SOURCES test_fidelity_cpo.cpp test_fidelity_configs.cpp LIBS s2c_training)
-s2c_add_test(test_fidelity_runs SOURCES test_fidelity_select.cpp
+s2c_add_test(test_fidelity_runs SOURCES test_fidelity_select.cpp test_fidelity_synthesis.cpp
              LIBS s2c_training LABELS e2e TIMEOUT 300)

@@ -86,8 +86,12 @@ class Synthesizer {
       Map<const MatrixXf> obs(game_->obs(), O_, N);
       agents_->update_normalizer(obs);
       if (steps_ < c_.warmup_steps) {
-        u = MatrixXf::Random(A_, N);
-        d = MatrixXf::Random(D_, N);
+        // Uniform in [-1, 1] from the run's seeded stream (resumable, and the
+        // same run for the same seed).
+        u.resize(A_, N);
+        d.resize(D_, N);
+        for (Eigen::Index k = 0; k < u.size(); ++k) u.data()[k] = float(rng_.uniform(-1.0, 1.0));
+        for (Eigen::Index k = 0; k < d.size(); ++k) d.data()[k] = float(rng_.uniform(-1.0, 1.0));
       } else {
         agents_->fallback_act(obs, true, rng_, u);
         agents_->adversary_act(obs, u, true, rng_, d);
