@@ -204,7 +204,10 @@ class Synthesizer {
 
   // Rolls out the fallback from every evaluation state against one adversary;
   // returns per state whether the ego stayed safe for the horizon.
-  std::vector<uint8_t> rollout(const std::string& kind, const AdversarySnapshot* snap) {
+  // `defender`: the fallback that plays the ego (the learner, or the kept
+  // incumbent); "current" is always the learner's current adversary.
+  std::vector<uint8_t> rollout(const std::string& kind, const AdversarySnapshot* snap,
+                               SafetyAgents& defender) {
     const int N = eval_->num_envs();
     for (int i = 0; i < N; ++i) eval_->reset(i, eval_states_[size_t(i)]);
     std::vector<uint8_t> safe(size_t(N), 1), active(size_t(N), 1);
@@ -217,7 +220,7 @@ class Synthesizer {
     std::vector<float> opp(size_t(N) * eval_->opp_act_dim());
     for (int t = 0; t < H; ++t) {
       Map<const MatrixXf> obs(eval_->obs(), O_, N);
-      agents_->fallback_act(obs, false, unused, u);
+      defender.fallback_act(obs, false, unused, u);
       if (kind == "current") agents_->adversary_act(obs, u, false, unused, d);
       else if (snap) snap->act(obs, u, d, ws_);
       else {
@@ -239,12 +242,15 @@ class Synthesizer {
     return safe;
   }
 
-  EvalResult evaluate() {
+  // Scores `defender` (its fallback, and its value for certification) against
+  // the current adversary set: the learner's adversary, zero, the scripted
+  // attackers and every leaderboard member.
+  EvalResult evaluate(SafetyAgents& defender) {
     EvalResult r;
     const int N = eval_->num_envs();
     for (int i = 0; i < N; ++i) eval_->reset(i, eval_states_[size_t(i)]);
     Map<const MatrixXf> obs0(eval_->obs(), O_, N);
-    Eigen::RowVectorXf v0 = agents_->value(obs0);
+    Eigen::RowVectorXf v0 = defender.value(obs0);
     std::vector<uint8_t> worst(size_t(N), 1);
     auto fold = [&](const std::string& name, const std::vector<uint8_t>& safe) {
       double n = 0;
@@ -255,10 +261,11 @@ class Synthesizer {
       r.safe_by.push_back({name, n / N});
       return n / N;
     };
-    fold("current", rollout("current", nullptr));
-    fold("zero", rollout("zero", nullptr));
-    for (const auto& s : c_.scripted) fold(s, rollout(s, nullptr));
-    for (const auto& m : leaderboard_) r.leaderboard_safe.push_back(fold("leaderboard", rollout("", &m)));
+    fold("current", rollout("current", nullptr, defender));
+    fold("zero", rollout("zero", nullptr, defender));
+    for (const auto& s : c_.scripted) fold(s, rollout(s, nullptr, defender));
+    for (const auto& m : leaderboard_)
+      r.leaderboard_safe.push_back(fold("leaderboard", rollout("", &m, defender)));
     for (int i = 0; i < N; ++i) {
       bool certified = v0[i] >= 0;
       r.certified += certified && worst[size_t(i)];
@@ -273,8 +280,15 @@ class Synthesizer {
 
   void evaluate_and_ratchet() {
     ++evaluations_;
-    EvalResult r = evaluate();
+    EvalResult r = evaluate(*agents_);
     last_eval_ = r;
+    // The incumbent (the kept filter) is re-scored against the same adversary
+    // set before the comparison: its old score was measured against another
+    // leaderboard and another current adversary, so comparing with it would
+    // let the ratchet keep (or reject) a filter on a stale number.
+    const bool had_incumbent = kept_any_ && incumbent_;
+    if (had_incumbent) best_ = evaluate(*incumbent_);
+    const EvalResult incumbent = best_;
     // Leaderboard: scores from this evaluation, the current adversary joins,
     // the weakest (highest safe rate against it) leaves.
     for (size_t k = 0; k < leaderboard_.size(); ++k) leaderboard_[k].score = r.leaderboard_safe[k];
@@ -300,6 +314,7 @@ class Synthesizer {
       best_ = r;
       kept_any_ = true;
       stale_ = grew ? 0 : stale_ + 1;
+      incumbent_ = std::make_unique<SafetyAgents>(*agents_);
       export_filter();
     } else {
       ++stale_;
@@ -321,8 +336,13 @@ class Synthesizer {
         row.push_back(Progress::num(v));
       }
     }
-    head.insert(head.end(), {"safe_vs_leaderboard_min", "kept", "best_certified_share"});
-    row.insert(row.end(), {Progress::num(lb_min), keep ? "1" : "0", Progress::num(best_.certified)});
+    // incumbent_*: the kept filter re-scored in this evaluation (empty before the first).
+    head.insert(head.end(), {"safe_vs_leaderboard_min", "incumbent_certified_share",
+                             "incumbent_false_safe_share", "kept", "best_certified_share"});
+    const bool had = had_incumbent;
+    row.insert(row.end(), {Progress::num(lb_min), had ? Progress::num(incumbent.certified) : "",
+                           had ? Progress::num(incumbent.false_safe) : "", keep ? "1" : "0",
+                           Progress::num(best_.certified)});
     CsvAppender(dir_ + "/synth.csv", head).row(row);
     std::string lb = csv_line({"step", "safe_rate_against"});
     for (auto& m : leaderboard_) lb += csv_line({std::to_string(m.step), Progress::num(m.score)});
@@ -368,6 +388,10 @@ class Synthesizer {
                                             gamma_index_});
     ck.put_f64("best", std::vector<double>{best_.certified, best_.false_safe, best_.worst_safe, elapsed_});
     agents_->save(ck, "agents");
+    if (incumbent_) {
+      ck.put_i64("incumbent/present", std::vector<int64_t>{1});
+      incumbent_->save(ck, "incumbent");
+    }
     replay_->save(ck, "replay");
     nn::save_rng(ck, "rng", rng_);
     nn::save_rng(ck, "rng_update", rng_update_);
@@ -408,6 +432,12 @@ class Synthesizer {
     best_.worst_safe = b.at(2);
     elapsed_ = b.at(3);
     agents_->load(ck, "agents");
+    incumbent_.reset();
+    if (ck.has("incumbent/present")) {  // absent in states written before re-scoring
+      Rng init(derive_seed(uint64_t(c_.seed), 3));
+      incumbent_ = std::make_unique<SafetyAgents>(O_, A_, D_, c_, init);
+      incumbent_->load(ck, "incumbent");
+    }
     replay_->load(ck, "replay");
     nn::load_rng(ck, "rng", rng_);
     nn::load_rng(ck, "rng_update", rng_update_);
@@ -443,6 +473,7 @@ class Synthesizer {
   ThreadPool pool_;
   std::unique_ptr<SafetyGame> game_, eval_;
   std::unique_ptr<SafetyAgents> agents_;
+  std::unique_ptr<SafetyAgents> incumbent_;  // the kept filter's networks (re-scored at every evaluation)
   std::unique_ptr<ReplayBuffer> replay_;
   std::vector<StartState> eval_states_;
   std::vector<AdversarySnapshot> leaderboard_;
