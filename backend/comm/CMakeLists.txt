@@ -45,6 +45,7 @@ add_custom_target(s2c_lcm_headers DEPENDS ${S2C_LCM_HEADERS})
 add_library(s2c_comm STATIC bus.cpp link_health.cpp auth.cpp log.cpp)
 add_dependencies(s2c_comm s2c_lcm_headers)
 # SYSTEM: the generated code is not ours to keep warning-free.
-target_include_directories(s2c_comm SYSTEM PUBLIC ${S2C_LCM_GEN_DIR})
+# (Installed, the headers are under include/s2c/s2c_lcm: cmake/install-library.cmake.)
+target_include_directories(s2c_comm SYSTEM PUBLIC $<BUILD_INTERFACE:${S2C_LCM_GEN_DIR}>)
 target_link_libraries(s2c_comm PUBLIC s2c_base PkgConfig::LCM Threads::Threads
                       PRIVATE OpenSSL::Crypto)

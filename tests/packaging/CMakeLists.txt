@@ -1,0 +1,9 @@
+# Packaging: the installed library with examples/embed_filter.
+# Label `package`.
+add_executable(make_test_filter make_test_filter.cpp)
+target_link_libraries(make_test_filter PRIVATE s2c_filter)
+
+add_test(NAME package_install_embed_filter
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test-install.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
+                 $<TARGET_FILE:make_test_filter> ${CMAKE_CXX_COMPILER})
+set_tests_properties(package_install_embed_filter PROPERTIES LABELS package TIMEOUT 300)
