@@ -21,6 +21,8 @@ PACKAGES=(
   gnuplot-nox ffmpeg
   # Debian package checks (the lintian test of tests/packaging)
   lintian
+  # man pages made from --help at build time; numpy reads `s2c ckpt export`'s .npz (tests/app/test_ckpt)
+  help2man python3-numpy
   # DDS for the Go2 driver
   cyclonedds-dev cyclonedds-tools
   # network namespaces for LCM multicast tests, virtual display for window tests
