@@ -1,4 +1,4 @@
-// The paper's reported numbers (reference/s2c-paper.tex), as reference data
+// The paper's reported numbers (its Tables I-II and Sec. V; docs/ALGORITHMS.md section 7), as reference data
 // for the report's "paper beside ours" columns. Nothing is computed from them.
 #pragma once
 
