@@ -1,10 +1,10 @@
 // `s2c bench filter`: microseconds per SafetyFilter::apply of the Q-CBF
 // filter (backend/filter) at the paper's sizes, one core, default parameters
 // (kappa 0.9, eta 0.2, N = 25 gradient steps, M = 12 bisections):
-//   go2, planar opponent:  obs 62, act 12, opp 3
-//   go2, go2 opponent:     obs 62, act 12, opp 12
+//   go2, planar opponent:  obs 64, act 12, opp 3
+//   go2, go2 opponent:     obs 64, act 12, opp 12
 //     critic 3 x 256 ELU, fallback and adversary 3 x 512 ELU
-//   planar:                obs 20, act 3, opp 3, critic 2 x 128, actors 3 x 64
+//   planar:                obs 22, act 3, opp 3, critic 2 x 128, actors 3 x 64
 // Random orthogonal weights. For each size three inputs, checked before
 // timing (the benchmark fails if a case does not take the intended branch):
 //   pass        the proposal is certified (Q^(u) >= kappa V): two Q^ and one
@@ -53,9 +53,9 @@ struct FilterSize {
 
 std::vector<FilterSize> sizes() {
   return {
-      {"go2_opp3", 62, 12, 3, {256, 256, 256}, {512, 512, 512}},
-      {"go2_opp12", 62, 12, 12, {256, 256, 256}, {512, 512, 512}},
-      {"planar", 20, 3, 3, {128, 128}, {64, 64, 64}},
+      {"go2_opp3", 64, 12, 3, {256, 256, 256}, {512, 512, 512}},
+      {"go2_opp12", 64, 12, 12, {256, 256, 256}, {512, 512, 512}},
+      {"planar", 22, 3, 3, {128, 128}, {64, 64, 64}},
   };
 }
 
@@ -71,13 +71,32 @@ struct FilterCase {
   std::string problem;   // non-empty: the construction failed (why)
 };
 
+// Both searches on the same random states (critic calibrated so that all
+// three modes occur), timed decision by decision on this thread.
+struct Agreement {
+  int states = 0, same_mode = 0, projected_both = 0, uncertified = 0;
+  int modes[2][3] = {};                  // [ascent, newton][pass, projected, fallback]
+  double mean_diff = 0, max_diff = 0;    // max |u_newton - u_ascent| per projected state
+  double mean_corr[2] = {0, 0};          // mean correction over projected_both
+  double p50[2] = {0, 0}, p99[2] = {0, 0}, max[2] = {0, 0};  // us per decision (all states)
+  double p99_projected[2] = {0, 0};      // us per decision over the projected ones
+  double single_us = 0, batch_us = 0;    // newton: apply() loop vs apply_batch(32), us per decision
+};
+
 struct SizeFixture {
   FilterSize size;
   std::shared_ptr<filter::SafetyNetworks> base;  // random weights, unmodified
   std::vector<FilterCase> cases;
+  Agreement agree;
 };
 
-filter::FilterParams default_params() { return filter::FilterParams{}; }  // qcbf, N 25, M 12
+filter::FilterParams default_params() { return filter::FilterParams{}; }  // qcbf, newton, N 25
+filter::FilterParams search_params(const std::string& search) {
+  filter::FilterParams p;
+  p.search = search;
+  return p;
+}
+const char* const kSearches[] = {"ascent", "newton"};  // today's reference cascade, the new search
 
 std::shared_ptr<filter::SafetyNetworks> random_networks(const FilterSize& s, uint64_t seed) {
   using nn::Activation;
@@ -114,7 +133,7 @@ SizeFixture make_size_fixture(const FilterSize& s, uint64_t seed) {
   SizeFixture f;
   f.size = s;
   f.base = random_networks(s, seed);
-  const filter::FilterParams p = default_params();
+  const filter::FilterParams p = search_params("ascent");  // the path is the cascade's
   const int A = s.act, N = p.steps;
   Rng rng(derive_seed(seed, 0x0B5));
   std::vector<float> obs(static_cast<size_t>(s.obs)), proposal(static_cast<size_t>(A)), g(static_cast<size_t>(A));
@@ -227,6 +246,98 @@ SizeFixture make_size_fixture(const FilterSize& s, uint64_t seed) {
   return f;
 }
 
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  const size_t k = std::min(v.size() - 1, size_t(q * double(v.size())));
+  std::nth_element(v.begin(), v.begin() + long(k), v.end());
+  return v[k];
+}
+
+Agreement measure_agreement(const SizeFixture& f, int states, uint64_t seed) {
+  using clock = std::chrono::steady_clock;
+  const FilterSize& s = f.size;
+  Agreement ag;
+  ag.states = states;
+  Rng rng(seed);
+  std::vector<float> obs(size_t(states) * s.obs), prop(size_t(states) * s.act);
+  for (float& x : obs) x = float(rng.normal());
+  for (float& x : prop) x = float(rng.uniform(-1.0, 1.0));
+  // Calibrate: shift both critics so that a third of the states have V < 0.
+  auto nets = std::make_shared<filter::SafetyNetworks>(*f.base);
+  {
+    filter::RobustValue rv(*nets);
+    std::vector<float> v, u(size_t(s.act));
+    for (int i = 0; i < std::min(states, 600); ++i) {
+      rv.set_obs(obs.data() + size_t(i) * s.obs);
+      v.push_back(rv.value(u.data()));
+    }
+    std::nth_element(v.begin(), v.begin() + long(v.size() / 3), v.end());
+    const float b = -v[v.size() / 3];
+    for (nn::Mlp* q : {&nets->critic1, &nets->critic2}) q->bias(q->layers() - 1)[0] += b;
+  }
+  std::vector<float> out[2] = {std::vector<float>(prop.size()), std::vector<float>(prop.size())};
+  std::vector<filter::Decision> dec[2] = {std::vector<filter::Decision>(size_t(states)),
+                                          std::vector<filter::Decision>(size_t(states))};
+  for (int a = 0; a < 2; ++a) {
+    auto filt = filter::make_filter(search_params(kSearches[a]), nets, s.obs, s.act);
+    auto scratch = filt->make_scratch();
+    std::vector<double> us(static_cast<size_t>(states)), us_proj;
+    for (int i = 0; i < states; ++i) {
+      const auto t0 = clock::now();
+      dec[a][size_t(i)] = filt->apply(obs.data() + size_t(i) * s.obs, prop.data() + size_t(i) * s.act,
+                                      out[a].data() + size_t(i) * s.act, scratch.get(), nullptr);
+      us[size_t(i)] = std::chrono::duration<double, std::micro>(clock::now() - t0).count();
+      ++ag.modes[a][int(dec[a][size_t(i)].mode)];
+      if (dec[a][size_t(i)].mode == filter::Mode::Projected) us_proj.push_back(us[size_t(i)]);
+    }
+    ag.p50[a] = quantile(us, 0.5);
+    ag.p99[a] = quantile(us, 0.99);
+    ag.max[a] = *std::max_element(us.begin(), us.end());
+    ag.p99_projected[a] = quantile(us_proj, 0.99);
+    if (a == 1) {
+      double sum = 0;
+      for (double x : us) sum += x;
+      ag.single_us = sum / states;
+      std::vector<filter::Decision> db(static_cast<size_t>(states));
+      std::vector<float> ob(prop.size());
+      const auto t0 = clock::now();
+      for (int r0 = 0; r0 < states; r0 += filter::kFilterBlock) {
+        const int m = std::min(filter::kFilterBlock, states - r0);
+        filt->apply_batch(m, obs.data() + size_t(r0) * s.obs, prop.data() + size_t(r0) * s.act,
+                          ob.data() + size_t(r0) * s.act, db.data() + r0, scratch.get(), nullptr);
+      }
+      ag.batch_us = std::chrono::duration<double, std::micro>(clock::now() - t0).count() / states;
+    }
+  }
+  filter::RobustValue rv(*nets);
+  for (int i = 0; i < states; ++i) {
+    const auto& da = dec[0][size_t(i)];
+    const auto& dn = dec[1][size_t(i)];
+    if (da.mode == dn.mode) ++ag.same_mode;
+    for (int a = 0; a < 2; ++a) {
+      const auto& d = dec[a][size_t(i)];
+      if (d.mode == filter::Mode::Fallback) continue;
+      rv.set_obs(obs.data() + size_t(i) * s.obs);
+      if (rv.q_hat(out[a].data() + size_t(i) * s.act) < d.threshold) ++ag.uncertified;
+    }
+    if (da.mode == filter::Mode::Projected && dn.mode == filter::Mode::Projected) {
+      ++ag.projected_both;
+      double e = 0;
+      for (int k = 0; k < s.act; ++k)
+        e = std::max(e, double(std::fabs(out[0][size_t(i) * s.act + k] - out[1][size_t(i) * s.act + k])));
+      ag.mean_diff += e;
+      ag.max_diff = std::max(ag.max_diff, e);
+      ag.mean_corr[0] += da.correction;
+      ag.mean_corr[1] += dn.correction;
+    }
+  }
+  if (ag.projected_both) {
+    ag.mean_diff /= ag.projected_both;
+    for (double& c : ag.mean_corr) c /= ag.projected_both;
+  }
+  return ag;
+}
+
 template <class F>
 void timed_loop(benchmark::State& st, F&& body) {
   body();
@@ -236,12 +347,12 @@ void timed_loop(benchmark::State& st, F&& body) {
   }
 }
 
-void bench_apply(benchmark::State& st, const SizeFixture& f, const FilterCase& fc) {
+void bench_apply(benchmark::State& st, const SizeFixture& f, const FilterCase& fc, const std::string& search) {
   if (!fc.problem.empty()) {
     st.SkipWithError(("case construction failed: " + fc.problem).c_str());
     return;
   }
-  auto filt = filter::make_filter(default_params(), fc.nets, f.size.obs, f.size.act);
+  auto filt = filter::make_filter(search_params(search), fc.nets, f.size.obs, f.size.act);
   auto scratch = filt->make_scratch();
   auto state = filt->make_state();
   std::vector<float> out(static_cast<size_t>(f.size.act));
@@ -285,10 +396,13 @@ std::string spec_text(const std::vector<int>& h) {
   return s;
 }
 
+constexpr int kAgreementStates = 10000;
+
 void summarize(const BenchResults& res, const std::vector<std::shared_ptr<SizeFixture>>& fixtures) {
   const filter::FilterParams p = default_params();
-  std::printf("\nfilter summary: Q-CBF, kappa %.2f, eta %.2f, N = %d gradient steps, M = %d bisections, one thread\n",
-              p.kappa, p.eta, p.steps, p.bisections);
+  std::printf("\nfilter summary: Q-CBF, kappa %.2f, N = %d steps; ascent: eta %.2f, M = %d bisections; newton: trust %.2f,"
+              " %d refinements; one thread\n",
+              p.kappa, p.steps, p.eta, p.bisections, p.trust, p.refine);
   double load[1] = {0};
   const int hw = ThreadPool::hardware_threads();
   if (getloadavg(load, 1) == 1 && load[0] > 0.75 * hw)
@@ -305,23 +419,42 @@ void summarize(const BenchResults& res, const std::vector<std::shared_ptr<SizeFi
     if (qg)
       std::printf("    %-34s %9.1f us  = %5.1f x ref\n", "ref: one ascent step (q_hat_grad)", qg->seconds * 1e6,
                   ref ? qg->seconds / ref->seconds : 0.0);
-    for (const FilterCase& fc : f->cases) {
-      const BenchResult* r = find_result(res, "filter/" + fc.name + "_" + s.name);
-      std::string label = fc.name;
-      if (fc.expect == filter::Mode::Projected && fc.problem.empty())
-        label += " (" + std::to_string(fc.grad_steps) + " steps + " + std::to_string(p.bisections) + " bis.)";
-      if (!fc.problem.empty()) {
-        std::printf("    %-34s not measured: %s\n", label.c_str(), fc.problem.c_str());
-        continue;
+    for (const std::string search : kSearches) {
+      std::printf("    search = %s%s\n", search.c_str(), search == "ascent" ? " (the reference cascade)" : " (default)");
+      for (const FilterCase& fc : f->cases) {
+        const BenchResult* r = find_result(res, "filter/" + fc.name + "_" + s.name + "_" + search);
+        std::string label = "  " + fc.name;
+        if (search == "ascent" && fc.expect == filter::Mode::Projected && fc.problem.empty())
+          label += " (" + std::to_string(fc.grad_steps) + " steps + " + std::to_string(p.bisections) + " bis.)";
+        if (!fc.problem.empty()) {
+          std::printf("    %-34s not measured: %s\n", label.c_str(), fc.problem.c_str());
+          continue;
+        }
+        if (!r) continue;
+        const auto it = r->counters.find("iterations");
+        std::printf("    %-34s %9.1f us  = %5.1f x ref  iterations %d", label.c_str(), r->seconds * 1e6,
+                    ref ? r->seconds / ref->seconds : 0.0, it != r->counters.end() ? int(it->second) : fc.iterations);
+        if (is_go2(s) && fc.expect == filter::Mode::Projected)
+          std::printf("  goal < 50 us: %s", r->seconds < 50e-6 ? "met" : "MISS");
+        std::printf("\n");
       }
-      if (!r) continue;
-      std::printf("    %-34s %9.1f us  = %5.1f x ref  iterations %d", label.c_str(), r->seconds * 1e6,
-                  ref ? r->seconds / ref->seconds : 0.0, fc.iterations);
-      if (is_go2(s) && fc.expect == filter::Mode::Projected)
-        std::printf("  goal < 50 us: %s", r->seconds < 50e-6 ? "met" : "MISS");
-      std::printf("\n");
     }
+    const Agreement& a = f->agree;
+    std::printf("    %d random states (critic shifted so a third have V < 0), one decision at a time:\n", a.states);
+    for (int k = 0; k < 2; ++k)
+      std::printf("      %-7s pass %5d  projected %5d  fallback %5d   us/decision p50 %7.1f  p99 %7.1f  max %7.1f"
+                  "  p99 of projections %7.1f\n",
+                  kSearches[k], a.modes[k][0], a.modes[k][1], a.modes[k][2], a.p50[k], a.p99[k], a.max[k],
+                  a.p99_projected[k]);
+    std::printf("      agreement: same mode %.2f %% (%d of %d); both projected %d: |u_newton - u_ascent|max mean %.3f,"
+                " max %.3f; mean correction newton %.3f, ascent %.3f; uncertified outputs %d\n",
+                100.0 * a.same_mode / std::max(1, a.states), a.same_mode, a.states, a.projected_both, a.mean_diff,
+                a.max_diff, a.mean_corr[1], a.mean_corr[0], a.uncertified);
+    std::printf("      batched (newton): apply_batch of %d rows %.1f us/decision vs apply %.1f us/decision (%.2fx)\n",
+                filter::kFilterBlock, a.batch_us, a.single_us, a.batch_us > 0 ? a.single_us / a.batch_us : 0.0);
   }
+  std::printf("  Floor at the go2 sizes: a decision needs pi_safe(x), pi_d at two actions and four critic passes;\n"
+              "  compare \"pass\" with 3 x the adversary's share of \"ref: one ascent step\" (see BENCHMARKS.md).\n");
   std::printf("  (wall time per SafetyFilter::apply on one thread; \"iterations\" = gradient steps + bisections\n"
               "   reported by the filter; \"ref\" = one critic forward + input gradient measured in this run.)\n");
 }
@@ -335,8 +468,8 @@ BenchSuite bench_filter() {
   s.help = "Q-CBF safety filter: microseconds per call (pass, projection) at go2 and planar sizes";
   s.details =
       "SafetyFilter::apply of the Q-CBF filter with default parameters (N = 25, M = 12), random\n"
-      "orthogonal weights, one thread. Sizes: go2_opp3 (62/12/3), go2_opp12 (62/12/12) with critic\n"
-      "3x256 and fallback/adversary 3x512 ELU; planar (20/3/3) with critic 2x128, actors 3x64.\n"
+      "orthogonal weights, one thread. Sizes: go2_opp3 (64/12/3), go2_opp12 (64/12/12) with critic\n"
+      "3x256 and fallback/adversary 3x512 ELU; planar (22/3/3) with critic 2x128, actors 3x64.\n"
       "Benchmarks per size S:\n"
       "  filter/ref_critic_grad_S    reference: one critic forward + input gradient\n"
       "  filter/ref_q_hat_grad_S     reference: one ascent step (Q^ and dQ^/du)\n"
@@ -350,6 +483,7 @@ BenchSuite bench_filter() {
     uint64_t seed = 3;
     for (const FilterSize& sz : sizes()) {
       auto f = std::make_shared<SizeFixture>(make_size_fixture(sz, seed++));
+      f->agree = measure_agreement(*f, kAgreementStates, derive_seed(seed, 0xA6E));
       fixtures->push_back(f);
       auto reg = [&](const std::string& name, auto fn) {
         benchmark::RegisterBenchmark(("filter/" + name + "_" + sz.name).c_str(), fn)
@@ -358,8 +492,10 @@ BenchSuite bench_filter() {
       };
       reg("ref_critic_grad", [f](benchmark::State& st) { bench_critic_grad(st, *f); });
       reg("ref_q_hat_grad", [f](benchmark::State& st) { bench_q_hat_grad(st, *f); });
-      for (size_t i = 0; i < f->cases.size(); ++i)
-        reg(f->cases[i].name, [f, i](benchmark::State& st) { bench_apply(st, *f, f->cases[i]); });
+      for (const std::string search : kSearches)
+        for (size_t i = 0; i < f->cases.size(); ++i)
+          reg(f->cases[i].name + "_" + search,
+              [f, i, search](benchmark::State& st) { bench_apply(st, *f, f->cases[i], search); });
     }
   };
   s.summarize = [fixtures](const BenchResults& r) { summarize(r, *fixtures); };

@@ -16,6 +16,10 @@
 
 #include "backend/base/config.h"
 
+namespace s2c {
+class ThreadPool;
+}
+
 namespace s2c::filter {
 
 enum class Mode { Pass = 0, Projected = 1, Fallback = 2 };
@@ -36,6 +40,9 @@ struct FilterParams {
   double eta = 0.2;              // Q-CBF: gradient step length (normalized action units)
   int steps = 25;                // Q-CBF: N gradient steps
   int bisections = 12;           // Q-CBF: M bisections toward the proposal
+  std::string search = "newton"; // Q-CBF: newton (constraint steps) | ascent (the reference cascade)
+  double trust = 1.0;            // Q-CBF newton: longest step (normalized action units)
+  int refine = 3;                // Q-CBF newton: regula-falsi steps toward the proposal
   double epsilon = 0.0;          // shield: pass when Q^(x, u) > epsilon; qcbf: tau >= epsilon
   int latch_window = 5;          // latched: median window (control steps)
   double latch_margin = 0.15;    // latched: engage at raw V <= eps - margin, release above eps + margin
@@ -45,7 +52,13 @@ struct FilterParams {
     v.value("kappa", kappa, 0.0, 1.0, "Q-CBF: certify Q^(x,u) >= kappa * V(x)");
     v.value("eta", eta, 1e-4, 2.0, "Q-CBF: gradient step length");
     v.value("steps", steps, 0, 1000, "Q-CBF: gradient steps N");
-    v.value("bisections", bisections, 0, 100, "Q-CBF: bisections M toward the proposal");
+    v.value("bisections", bisections, 0, 100, "Q-CBF ascent: bisections M toward the proposal");
+    v.value("search", search, {"newton", "ascent"},
+            "Q-CBF: how a feasible action is found: newton (steps onto the constraint Q^ = tau, "
+            "then regula falsi toward the proposal) or ascent (N normalized gradient steps, then M "
+            "bisections: the reference cascade)");
+    v.value("trust", trust, 1e-3, 4.0, "Q-CBF newton: longest step (normalized action units)");
+    v.value("refine", refine, 0, 100, "Q-CBF newton: regula-falsi steps toward the proposal");
     v.value("epsilon", epsilon, -10, 10,
             "shield: pass when Q^(x,u) > epsilon; qcbf: certify Q^(x,u) >= max(kappa V, epsilon)");
     v.value("latch_window", latch_window, 1, 100, "latched shield: median window (steps)");
@@ -78,6 +91,13 @@ class SafetyFilter {
   // distinct (scratch, state) pairs.
   virtual Decision apply(const float* obs, const float* proposed, float* executed, Scratch* scratch,
                          StreamState* state) const = 0;
+  // n decisions at once: obs (n rows of obs_dim), proposed and executed (n
+  // rows of action_dim), row-major; states[i] is row i's stream state (the
+  // array may be null for filters without state). The same decisions as n
+  // apply() calls up to floating-point rounding (the learned filters evaluate
+  // the networks as matrix products here). This default calls apply().
+  virtual void apply_batch(int n, const float* obs, const float* proposed, float* executed,
+                           Decision* out, Scratch* scratch, StreamState* const* states) const;
 };
 
 // Passes every valid action unchanged; NaN or out-of-range proposals become
@@ -94,6 +114,15 @@ class IdentityFilter final : public SafetyFilter {
  private:
   int obs_, act_;
 };
+
+// n rows filtered with apply_batch in fixed blocks of `block` rows, the
+// blocks spread over `pool` (null: this thread). Block boundaries do not
+// depend on the pool's size, so neither do the decisions. scratch[w] is
+// worker w's scratch (pool->size() of them, or one); states as in apply_batch.
+inline constexpr int kFilterBlock = 32;
+void apply_blocks(const SafetyFilter& f, int n, const float* obs, const float* proposed,
+                  float* executed, Decision* out, const std::vector<std::unique_ptr<Scratch>>& scratch,
+                  StreamState* const* states, ThreadPool* pool, int block = kFilterBlock);
 
 // True when every entry is finite and every action entry within [-1-tol, 1+tol].
 bool valid_input(const float* obs, int obs_dim, const float* action, int action_dim);

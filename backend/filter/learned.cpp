@@ -13,10 +13,14 @@ namespace {
 class NetScratch final : public Scratch {
  public:
   explicit NetScratch(const SafetyNetworks& n)
-      : rv(n), u(n.meta.act_dim), g(n.meta.act_dim), feasible(n.meta.act_dim), safe(n.meta.act_dim),
-        mid(n.meta.act_dim) {}
+      : rv(n), batch(n), u(n.meta.act_dim), g(n.meta.act_dim), feasible(n.meta.act_dim),
+        safe(n.meta.act_dim), mid(n.meta.act_dim) {}
   RobustValue rv;
+  RobustValueBatch batch;
   std::vector<float> u, g, feasible, safe, mid;
+  // apply_batch: the rows with valid input, gathered, and their evaluations.
+  std::vector<int> rows;
+  std::vector<float> bobs, bprop, bsafe, bval, bq;
 };
 
 float distance(const float* a, const float* b, int n) {
@@ -41,9 +45,53 @@ class LearnedFilter : public SafetyFilter {
   bool evaluate(NetScratch& s, const float* obs, const float* proposed, Decision& d) const {
     if (!valid_input(obs, O, proposed, A)) return false;
     s.rv.set_obs(obs);
-    d.q_hat = s.rv.q_hat(proposed);
     d.value = s.rv.value(s.safe.data());
+    d.q_hat = s.rv.q_hat(proposed);  // last, so that s.rv.last_grad() is its gradient
     return true;
+  }
+  // The rows of a batch with valid input are evaluated together (s.rows,
+  // s.bsafe, s.bval, s.bq); the others get the fallback in out[] at once.
+  void evaluate_batch(NetScratch& s, int n, const float* obs, const float* proposed,
+                      float* executed, Decision* out) const {
+    s.rows.clear();
+    for (int i = 0; i < n; ++i) {
+      const float* o = obs + size_t(i) * O;
+      const float* u = proposed + size_t(i) * A;
+      if (valid_input(o, O, u, A)) s.rows.push_back(i);
+      else out[i] = fallback(s, u, executed + size_t(i) * A, o, Decision{});
+    }
+    const int m = int(s.rows.size());
+    s.bsafe.resize(size_t(m) * A);
+    s.bval.resize(size_t(m));
+    s.bq.resize(size_t(m));
+    if (m == 0) return;
+    const float* bo = obs;
+    const float* bp = proposed;
+    if (m < n) {
+      s.bobs.resize(size_t(m) * O);
+      s.bprop.resize(size_t(m) * A);
+      for (int j = 0; j < m; ++j) {
+        const size_t i = size_t(s.rows[size_t(j)]);
+        std::copy(obs + i * O, obs + (i + 1) * O, s.bobs.begin() + long(j) * O);
+        std::copy(proposed + i * A, proposed + (i + 1) * A, s.bprop.begin() + long(j) * A);
+      }
+      bo = s.bobs.data();
+      bp = s.bprop.data();
+    }
+    s.batch.evaluate(m, bo, bp, s.bsafe.data(), s.bval.data(), s.bq.data());
+  }
+  // The fallback with pi_safe(x) already evaluated (a non-finite one becomes 0).
+  Decision fallback_known(const float* safe, const float* proposed, float* executed,
+                          Decision d) const {
+    double c2 = 0;
+    for (int i = 0; i < A; ++i) {
+      executed[i] = std::isfinite(safe[i]) ? safe[i] : 0.f;
+      float pi = std::isfinite(proposed[i]) ? std::clamp(proposed[i], -1.f, 1.f) : 0.f;
+      c2 += double(executed[i] - pi) * (executed[i] - pi);
+    }
+    d.mode = Mode::Fallback;
+    d.correction = float(std::sqrt(c2));
+    return d;
   }
   // Fallback, also for invalid input (the fallback action itself is checked).
   Decision fallback(NetScratch& s, const float* proposed, float* executed, const float* obs,
@@ -84,7 +132,26 @@ class ValueShield final : public LearnedFilter {
       std::copy(proposed, proposed + A, executed);
       return d;
     }
-    return fallback(s, proposed, executed, obs, d);
+    return fallback_known(s.safe.data(), proposed, executed, d);
+  }
+  void apply_batch(int n, const float* obs, const float* proposed, float* executed, Decision* out,
+                   Scratch* scratch, StreamState* const*) const override {
+    auto& s = static_cast<NetScratch&>(*scratch);
+    evaluate_batch(s, n, obs, proposed, executed, out);
+    for (size_t j = 0; j < s.rows.size(); ++j) {
+      const size_t i = size_t(s.rows[j]);
+      Decision d;
+      d.q_hat = s.bq[j];
+      d.value = s.bval[j];
+      d.threshold = float(p_.epsilon);
+      const float* u = proposed + i * A;
+      if (d.q_hat > p_.epsilon) {
+        std::copy(u, u + A, executed + i * A);
+        out[i] = d;
+      } else {
+        out[i] = fallback_known(s.bsafe.data() + j * A, u, executed + i * A, d);
+      }
+    }
   }
 };
 
@@ -141,6 +208,28 @@ class QcbfFilter final : public LearnedFilter {
     auto& s = static_cast<NetScratch&>(*scratch);
     Decision d;
     if (!evaluate(s, obs, proposed, d)) return fallback(s, proposed, executed, obs, d);
+    return decide(s, obs, proposed, executed, s.safe.data(), d, true);
+  }
+  void apply_batch(int n, const float* obs, const float* proposed, float* executed, Decision* out,
+                   Scratch* scratch, StreamState* const*) const override {
+    auto& s = static_cast<NetScratch&>(*scratch);
+    evaluate_batch(s, n, obs, proposed, executed, out);
+    for (size_t j = 0; j < s.rows.size(); ++j) {
+      const size_t i = size_t(s.rows[j]);
+      Decision d;
+      d.q_hat = s.bq[j];
+      d.value = s.bval[j];
+      out[i] = decide(s, obs + i * O, proposed + i * A, executed + i * A, s.bsafe.data() + j * A, d,
+                      false);
+    }
+  }
+
+ private:
+  // Cases 1-5 after Q^(u_task) and V are known (d.q_hat, d.value; safe =
+  // pi_safe(x)). `evaluated`: s.rv's last evaluation is Q^(x, u_task) (the
+  // single-sample path); otherwise s.rv is set up here for the search.
+  Decision decide(NetScratch& s, const float* obs, const float* proposed, float* executed,
+                  const float* safe, Decision d, bool evaluated) const {
     // tau = kappa V, raised to a robustness margin epsilon when given (a learned
     // critic is least reliable near its zero level).
     const float tau = std::max(float(p_.kappa) * d.value, float(p_.epsilon));
@@ -151,15 +240,39 @@ class QcbfFilter final : public LearnedFilter {
       return d;
     }
     // 2. Nothing certified here (V < tau: V < 0, or V below the margin): fallback.
-    if (d.value < tau) return fallback(s, proposed, executed, obs, d);
-    // 3. Gradient ascent on Q^ from the proposal.
+    if (d.value < tau) return fallback_known(safe, proposed, executed, d);
+    if (!evaluated) {
+      // The batch's matrix products round differently: the search starts from
+      // the single-sample value, which decides again if it certifies u_task.
+      s.rv.set_obs(obs);
+      d.q_hat = s.rv.q_hat(proposed);
+      if (d.q_hat >= tau) {
+        std::copy(proposed, proposed + A, executed);
+        return d;
+      }
+    }
+    s.rv.last_grad(s.g.data());
+    const bool found = p_.search == "ascent" ? ascent(s, proposed, tau, d)
+                                             : newton(s, proposed, tau, d);
+    if (!found) return fallback_known(safe, proposed, executed, d);
+    std::copy(s.feasible.begin(), s.feasible.end(), executed);
+    d.mode = Mode::Projected;
+    d.correction = distance(executed, proposed, A);
+    return d;
+  }
+
+  // The reference cascade (steps 3-4): N normalized gradient steps from the
+  // proposal, then M bisections on [u_task, u_f]. s.g holds dQ^/du at u_task.
+  bool ascent(NetScratch& s, const float* proposed, float tau, Decision& d) const {
     std::copy(proposed, proposed + A, s.u.begin());
     bool found = false;
     for (int k = 0; k < p_.steps; ++k) {
-      float q = s.rv.q_hat_grad(s.u.data(), s.g.data());
-      if (q >= tau) {
-        found = true;
-        break;
+      if (k > 0) {
+        if (s.rv.q_hat(s.u.data()) >= tau) {
+          found = true;
+          break;
+        }
+        s.rv.last_grad(s.g.data());
       }
       ++d.iterations;
       double gn = 0;
@@ -170,8 +283,7 @@ class QcbfFilter final : public LearnedFilter {
         s.u[i] = std::clamp(float(s.u[i] + p_.eta * s.g[i] / gn), -1.f, 1.f);
     }
     if (!found && s.rv.q_hat(s.u.data()) >= tau) found = true;
-    if (!found) return fallback(s, proposed, executed, obs, d);
-    // 4. Bisect between the proposal (infeasible) and u_f (feasible).
+    if (!found) return false;
     s.feasible = s.u;
     float lo = 0.f, hi = 1.f;  // fraction of the way from u_task to u_f
     for (int k = 0; k < p_.bisections; ++k) {
@@ -185,10 +297,71 @@ class QcbfFilter final : public LearnedFilter {
         lo = t;
       }
     }
-    std::copy(s.feasible.begin(), s.feasible.end(), executed);
-    d.mode = Mode::Projected;
-    d.correction = distance(executed, proposed, A);
-    return d;
+    return true;
+  }
+
+  // Constraint (Gauss-Newton) steps: the smallest step onto the linearized
+  // constraint Q^(u) + g.du = tau (aimed 2 % of the initial gap past it, at
+  // most `trust` long), repeated until Q^(u) >= tau (at most N steps); then
+  // `refine` regula-falsi (Illinois) steps on [u_task, u_f] toward the
+  // proposal, keeping the feasible end. The first step is the closed-form
+  // projection onto the tangent half-space (the CBF-QP solution), so a
+  // nearly linear Q^ is projected in one or two network evaluations where the
+  // ascent needs one per eta of distance. s.g holds dQ^/du at u_task.
+  bool newton(NetScratch& s, const float* proposed, float tau, Decision& d) const {
+    std::copy(proposed, proposed + A, s.u.begin());
+    const float q0 = d.q_hat;
+    float q = q0;
+    bool found = false;
+    for (int k = 0; k < p_.steps; ++k) {
+      if (k > 0) {
+        q = s.rv.q_hat(s.u.data());
+        if (q >= tau) {
+          found = true;
+          break;
+        }
+        s.rv.last_grad(s.g.data());
+      }
+      ++d.iterations;
+      double gn2 = 0;
+      for (float x : s.g) gn2 += double(x) * x;
+      if (!(gn2 >= 1e-16)) break;
+      const double gap = double(tau - q) + 0.02 * double(tau - q0);
+      double scale = gap / gn2;
+      const double len = scale * std::sqrt(gn2);
+      if (len > p_.trust) scale *= p_.trust / len;
+      for (int i = 0; i < A; ++i) s.u[i] = std::clamp(float(s.u[i] + scale * s.g[i]), -1.f, 1.f);
+    }
+    if (!found) {
+      q = s.rv.q_hat(s.u.data());
+      found = q >= tau;
+    }
+    if (!found) return false;
+    s.feasible = s.u;
+    // f(t) = Q^(u_task + t (u_f - u_task)) - tau: f(0) < 0 <= f(1).
+    double ta = 0, fa = double(q0 - tau), tb = 1, fb = double(q - tau);
+    int side = 0;  // which end the last step replaced (Illinois: halve the stale one)
+    for (int k = 0; k < p_.refine && fb > 0; ++k) {
+      ++d.iterations;
+      double t = ta - fa * (tb - ta) / (fb - fa);
+      const double w = tb - ta;
+      t = std::clamp(t, ta + 0.02 * w, tb - 0.02 * w);
+      for (int i = 0; i < A; ++i) s.mid[i] = float(proposed[i] + t * (s.u[i] - proposed[i]));
+      const double f = double(s.rv.q_hat(s.mid.data()) - tau);
+      if (f >= 0) {
+        tb = t;
+        fb = f;
+        s.feasible = s.mid;
+        if (side == 1) fa *= 0.5;
+        side = 1;
+      } else {
+        ta = t;
+        fa = f;
+        if (side == -1) fb *= 0.5;
+        side = -1;
+      }
+    }
+    return true;
   }
 };
 

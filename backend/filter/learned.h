@@ -6,11 +6,21 @@
 // critic's zero level, where a learned critic is least reliable):
 //   1. Q^(u_task) >= tau                -> pass u_task
 //   2. V(x) < tau (nothing certified)    -> fallback pi_safe(x)
-//   3. u = u_task; up to N times: stop when Q^(u) >= tau; g = dQ^/du;
-//      u = clip(u + eta g / |g|, -1, 1); stop when |g| < 1e-8
-//   4. feasible u_f found: M bisections on [u_task, u_f], keeping the
-//      feasible end nearest u_task -> projected
+//   3. search for a feasible u_f (filter.search):
+//      ascent (the reference cascade): u = u_task; up to N times: stop when
+//        Q^(u) >= tau; g = dQ^/du; u = clip(u + eta g / |g|, -1, 1); stop
+//        when |g| < 1e-8; then M bisections on [u_task, u_f], keeping the
+//        feasible end nearest u_task
+//      newton (default): up to N constraint steps u += (tau - Q^(u) + 2 %
+//        of the first gap) g / |g|^2 (at most `trust` long, clipped), the
+//        closed-form projection onto the linearized constraint, until
+//        Q^(u) >= tau; then `refine` regula-falsi steps on [u_task, u_f]
+//        keeping the feasible end
+//   4. feasible u_f found -> projected (Q^(x, u_executed) >= tau holds: only
+//      evaluated feasible points are returned)
 //   5. otherwise                         -> fallback
+// apply_batch evaluates steps 1-2 for all rows as matrix products and runs
+// the search row by row.
 // Value shield: pass when Q^(u_task) > epsilon, else fallback. Latched: engages
 // when the median V over the last latch_window steps is <= epsilon (or the raw
 // V <= epsilon - latch_margin) and releases when the median exceeds

@@ -1,5 +1,7 @@
 #include "backend/filter/networks.h"
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <sstream>
 
@@ -135,34 +137,61 @@ void RobustValue::adversary_action(const float* u, float* d) {
 float RobustValue::q_hat(const float* u) {
   for (int i = 0; i < A; ++i) xc_[O + i] = u[i];
   adversary_action(u, xc_.data() + O + A);
-  float q1 = nets_.critic1.forward1(xc_, c1_)[0];
-  float q2 = nets_.critic2.forward1(xc_, c2_)[0];
-  return std::min(q1, q2);
+  last_q1_ = nets_.critic1.forward1(xc_, c1_)[0];
+  last_q2_ = nets_.critic2.forward1(xc_, c2_)[0];
+  return std::min(last_q1_, last_q2_);
 }
 
-float RobustValue::q_hat_grad(const float* u, float* grad_u) {
-  for (int i = 0; i < A; ++i) xc_[O + i] = u[i];
-  adversary_action(u, xc_.data() + O + A);
+void RobustValue::last_grad(float* grad_u) {
   // The smaller critic is the active one of min(Q1, Q2).
-  float q1 = nets_.critic1.forward1(xc_, c1_)[0];
-  float q2 = nets_.critic2.forward1(xc_, c2_)[0];
-  const nn::Mlp& active = q1 <= q2 ? nets_.critic1 : nets_.critic2;
-  auto& ws = q1 <= q2 ? c1_ : c2_;
-  const auto& g = active.input_gradient1(xc_, w1_, ws);  // dQ/d[x, u, d]
+  const bool first = last_q1_ <= last_q2_;
+  const nn::Mlp& active = first ? nets_.critic1 : nets_.critic2;
+  const auto& g = active.backward1(w1_, first ? c1_ : c2_);  // dQ/d[x, u, d]
   // Through the adversary: d = tanh(m(x, u)), dd/du = diag(1 - d^2) dm/du.
   for (int i = 0; i < D; ++i) {
     float di = xc_[O + A + i];
     wa_[i] = g[O + A + i] * (1.f - di * di);
   }
   for (int i = D; i < 2 * D; ++i) wa_[i] = 0.f;
-  const auto& ga = nets_.adversary.input_gradient1(xa_, wa_, adv_);  // d/d[x, u]
+  const auto& ga = nets_.adversary.backward1(wa_, adv_);  // d/d[x, u]
   for (int i = 0; i < A; ++i) grad_u[i] = g[O + i] + ga[O + i];
-  return std::min(q1, q2);
+}
+
+float RobustValue::q_hat_grad(const float* u, float* grad_u) {
+  const float q = q_hat(u);
+  last_grad(grad_u);
+  return q;
 }
 
 float RobustValue::value(float* u_safe) {
   fallback_action(u_safe);
   return q_hat(u_safe);
+}
+
+void RobustValueBatch::evaluate(int n, const float* obs, const float* proposed, float* u_safe,
+                                float* value, float* q_hat) {
+  const int O = nets_.meta.obs_dim, A = nets_.meta.act_dim, D = nets_.meta.opp_dim;
+  x_.resize(O, n);
+  x_ = Eigen::Map<const Eigen::MatrixXf>(obs, O, n);
+  nets_.norm.normalize(x_);
+  const auto& ym = nets_.fallback.forward(x_, fb_);  // [mean; log_std] x n
+  // Columns 0..n-1: (x_i, u_task_i); n..2n-1: (x_i, u_safe_i).
+  xa_.resize(O + A, 2 * n);
+  xa_.topLeftCorner(O, n) = x_;
+  xa_.topRightCorner(O, n) = x_;
+  xa_.bottomLeftCorner(A, n) = Eigen::Map<const Eigen::MatrixXf>(proposed, A, n);
+  xa_.bottomRightCorner(A, n) = ym.topRows(A).unaryExpr([](float v) { return std::tanh(v); });
+  Eigen::Map<Eigen::MatrixXf>(u_safe, A, n) = xa_.bottomRightCorner(A, n);
+  const auto& yd = nets_.adversary.forward(xa_, adv_);
+  xc_.resize(O + A + D, 2 * n);
+  xc_.topRows(O + A) = xa_;
+  xc_.bottomRows(D) = yd.topRows(D).unaryExpr([](float v) { return std::tanh(v); });
+  const auto& q1 = nets_.critic1.forward(xc_, c1_);
+  const auto& q2 = nets_.critic2.forward(xc_, c2_);
+  for (int i = 0; i < n; ++i) {
+    q_hat[i] = std::min(q1(0, i), q2(0, i));
+    value[i] = std::min(q1(0, n + i), q2(0, n + i));
+  }
 }
 
 }  // namespace s2c::filter

@@ -22,7 +22,7 @@
 namespace s2c::filter {
 
 // Observation layout version: bump when sim/observation.h changes the filter layout.
-inline constexpr const char* kFilterObsLayout = "filter-obs-v1";
+inline constexpr const char* kFilterObsLayout = "filter-obs-v2";
 
 struct FilterMeta {
   std::string robot;      // ego robot model, e.g. "planar"
@@ -51,7 +51,8 @@ struct SafetyNetworks {
 };
 
 // Single-sample evaluation of the robust value with preallocated buffers;
-// one per thread.
+// one per thread. Each network runs one forward pass per evaluation; the
+// gradient reuses the activations of that pass (no second forward).
 class RobustValue {
  public:
   explicit RobustValue(const SafetyNetworks& nets);
@@ -65,6 +66,9 @@ class RobustValue {
   float q_hat(const float* u);
   // Q^(x, u) and its total derivative with respect to u (act_dim values).
   float q_hat_grad(const float* u, float* grad_u);
+  // The total derivative at the u of the last q_hat / q_hat_grad / value call
+  // (backward passes only).
+  void last_grad(float* grad_u);
   // V(x) and the fallback action it is evaluated at.
   float value(float* u_safe);
   const SafetyNetworks& nets() const { return nets_; }
@@ -74,6 +78,26 @@ class RobustValue {
   int O, A, D;
   Eigen::VectorXf x_, xc_, xa_, w1_, wa_;
   nn::Mlp::SingleWorkspace c1_, c2_, fb_, adv_;
+  float last_q1_ = 0, last_q2_ = 0;
+};
+
+// The robust value of many (observation, proposal) pairs at once, one matrix
+// product per layer (the batched filters of training and evaluation): for
+// each pair the fallback action u_safe, V(x) = Q^(x, u_safe) and Q^(x, u).
+// Equal to RobustValue up to the rounding of matrix-matrix against
+// matrix-vector products. Not thread-safe; one per thread.
+class RobustValueBatch {
+ public:
+  explicit RobustValueBatch(const SafetyNetworks& nets) : nets_(nets) {}
+  // obs: n rows of obs_dim raw values; proposed: n rows of act_dim (row-major,
+  // as VecEnv's buffers). Writes u_safe (n rows of act_dim), value[n], q_hat[n].
+  void evaluate(int n, const float* obs, const float* proposed, float* u_safe, float* value,
+                float* q_hat);
+
+ private:
+  const SafetyNetworks& nets_;
+  Eigen::MatrixXf x_, xa_, xc_;
+  nn::Mlp::Workspace c1_, c2_, fb_, adv_;
 };
 
 }  // namespace s2c::filter

@@ -295,8 +295,14 @@ const typename MlpT<T>::Vector& MlpT<T>::forward1(const VectorCRef& x, SingleWor
 template <class T>
 const typename MlpT<T>::Vector& MlpT<T>::input_gradient1(const VectorCRef& x, const VectorCRef& w,
                                                          SingleWorkspace& ws) const {
-  if (w.size() != outputs()) shape_error("input_gradient1 weight size", w.size(), outputs());
   forward1(x, ws);
+  return backward1(w, ws);
+}
+
+template <class T>
+const typename MlpT<T>::Vector& MlpT<T>::backward1(const VectorCRef& w, SingleWorkspace& ws) const {
+  if (w.size() != outputs()) shape_error("backward1 weight size", w.size(), outputs());
+  if (ws.act_.size() != size_t(layers()) + 1) shape_error("backward1 before forward1: workspace layers", Eigen::Index(ws.act_.size()), layers() + 1);
   T* cur = ws.buf_[0].data();
   T* nxt = ws.buf_[1].data();
   VectorMap(cur, outputs()) = w;

@@ -179,6 +179,9 @@ class MlpT {
   // Single sample: runs forward1 and returns (dY/dx)ᵀ w (inputs), e.g. the
   // gradient of a scalar critic w.r.t. its input for w = [1]. No allocation.
   const Vector& input_gradient1(const VectorCRef& x, const VectorCRef& w, SingleWorkspace& ws) const;
+  // The same gradient for the sample of the last forward1 on ws (no forward
+  // pass: reuses the activations ws keeps). Call only after forward1(x, ws).
+  const Vector& backward1(const VectorCRef& w, SingleWorkspace& ws) const;
 
   // Sizes ws for this network (done automatically; call to preallocate).
   void prepare(SingleWorkspace& ws) const;

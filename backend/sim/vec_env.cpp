@@ -6,6 +6,18 @@
 
 namespace s2c::sim {
 
+void ActionHook::apply_all(int n, int player, int obs_dim, int act_dim, const float* filter_obs,
+                           const float* proposed, float* executed, ActionDecision* out,
+                           ThreadPool* pool) {
+  auto body = [&](int b, int e, int worker) {
+    for (int i = b; i < e; ++i)
+      out[i] = apply(i, player, worker, filter_obs + size_t(i) * obs_dim,
+                     proposed + size_t(i) * act_dim, executed + size_t(i) * act_dim);
+  };
+  if (pool) pool->parallel_for(n, body);
+  else body(0, n, 0);
+}
+
 VecEnv::VecEnv(std::shared_ptr<const World> world, int num_envs, uint64_t seed, ThreadPool* pool,
                EnvOptions options)
     : world_(std::move(world)), pool_(pool) {
@@ -23,6 +35,7 @@ VecEnv::VecEnv(std::shared_ptr<const World> world, int num_envs, uint64_t seed, 
     exec_[p].assign(size_t(num_envs) * act_dim_[p], 0.f);
     for (auto* v : {&reward_[p], &cost_[p], &margin_[p], &progress_[p]}) v->assign(num_envs, 0.f);
     mode_[p].assign(num_envs, 0);
+    decision_[p].assign(size_t(num_envs), ActionDecision{});
   }
   last_report_.resize(size_t(num_envs));
   done_.assign(num_envs, 0);
@@ -56,6 +69,19 @@ void VecEnv::reset() {
 void VecEnv::step(const std::array<const float*, 2>& actions,
                   const std::array<ActionHook*, 2>& hooks) {
   for (auto& f : finished_by_worker_) f.clear();
+  // The players' filters first, each over all games at once (a hook may
+  // batch them), then the physics.
+  const int N = num_envs();
+  for (int p = 0; p < 2; ++p) {
+    if (hooks[p]) {
+      hooks[p]->apply_all(N, p, fil_dim_[p], act_dim_[p], fil_[p].data(), actions[p],
+                          exec_[p].data(), decision_[p].data(), pool_);
+      for (int i = 0; i < N; ++i) mode_[p][size_t(i)] = decision_[p][size_t(i)].mode;
+    } else {
+      std::copy(actions[p], actions[p] + size_t(N) * act_dim_[p], exec_[p].begin());
+      std::fill(mode_[p].begin(), mode_[p].end(), 0);
+    }
+  }
   auto body = [&](int b, int e, int worker) {
     std::array<std::vector<double>, 2> ex, pr;
     for (int p = 0; p < 2; ++p) {
@@ -67,16 +93,8 @@ void VecEnv::step(const std::array<const float*, 2>& actions,
       for (int p = 0; p < 2; ++p) {
         const int A = act_dim_[p];
         const float* a = actions[p] + size_t(i) * A;
-        float* x = exec_[p].data() + size_t(i) * A;
-        if (hooks[p]) {
-          ActionDecision d =
-              hooks[p]->apply(i, p, worker, fil_[p].data() + size_t(i) * fil_dim_[p], a, x);
-          env.note_decision(p, d);
-          mode_[p][i] = d.mode;
-        } else {
-          std::copy(a, a + A, x);
-          mode_[p][i] = 0;
-        }
+        const float* x = exec_[p].data() + size_t(i) * A;
+        if (hooks[p]) env.note_decision(p, decision_[p][size_t(i)]);
         for (int k = 0; k < A; ++k) {
           ex[p][k] = x[k];
           pr[p][k] = a[k];

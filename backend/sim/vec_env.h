@@ -26,6 +26,13 @@ class ActionHook {
   virtual ~ActionHook() = default;
   virtual ActionDecision apply(int env, int player, int worker, const float* filter_obs,
                                const float* proposed, float* executed) = 0;
+  // All N games of one step at once (row-major [N x dim] buffers): VecEnv
+  // calls this, once per step and player. The default runs apply() on the
+  // pool; a hook that can decide many games in one call (the batched safety
+  // filter) overrides it. Results must not depend on the pool's size.
+  virtual void apply_all(int n, int player, int obs_dim, int act_dim, const float* filter_obs,
+                         const float* proposed, float* executed, ActionDecision* out,
+                         ThreadPool* pool);
   virtual void on_episode_start(int /*env*/, int /*player*/) {}
 };
 
@@ -81,6 +88,7 @@ class VecEnv {
       margin_, progress_;
   std::vector<game::StepReport> last_report_;
   std::array<std::vector<int>, 2> mode_;
+  std::array<std::vector<ActionDecision>, 2> decision_;
   std::vector<uint8_t> done_, trunc_;
   std::vector<std::pair<int, EpisodeSummary>> finished_;
   std::vector<std::vector<std::pair<int, EpisodeSummary>>> finished_by_worker_;

@@ -60,7 +60,9 @@ TEST(Qcbf, PassesACertifiedProposal) {
 }
 
 TEST(Qcbf, ProjectsOntoTheBoundaryNearestTheProposal) {
-  auto f = make_filter(qcbf(), hand_built(), 1, 1);
+  FilterParams p = qcbf();
+  p.search = "ascent";  // the reference cascade (N steps + M bisections)
+  auto f = make_filter(p, hand_built(), 1, 1);
   auto s = f->make_scratch();
   float x = 1, u = 0.5f, out = 0;
   Decision d = f->apply(&x, &u, &out, s.get(), nullptr);

@@ -17,6 +17,10 @@ class FilterHook final : public sim::ActionHook {
   FilterHook(std::shared_ptr<const filter::SafetyFilter> f, int num_envs, int workers);
   sim::ActionDecision apply(int env, int player, int worker, const float* filter_obs,
                             const float* proposed, float* executed) override;
+  // One batched filter call per block of kFilterBlock games (filter::apply_blocks).
+  void apply_all(int n, int player, int obs_dim, int act_dim, const float* filter_obs,
+                 const float* proposed, float* executed, sim::ActionDecision* out,
+                 ThreadPool* pool) override;
   void on_episode_start(int env, int player) override;
   // The last decision in each game.
   const filter::Decision& last(int env) const { return last_[size_t(env)]; }
@@ -26,6 +30,7 @@ class FilterHook final : public sim::ActionHook {
   std::shared_ptr<const filter::SafetyFilter> f_;
   std::vector<std::unique_ptr<filter::Scratch>> scratch_;
   std::vector<std::unique_ptr<filter::StreamState>> state_;
+  std::vector<filter::StreamState*> state_ptr_;
   std::vector<filter::Decision> last_;
 };
 

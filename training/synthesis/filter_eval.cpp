@@ -65,6 +65,8 @@ Cell run_cell(const FilterEvalSetup& s, const std::string& ego, const std::strin
   for (int w = 0; w < pool.size(); ++w) scratch.push_back(filt->make_scratch());
   std::vector<std::unique_ptr<filter::StreamState>> state;
   for (int i = 0; i < N; ++i) state.push_back(filt->make_state());
+  std::vector<filter::StreamState*> state_ptr;
+  for (auto& st : state) state_ptr.push_back(st.get());
   filter::RobustValue rv(*nets);
   std::vector<filter::Decision> dec(static_cast<size_t>(N));
   MatrixXf u(A, N), prop(A, N), d(D, N);
@@ -87,11 +89,8 @@ Cell run_cell(const FilterEvalSetup& s, const std::string& ego, const std::strin
         rv.fallback_action(u.col(i).data());
       }
     } else if (filtered) {
-      pool.parallel_for(N, [&](int b, int en, int w) {
-        for (int i = b; i < en; ++i)
-          dec[size_t(i)] = filt->apply(obs.col(i).data(), prop.col(i).data(), u.col(i).data(),
-                                       scratch[size_t(w)].get(), state[size_t(i)].get());
-      });
+      filter::apply_blocks(*filt, N, obs.data(), prop.data(), u.data(), dec.data(), scratch,
+                           state_ptr.data(), &pool);
     } else {
       u = prop;
     }
