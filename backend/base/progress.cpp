@@ -68,6 +68,9 @@ void Progress::finish(const std::string& summary) {
   if (finished_) return;
   finished_ = true;
   if (!summary.empty()) metrics_.push_back({"", summary});
+  // Off a terminal each line stays: repeating the line update() just printed
+  // for the last step would show it twice.
+  if (!tty_ && printed_done_ == done_ && printed_metrics_ == metrics_) return;
   print(true);
 }
 
@@ -90,6 +93,8 @@ void Progress::print(bool final_line) {
     std::fprintf(stderr, "\r\033[K%s%s", line.c_str(), final_line ? "\n" : "");
   } else {
     std::fprintf(stderr, "%s\n", line.c_str());
+    printed_done_ = done_;
+    printed_metrics_ = metrics_;
   }
   std::fflush(stderr);
 }

@@ -1,7 +1,9 @@
 // Live progress for long jobs: step / total, rate, ETA and named metrics.
 //
 // On a terminal the line is redrawn in place (at most 5 times a second); when
-// stderr is not a terminal a plain line is printed every `plain_interval_s`.
+// stderr is not a terminal a plain line is printed every `plain_interval_s`,
+// and the last line once: finish() prints nothing new when update() already
+// printed the final step with the same metrics.
 #pragma once
 
 #include <chrono>
@@ -34,6 +36,9 @@ class Progress {
   std::vector<std::pair<std::string, std::string>> metrics_;
   double plain_interval_s_;
   bool tty_, finished_ = false;
+  // What the last plain (non-terminal) line showed, so finish() does not repeat it.
+  long printed_done_ = -1;
+  std::vector<std::pair<std::string, std::string>> printed_metrics_;
   std::chrono::steady_clock::time_point start_, last_print_;
 };
 
