@@ -27,6 +27,8 @@ void add_ui_commands(CLI::App& app);  // ui, ctl, render (app/cmd_ui.cpp)
 void add_console_command(CLI::App& app);
 void add_twin_command(CLI::App& app);
 void add_deploy_command(CLI::App& app);
+void add_ckpt_command(CLI::App& app);        // app/cmd_ckpt.cpp
+void add_completion_command(CLI::App& app);  // app/cmd_completion.cpp
 
 void add_all_commands(CLI::App& app) {
   add_bench_command(app);
@@ -44,6 +46,8 @@ void add_all_commands(CLI::App& app) {
   add_console_command(app);
   add_twin_command(app);
   add_deploy_command(app);
+  add_ckpt_command(app);
+  add_completion_command(app);
 }
 
 }  // namespace s2c::app

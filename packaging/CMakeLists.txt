@@ -26,6 +26,8 @@ install(DIRECTORY ${PROJECT_SOURCE_DIR}/docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR
 install(FILES ${PROJECT_SOURCE_DIR}/README.md DESTINATION ${CMAKE_INSTALL_DOCDIR} OPTIONAL)
 install(FILES s2c-ui.desktop DESTINATION ${CMAKE_INSTALL_DATADIR}/applications)
 install(FILES s2c-console.service DESTINATION ${S2C_INSTALL_DATADIR}/packaging)
+add_subdirectory(man)  # share/man/man1: a page per command (help2man); then completion/: bash completion
+add_subdirectory(completion)
 
 # --- copyright, changelog (Debian policy 12.5, 12.7) -------------------------
 # LICENSE is the Apache-2.0 text; `copyright` (machine-readable, DEP-5) says

@@ -12,3 +12,10 @@ add_dependencies(test_cli_experiment s2c)
 s2c_add_test(test_cli_train SOURCES test_cli_train.cpp LIBS s2c_base LABELS e2e TIMEOUT 600)
 target_compile_definitions(test_cli_train PRIVATE S2C_EXE="$<TARGET_FILE:s2c>")
 add_dependencies(test_cli_train s2c)
+
+# s2c ckpt inspect / export: numpy (Debian's python3-numpy, so /usr/bin/python3 first) reads the .npz back.
+find_program(S2C_NUMPY_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
+find_program(S2C_NUMPY_PYTHON python3 REQUIRED)
+s2c_add_test(test_ckpt SOURCES test_ckpt.cpp LIBS s2c_policy s2c_nn s2c_base LABELS e2e)
+target_compile_definitions(test_ckpt PRIVATE S2C_EXE="$<TARGET_FILE:s2c>" S2C_PYTHON="${S2C_NUMPY_PYTHON}")
+add_dependencies(test_ckpt s2c)
