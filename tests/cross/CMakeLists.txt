@@ -43,14 +43,13 @@ ExternalProject_Add(filter_check_aarch64
   SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR}/aarch64
   BINARY_DIR ${cross_bin}
   CMAKE_ARGS ${cross_args}
-  BUILD_COMMAND ${CMAKE_COMMAND} --build <BINARY_DIR> --target filter_check
   BUILD_ALWAYS ON
   INSTALL_COMMAND ""
   BUILD_BYPRODUCTS ${cross_bin}/filter_check)
 
 # Tolerances (tests/cross/run.sh says why): modes exact; network outputs
 # 1e-5 (actions absolute, Q^/V/tau relative); projected actions certified in
-# both builds and within 1e-2. State counts keep each test near 10 s of CPU
+# both builds and within 2e-2. State counts keep each test near 10 s of CPU
 # on the CI machine (qemu runs a go2 projection about 50 ms); the manual run
 # of docs/HARDWARE.md takes 10 000 per robot.
 set(S2C_CROSS_STATES_GO2 300 CACHE STRING "recorded go2 states in cross_aarch64_filter_go2")

@@ -335,7 +335,7 @@ int cmd_run(const std::string& dir, const std::string& out_path) {
 // --- compare -----------------------------------------------------------------
 
 struct Tolerances {
-  double action = 1e-5, value = 1e-5, projection = 1e-2;
+  double action = 1e-5, value = 1e-5, projection = 2e-2;
 };
 
 int cmd_compare(const std::string& a_path, const std::string& b_path, const Tolerances& tol) {

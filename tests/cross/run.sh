@@ -22,12 +22,13 @@
 #   differences are below 1e-6 (a few float ulps); 1e-5 is ten times that and
 #   still catches any real miscompilation or wrong kernel.
 #   projected states: both executed actions certified (Q^(x, u) >= tau in
-#   their own build) and within 1e-2 of each other. The Q-CBF search ends
+#   their own build) and within 2e-2 of each other. The Q-CBF search ends
 #   with feasibility tests at points on the constraint Q^ = tau (that is what
 #   it converges to), so a last-bit difference in Q^ can accept the
 #   neighbouring iterate: most projections agree to 1e-5, a few percent end
-#   one refinement step apart (measured up to 4e-3 at planar sizes) with
-#   iteration counts that differ by one. Both are certified; which boundary
+#   one refinement step apart with iteration counts that differ by one
+#   (10 000 states per robot: 99 % within 5e-4, the largest 3.9e-3 planar and
+#   7.1e-3 go2; 2e-2 leaves room for that tail). Both are certified; which boundary
 #   point a CPU lands on is not a property of the arithmetic.
 # Modes can be compared exactly because filter_check make keeps only states
 # whose mode survives a 1e-6 relative perturbation of the observation.
@@ -37,7 +38,7 @@ set -euo pipefail
 
 ACTION_TOL=${S2C_CROSS_ACTION_TOL:-1e-5}
 VALUE_TOL=${S2C_CROSS_VALUE_TOL:-1e-5}
-PROJECTION_TOL=${S2C_CROSS_PROJECTION_TOL:-1e-2}
+PROJECTION_TOL=${S2C_CROSS_PROJECTION_TOL:-2e-2}
 QEMU=${S2C_QEMU_AARCH64:-qemu-aarch64}
 SYSROOT=/usr/aarch64-linux-gnu
 
