@@ -17,6 +17,7 @@ struct TwinOptions {
   ConfigOptions cfg;
   std::string lcm;
   bool dds = false;
+  bool sport = false;
   std::string iface = "lo";
   int domain = 0;
   double duration = 0;
@@ -36,13 +37,16 @@ void run_twin(const TwinOptions& o) {
   t.human_tracker = c.console.human_tracker;
   t.go2_bridge = c.go2_bridge;
   t.dds = o.dds;
+  t.sport = o.sport;
   t.dds_options = {o.iface, o.domain};
   comm::Bus bus(o.lcm);
   twin::Twin tw(t, bus);
   bus.start_receive_thread();
+  const std::string dds_note =
+      o.dds ? std::string(", robot on DDS (") + (o.sport ? "sport mode, " : "") + o.iface + ")" : "";
   std::printf("s2c twin: %s robot and a %s human on %s%s; trackers '%s', '%s' at %.0f Hz\n",
               t.robot.c_str(), c.twin.human.c_str(), o.lcm.c_str(),
-              o.dds ? (", robot on DDS (" + o.iface + ")").c_str() : "", t.robot_tracker.c_str(),
+              dds_note.c_str(), t.robot_tracker.c_str(),
               t.human_tracker.c_str(), c.twin.tracker_hz);
   std::fflush(stdout);
   StopOnSignal stop;
@@ -68,6 +72,9 @@ void add_twin_command(CLI::App& app) {
                   "LCM URL (udpm://239.255.76.67:7667?ttl=0; development machines: only inside lcm-netns)")
       ->required();
   cmd->add_flag("--dds", o.dds, "go2: serve rt/lowstate and consume rt/lowcmd like the robot (for go2-bridge)");
+  cmd->add_flag("--sport", o.sport,
+                "with --dds: serve the Go2's sport mode (rt/api/sport/request|response, "
+                "rt/sportmodestate) for `go2-bridge --mode sport`; planar body (console.robot=planar)");
   cmd->add_option("--iface", o.iface, "--dds: network interface (lo on development machines)")->capture_default_str();
   cmd->add_option("--domain", o.domain, "--dds: DDS domain id")->capture_default_str();
   cmd->add_option("--duration", o.duration, "simulated seconds to run (0: until Ctrl-C)")->capture_default_str();

@@ -9,6 +9,7 @@
 
 #include "backend/base/config.h"
 #include "backend/base/error.h"
+#include "hardware/go2/sport_config.h"
 
 namespace s2c::go2 {
 
@@ -62,6 +63,7 @@ struct Go2BridgeConfig {
   double cmd_max_future_s = 0.1;    // ... or ahead of the driver's wall clock by more than this
   bool check_lowstate = true;       // drop rt/lowstate frames with a bad head or CRC
   Go2SimPortConfig sim_port;        // the simulated robot (s2c go2-sim-port)
+  Go2SportConfig sport;             // --mode sport: the robot's own locomotion service
 
   void visit(config::Visitor& v) {
     v.value("command_hz", command_hz, 50, 2000, "rt/lowcmd stream rate (Hz)");
@@ -102,6 +104,7 @@ struct Go2BridgeConfig {
     v.value("check_lowstate", check_lowstate,
             "drop (and count) rt/lowstate frames whose head is not FE EF or whose CRC is wrong");
     config::section(v, "sim_port", sim_port, "s2c go2-sim-port: the simulated robot on the DDS side");
+    config::section(v, "sport", sport, "--mode sport: velocity through the robot's sport service");
   }
   // What the visitor cannot check (lengths, gains that must fit the limits);
   // throws InputError naming `where` and the key.

@@ -8,7 +8,7 @@
 #include <string>
 
 #include "backend/base/config.h"
-#include "backend/sim/scripted.h"
+#include "hardware/twin/human.h"
 
 namespace s2c::twin {
 
@@ -22,7 +22,7 @@ struct TwinConfig {
   double tracker_dropout = 0.0;     // probability a tracker sample is lost
   double robot_dropout = 0.0;       // probability a ROBOT_STATE is lost
   std::string human = "scripted";   // scripted | keyboard | replay
-  std::string human_strategy = "rush";
+  std::string human_strategy = "play";  // hardware/twin/human.h
   double human_speed = 2.5;         // speed a scripted human asks for (m/s)
   std::string replay_file;          // human = replay: CSV t, x, y
   double replay_gain = 4.0;         // replay: position feedback (1/s)
@@ -42,8 +42,9 @@ struct TwinConfig {
     v.value("robot_dropout", robot_dropout, 0, 1, "probability that a ROBOT_STATE is lost");
     v.value("human", human, {"scripted", "keyboard", "replay"},
             "what drives the human: a strategy, HUMAN_INPUT from the UI, or a recorded track");
-    v.value("human_strategy", human_strategy, sim::strategy_names(),
-            "scripted human: rush, feint, zigzag, hug (boundary), ram, ...");
+    v.value("human_strategy", human_strategy, human_strategy_names(),
+            "scripted human: play (goal as attacker, mark as defender), mark, goal, rush, feint, "
+            "zigzag, hug (boundary), ram, ...");
     v.value("human_speed", human_speed, 0.1, 15, "speed a scripted human asks for (m/s)");
     v.value("replay_file", replay_file, {}, "human = replay: CSV of t, x, y (s, m, m)");
     v.value("replay_gain", replay_gain, 0, 100, "replay: position feedback gain (1/s)");

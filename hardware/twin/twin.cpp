@@ -14,6 +14,8 @@
 #include "backend/sim/robots/planar/planar.h"
 #include "hardware/go2/dds_robot_port.h"
 #include "hardware/go2/limits.h"
+#include "hardware/go2/sport_dds.h"
+#include "hardware/go2/sport_service.h"
 
 namespace s2c::twin {
 namespace {
@@ -58,7 +60,12 @@ std::vector<std::array<double, 3>> read_track(const std::string& path) {
 Twin::Twin(const TwinSetup& s, comm::Bus& bus) : s_(s), bus_(bus), rng_(uint64_t(s.twin.seed)) {
   if (s_.robot != "go2" && s_.robot != "planar")
     throw_input("config", "console.robot", s_.robot, "the twin simulates go2 or planar");
-  if (s_.dds && s_.robot != "go2")
+  if (s_.sport && !s_.dds) throw_input("--sport", "sport", "true", "--sport needs --dds");
+  if (s_.sport && s_.robot != "planar")
+    throw_input("--sport", "console.robot", s_.robot,
+                "the twin's sport service drives the planar stand-in (the Go2's hull and velocity "
+                "limits) until a learned walker exists: set console.robot=planar");
+  if (s_.dds && !s_.sport && s_.robot != "go2")
     throw_input("--dds", "console.robot", s_.robot, "the DDS interface is the Go2's (robot go2)");
   go2_ = s_.robot == "go2";
   if (s_.twin.human == "replay") {
@@ -66,7 +73,7 @@ Twin::Twin(const TwinSetup& s, comm::Bus& bus) : s_(s), bus_(bus), rng_(uint64_t
       throw_input("config", "twin.replay_file", "", "human = replay needs a CSV track");
     track_ = read_track(s_.twin.replay_file);
   }
-  strategy_ = sim::make_strategy(s_.twin.human_strategy);
+  strategy_ = make_human_strategy(s_.twin.human_strategy);
 
   sim::SimConfig sc = s_.sim;
   sc.player0 = s_.robot;
@@ -91,13 +98,19 @@ Twin::Twin(const TwinSetup& s, comm::Bus& bus) : s_(s), bus_(bus), rng_(uint64_t
     }
   }
 
+  if (s_.sport) {
+    sport_port_ = std::make_unique<go2::SportRobotPort>(s_.dds_options);
+    sport_ = std::make_unique<go2::SportService>(
+        go2::SportServiceParams{s_.go2_bridge.sport.sim_latency_s, s_.go2_bridge.sport.sim_tau_s});
+  }
+
   mj_resetData(m_, d_);
   place(0);
   mode_ = go2_ ? "damping" : "stopped";
 
   // With --dds the robot's commands come over DDS (the bridge turns ROBOT_CMD into rt/lowcmd).
   for (const char* ch : {comm::channel::kRobotCmd, comm::channel::kRoundEvent, comm::channel::kOperatorCmd})
-    if (!(port_ && std::string(ch) == comm::channel::kRobotCmd))
+    if (!((port_ || sport_port_) && std::string(ch) == comm::channel::kRobotCmd))
       subs_.push_back(bus_.subscribe_raw(ch, [this](const comm::RawMessage& m) { handle_raw(m); }));
 }
 
@@ -184,6 +197,21 @@ void Twin::apply_robot(int64_t now) {
       if (auto f = core_->tick(now)) joint_cmd_ = *f;
     }
     tau_ = go2_body_.apply(joint_cmd_, m_, d_);
+  } else if (sport_port_) {
+    // The sport service: calls answered, Move -> the velocity the body follows.
+    const double t = double(steps_) * dt_;
+    std::vector<go2::SportCall> calls = sport_port_->poll();
+    for (const auto& c : calls)
+      if (auto code = sport_->on_call(c, t)) sport_port_->respond(c, *code);
+    const go2::SportVelocity v = sport_->velocity(t);
+    sim::PlanarCommand pc{v.vx, v.vy, v.vyaw};
+    double a[3];
+    sim::planar_action(s_.sim.robots.planar, pc, a);
+    robot_->set_action(a);
+    std::lock_guard<std::mutex> sl(stat_mu_);
+    stats_.commands += int64_t(calls.size());
+    for (auto& c : calls) sport_log_.push_back(std::move(c));
+    sport_v_ = {v.vx, v.vy, v.vyaw};
   } else {
     for (const auto& c : cmds) {
       bool finite = std::isfinite(c.dq[0]) && std::isfinite(c.dq[1]) && std::isfinite(c.dq[2]);
@@ -315,6 +343,8 @@ void Twin::step() {
   human_truth_ = human_meas_.planar;
   if (go2_) {
     mode_ = core_ ? go2::mode_name(core_->mode()) : "dds";
+  } else if (sport_) {
+    mode_ = "sport " + std::to_string(int(sport_->mode_code()));
   } else {
     mode_ = planar_cmd_[0] == 0 && planar_cmd_[1] == 0 && planar_cmd_[2] == 0 ? "stopped" : "velocity";
   }
@@ -352,6 +382,28 @@ void Twin::publish_robot_state(int64_t now, int64_t wall) {
   }
   if (port_) {  // --dds: the robot's own interface, no latency queue (the driver adds its own)
     port_->publish_state(smp);
+    return;
+  }
+  if (sport_port_) {  // --sport: the service's state, odometry = world frame
+    go2::SportModeState st{};
+    const double t = double(steps_) * dt_;
+    st.stamp.sec = int32_t(t);
+    st.stamp.nanosec = uint32_t((t - std::floor(t)) * 1e9);
+    for (int k = 0; k < 4; ++k) st.imu_state.quaternion[k] = smp.quaternion[size_t(k)];
+    for (int k = 0; k < 3; ++k) {
+      st.imu_state.gyroscope[k] = smp.gyroscope[size_t(k)];
+      st.imu_state.accelerometer[k] = smp.accelerometer[size_t(k)];
+      st.imu_state.rpy[k] = smp.rpy[size_t(k)];
+    }
+    st.mode = sport_->mode_code();
+    st.position[0] = float(rm.planar.pos.x);
+    st.position[1] = float(rm.planar.pos.y);
+    st.position[2] = float(rm.planar.height);
+    st.body_height = float(rm.planar.height);
+    st.velocity[0] = float(rm.planar.vel.x);
+    st.velocity[1] = float(rm.planar.vel.y);
+    st.yaw_speed = float(rm.planar.yaw_rate);
+    sport_port_->publish_state(st);
     return;
   }
   s2c_lcm::robot_state_t st{};
@@ -459,6 +511,16 @@ game::PlayerState Twin::robot_truth() const {
 game::PlayerState Twin::human_truth() const {
   std::lock_guard<std::mutex> sl(stat_mu_);
   return human_truth_;
+}
+
+std::vector<go2::SportCall> Twin::sport_calls() const {
+  std::lock_guard<std::mutex> sl(stat_mu_);
+  return sport_log_;
+}
+
+std::array<double, 3> Twin::sport_velocity() const {
+  std::lock_guard<std::mutex> sl(stat_mu_);
+  return sport_v_;
 }
 
 std::string Twin::robot_mode() const {

@@ -10,6 +10,14 @@
 //           --dds (go2): instead serves rt/lowstate and consumes rt/lowcmd
 //           (CRC-checked) through go2::DdsRobotPort, as the real robot does;
 //           `s2c go2-bridge` then carries ROBOT_CMD / ROBOT_STATE.
+//           --dds --sport (planar): serves the Go2's sport mode instead
+//           (go2::SportRobotPort, go2::SportService): answers the calls on
+//           rt/api/sport/request and publishes rt/sportmodestate at robot_hz;
+//           Move drives the planar stand-in (the Go2's hull and velocity
+//           limits) through a first-order lag with a dead time
+//           (go2_bridge.sport.sim_tau_s, sim_latency_s) until a learned
+//           walker replaces it; `s2c go2-bridge --mode sport` carries
+//           ROBOT_CMD / ROBOT_STATE.
 //   trackers publishes TRACKER_POSE for the robot's and the human's tracker
 //           at tracker_hz, with position/heading noise, dropout and latency.
 //   human   a planar body with human limits (sim/robots/human), driven by a
@@ -50,10 +58,13 @@
 #include "hardware/go2/config.h"
 #include "hardware/go2/dds.h"
 #include "hardware/go2/sim_body.h"
+#include "hardware/go2/sport_types.h"
 #include "hardware/twin/config.h"
 
 namespace s2c::go2 {
 class DdsRobotPort;
+class SportRobotPort;
+class SportService;
 }
 
 namespace s2c::twin {
@@ -67,6 +78,7 @@ struct TwinSetup {
   std::string human_tracker = "human";
   go2::Go2BridgeConfig go2_bridge;    // go2 over LCM: the driver logic built in
   bool dds = false;                   // go2: serve the robot's DDS interface instead
+  bool sport = false;                 // with dds: serve sport mode (planar body)
   go2::DdsOptions dds_options;
 };
 
@@ -112,6 +124,10 @@ class Twin {
   game::PlayerState robot_truth() const;
   game::PlayerState human_truth() const;
   std::string robot_mode() const;  // go2 driver mode name, or "velocity" / "stopped"
+  // --sport: every call the sport service received, in order (any thread).
+  std::vector<go2::SportCall> sport_calls() const;
+  // --sport: the velocity the service asks of the body now (body frame).
+  std::array<double, 3> sport_velocity() const;
 
  private:
   struct Outgoing {
@@ -145,6 +161,11 @@ class Twin {
   go2::JointCommand joint_cmd_{};
   go2::Go2SimBody go2_body_;  // when the robot is a go2
   std::array<float, 12> tau_{};
+  // sport (planar body)
+  std::unique_ptr<go2::SportRobotPort> sport_port_;
+  std::unique_ptr<go2::SportService> sport_;
+  std::vector<go2::SportCall> sport_log_;  // guarded by stat_mu_
+  std::array<double, 3> sport_v_{};        // guarded by stat_mu_
   // planar
   std::array<double, 3> planar_cmd_{};
   int64_t planar_cmd_at_ = -1;

@@ -15,6 +15,12 @@ s2c_add_test(test_hardware_cli SOURCES test_go2_cli.cpp LIBS s2c_comm LABELS e2e
 target_compile_definitions(test_hardware_cli PRIVATE S2C_EXE="$<TARGET_FILE:s2c>")
 add_dependencies(test_hardware_cli s2c)
 
+# Sport mode (`go2-bridge --mode sport`, `twin --dds --sport`): the driver's
+# logic and the twin's service anywhere; bridge + twin over real DDS inside
+# the wrapper (label `lcm`).
+s2c_add_test(test_sport SOURCES test_sport_core.cpp test_sport_dds.cpp LIBS s2c_hardware
+             NETNS SportDds NETNS_TEST sport_dds_in_netns)
+
 # Hook for the console's full round over the hardware path (console ->
 # ROBOT_CMD -> go2-bridge -> DDS -> `s2c twin --dds`): add it here as
 # another Go2CliNetns.* case once the twin serves DDS (hardware/go2/
