@@ -28,10 +28,9 @@ PACKAGES=(
   # network namespaces for LCM multicast tests, virtual display for window tests
   iproute2 util-linux xvfb xauth
   # the robot's CPU (tests/cross): aarch64 cross compiler (with libc6-dev-arm64-cross),
-  # qemu-aarch64, and the arm64 libraries backend/base links (Debian multiarch;
-  # libyaml-cpp-dev cannot be co-installed for two architectures: the headers
-  # are the ones above, the arm64 library is libyaml-cpp0.7:arm64)
-  g++-aarch64-linux-gnu qemu-user libssl-dev:arm64 libyaml-cpp0.7:arm64
+  # qemu-aarch64, and the arm64 libcrypto checkpoints need (Debian multiarch;
+  # never libyaml-cpp-dev:arm64: it is not co-installable and removes the amd64 one)
+  g++-aarch64-linux-gnu qemu-user libssl-dev:arm64
 )
 
 missing=()

@@ -22,11 +22,10 @@ endif()
 find_program(S2C_AARCH64_CXX aarch64-linux-gnu-g++)
 find_program(S2C_QEMU_AARCH64 qemu-aarch64)
 find_file(S2C_AARCH64_OPENSSLCONF openssl/opensslconf.h PATHS /usr/include/aarch64-linux-gnu NO_DEFAULT_PATH)
-find_file(S2C_AARCH64_YAML_CPP libyaml-cpp.so.0.7 PATHS /usr/lib/aarch64-linux-gnu NO_DEFAULT_PATH)
-foreach(need S2C_AARCH64_CXX S2C_QEMU_AARCH64 S2C_AARCH64_OPENSSLCONF S2C_AARCH64_YAML_CPP)
+foreach(need S2C_AARCH64_CXX S2C_QEMU_AARCH64 S2C_AARCH64_OPENSSLCONF)
   if(NOT ${need})
     message(FATAL_ERROR "tests/cross: ${need} not found: run scripts/install-deps.sh (g++-aarch64-linux-gnu, "
-                        "qemu-user, libssl-dev:arm64, libyaml-cpp0.7:arm64) or configure with -DS2C_CROSS_TEST=OFF")
+                        "qemu-user, libssl-dev:arm64) or configure with -DS2C_CROSS_TEST=OFF")
   endif()
 endforeach()
 

@@ -1,7 +1,7 @@
 # CMake toolchain for the robot's CPU: 64-bit Arm Linux (the Go2's and the
 # Jetson's), with Debian's cross compiler (g++-aarch64-linux-gnu) and the
-# arm64 libraries of Debian multiarch (libssl-dev:arm64, libyaml-cpp-dev:arm64
-# in /usr/lib/aarch64-linux-gnu; scripts/install-deps.sh installs them).
+# arm64 libraries of Debian multiarch (libssl-dev:arm64 in
+# /usr/lib/aarch64-linux-gnu; scripts/install-deps.sh installs it).
 #   cmake -S tests/cross/aarch64 -B build-cross-aarch64 \
 #         -DCMAKE_TOOLCHAIN_FILE=tests/cross/aarch64-linux-gnu.cmake
 # Code is generic ARMv8-A tuned for the Cortex-A57 (Jetson Nano, TX2); it

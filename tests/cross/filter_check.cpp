@@ -6,12 +6,14 @@
 //   filter_check make DIR --robot go2|planar [--states N] [--seed S] [--set KEY=VALUE]...
 //       Random-weight networks at the robot's sizes, saved as the deployed
 //       files: DIR/filter/ (SafetyNetworks::save), DIR/policy.ckpt (a
-//       TaskPolicy under "seat0"), DIR/filter_params.yaml (FilterParams:
-//       the defaults, with --set overrides such as search=ascent), and
+//       TaskPolicy under "seat0"), DIR/filter_params.txt (the --set
+//       overrides of the default FilterParams, KEY=VALUE lines, e.g.
+//       kind=shield; parsed here through FilterParams::visit, so the
+//       checker needs no yaml-cpp on the robot), and
 //       DIR/states.txt: N recorded states that exercise all three filter
 //       modes (about a third each).
 //   filter_check run DIR OUT
-//       Loads DIR/filter (filter::load_filter with DIR/filter_params.yaml)
+//       Loads DIR/filter (filter::load_filter with DIR/filter_params.txt)
 //       and DIR/policy.ckpt (TaskPolicy::load), and writes for every state
 //       of DIR/states.txt the policy's action, the filter's mode,
 //       iterations, Q^(x, u_task), V(x), the threshold tau, Q^(x, u_executed)
@@ -174,9 +176,90 @@ Decided decide(const filter::SafetyFilter& f, const float* obs, const float* pro
   return r;
 }
 
+// Applies KEY=VALUE to the scalar keys of FilterParams through its visit()
+// (config::Visitor is an interface of backend/base/config.h; its YAML
+// implementation lives in config.cpp, which this checker does not link).
+class SetVisitor final : public config::Visitor {
+ public:
+  SetVisitor(std::string key, std::string value, std::string where)
+      : key_(std::move(key)), text_(std::move(value)), where_(std::move(where)) {}
+  bool found() const { return found_; }
+  void value(const char* k, double& v, double lo, double hi, const char*) override {
+    if (!match(k)) return;
+    char* end = nullptr;
+    const double x = std::strtod(text_.c_str(), &end);
+    if (text_.empty() || *end != '\0' || !(x >= lo && x <= hi)) bad("a number in " + fmt(float(lo)) + ".." + fmt(float(hi)));
+    v = x;
+  }
+  void value(const char* k, int& v, int lo, int hi, const char*) override {
+    int64_t x = v;
+    value_i64(k, x, lo, hi);
+    v = int(x);
+  }
+  void value(const char* k, int64_t& v, int64_t lo, int64_t hi, const char*) override { value_i64(k, v, lo, hi); }
+  void value(const char* k, bool& v, const char*) override {
+    if (!match(k)) return;
+    if (text_ != "true" && text_ != "false") bad("true or false");
+    v = text_ == "true";
+  }
+  void value(const char* k, std::string& v, const std::vector<std::string>& choices, const char*) override {
+    if (!match(k)) return;
+    if (!choices.empty() && std::find(choices.begin(), choices.end(), text_) == choices.end()) {
+      std::string list;
+      for (const auto& c : choices) list += (list.empty() ? "" : " | ") + c;
+      bad("one of " + list);
+    }
+    v = text_;
+  }
+  void value(const char* k, std::vector<int>&, int, int, const char*) override { list(k); }
+  void value(const char* k, std::vector<double>&, double, double, const char*) override { list(k); }
+  void value(const char* k, std::vector<std::string>&, const std::vector<std::string>&, const char*) override {
+    list(k);
+  }
+  void begin(const char*, const char*) override { ++depth_; }
+  void end() override { --depth_; }
+
+ private:
+  bool match(const char* k) {
+    if (depth_ != 0 || key_ != k) return false;
+    found_ = true;
+    return true;
+  }
+  void value_i64(const char* k, int64_t& v, int64_t lo, int64_t hi) {
+    if (!match(k)) return;
+    char* end = nullptr;
+    const long long x = std::strtoll(text_.c_str(), &end, 10);
+    if (text_.empty() || *end != '\0' || x < lo || x > hi)
+      bad("an integer in " + std::to_string(lo) + ".." + std::to_string(hi));
+    v = x;
+  }
+  void list(const char* k) {
+    if (match(k)) bad("a scalar (list keys cannot be set here)");
+  }
+  [[noreturn]] void bad(const std::string& expected) { throw_input(where_, key_, text_, "expected " + expected); }
+  std::string key_, text_, where_;
+  int depth_ = 0;
+  bool found_ = false;
+};
+
+void apply_sets(const std::vector<std::string>& sets, filter::FilterParams& p, const std::string& where) {
+  for (const std::string& a : sets) {
+    const size_t eq = a.find('=');
+    if (eq == std::string::npos || eq == 0) throw_input(where, "--set", a, "expected KEY=VALUE");
+    SetVisitor v(a.substr(0, eq), a.substr(eq + 1), where);
+    p.visit(v);
+    if (!v.found()) throw_input(where, "--set", a, "no such filter parameter");
+  }
+}
+
 filter::FilterParams load_params(const std::string& dir) {
+  const std::string path = dir + "/filter_params.txt";
+  std::istringstream in(read_file(path));
+  std::vector<std::string> sets;
+  for (std::string line; std::getline(in, line);)
+    if (!line.empty() && line[0] != '#') sets.push_back(line);
   filter::FilterParams p;
-  config::load_file(dir + "/filter_params.yaml", p);
+  apply_sets(sets, p, path);
   return p;
 }
 
@@ -184,7 +267,7 @@ int cmd_make(const std::string& dir, const std::string& robot, long count, uint6
              const std::vector<std::string>& overrides) {
   const Sizes s = sizes_for(robot);
   filter::FilterParams params;
-  config::apply_overrides(overrides, params);
+  apply_sets(overrides, params, "filter_check make");
   Rng rng(seed);
   using nn::Activation;
   auto nets = std::make_shared<filter::SafetyNetworks>();
@@ -272,7 +355,9 @@ int cmd_make(const std::string& dir, const std::string& robot, long count, uint6
     text += line;
   }
   nets->save(dir + "/filter");
-  write_file_atomic(dir + "/filter_params.yaml", config::to_yaml(params, "filter_check: FilterParams of this case"));
+  std::string sets = "# filter_check: FilterParams overrides of this case (KEY=VALUE)\n";
+  for (const std::string& a : overrides) sets += a + "\n";
+  write_file_atomic(dir + "/filter_params.txt", sets);
   nn::Checkpoint ck;
   pol.save(ck, "seat0");
   ck.save(dir + "/policy.ckpt");

@@ -1,7 +1,13 @@
 # The aarch64 build of tests/cross/filter_check.cpp: the deployed decision
-# path (backend/base, backend/nn, backend/filter, backend/policy) compiled for
-# the robot's CPU with tests/cross/aarch64-linux-gnu.cmake. The libraries'
-# own CMakeLists are used, so every source they list is in this build too.
+# path (backend/nn, backend/filter, backend/policy and the part of
+# backend/base they use) compiled for the robot's CPU with
+# tests/cross/aarch64-linux-gnu.cmake. nn, filter and policy come with their
+# own CMakeLists, so every source they list is in this build too. Of
+# backend/base only the files they include are built (s2c_base below):
+# the rest of it (configs) needs yaml-cpp, which Debian 12 cannot install for
+# two architectures at once (libyaml-cpp-dev is not Multi-Arch: same). A new
+# dependency of nn/filter/policy on another base file shows up here as an
+# undefined reference: add the file to kBaseSources.
 # tests/cross/CMakeLists.txt builds this as an ExternalProject of the main
 # build; standalone:
 #   cmake -S tests/cross/aarch64 -B build-cross-aarch64 \
@@ -28,20 +34,19 @@ add_compile_options(-Wall -Wextra -Wnon-virtual-dtor -Wshadow=local -Wno-restric
 
 find_package(Threads REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
-# yaml-cpp: Debian 12's libyaml-cpp-dev cannot be installed for two
-# architectures at once, so the (architecture-independent) headers are the
-# build machine's and the library is libyaml-cpp0.7:arm64's.
-find_library(S2C_YAML_CPP_AARCH64 NAMES yaml-cpp libyaml-cpp.so.0.7 REQUIRED)
-# (/usr/include is on the cross compiler's own search path, after its libc.)
-find_file(S2C_YAML_CPP_HEADER yaml-cpp/yaml.h PATHS /usr/include NO_DEFAULT_PATH REQUIRED)
-add_library(yaml-cpp SHARED IMPORTED)
-set_target_properties(yaml-cpp PROPERTIES IMPORTED_LOCATION ${S2C_YAML_CPP_AARCH64})
 find_package(OpenSSL REQUIRED)
 
 include_directories(${S2C_ROOT})
 add_compile_definitions(S2C_SOURCE_DIR="${S2C_ROOT}" S2C_INSTALL_DATADIR="/usr/share/s2c" S2C_VERSION="cross")
 
-foreach(lib base nn filter policy)
+# backend/base: errors and RNG are headers; files (checkpoints), SHA-256
+# (checkpoint checksums, OpenSSL) and the thread pool (nn/parallel.cpp).
+set(kBaseSources fileio.cpp hash.cpp thread_pool.cpp)
+list(TRANSFORM kBaseSources PREPEND ${S2C_ROOT}/backend/base/)
+add_library(s2c_base STATIC ${kBaseSources})
+target_link_libraries(s2c_base PUBLIC Threads::Threads OpenSSL::Crypto)
+
+foreach(lib nn filter policy)
   add_subdirectory(${S2C_ROOT}/backend/${lib} backend/${lib})
 endforeach()
 
