@@ -1,9 +1,12 @@
-# Packaging: the installed library with examples/embed_filter.
-# Label `package`.
+# Packaging: the installed library with examples/embed_filter, and the
+# shipped console configuration. Label `package`.
 add_executable(make_test_filter make_test_filter.cpp)
 target_link_libraries(make_test_filter PRIVATE s2c_filter)
 
 add_test(NAME package_install_embed_filter
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test-install.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
                  $<TARGET_FILE:make_test_filter> ${CMAKE_CXX_COMPILER})
-set_tests_properties(package_install_embed_filter PROPERTIES LABELS package TIMEOUT 300)
+add_test(NAME package_console_config
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test-console-config.sh ${S2C_EXE} ${PROJECT_SOURCE_DIR})
+set_tests_properties(package_install_embed_filter package_console_config
+                     PROPERTIES LABELS package TIMEOUT 300)
