@@ -21,6 +21,9 @@ set(S2C_FUZZ_GO2_SOURCES
   ${PROJECT_SOURCE_DIR}/hardware/go2/frames.cpp ${PROJECT_SOURCE_DIR}/hardware/go2/limits.cpp
   ${PROJECT_SOURCE_DIR}/hardware/go2/bridge_core.cpp)
 set(S2C_FUZZ_LIBS_go2 s2c_unitree_idl s2c_sim s2c_comm s2c_base)
+# The config schema names the twin's human strategies (hardware/twin/human.cpp,
+# without the rest of s2c_hardware).
+set(S2C_FUZZ_CONFIG_SOURCES ${PROJECT_SOURCE_DIR}/hardware/twin/human.cpp)
 
 foreach(t ${S2C_FUZZ_TARGETS})
   set(exe fuzz_${t})
@@ -28,6 +31,9 @@ foreach(t ${S2C_FUZZ_TARGETS})
   target_link_libraries(${exe} PRIVATE ${S2C_FUZZ_LIBS_${t}})
   if(t STREQUAL "go2")
     target_sources(${exe} PRIVATE ${S2C_FUZZ_GO2_SOURCES})
+  endif()
+  if(t STREQUAL "config")
+    target_sources(${exe} PRIVATE ${S2C_FUZZ_CONFIG_SOURCES})
   endif()
   if(S2C_FUZZ)
     target_link_options(${exe} PRIVATE -fsanitize=fuzzer)
@@ -46,6 +52,7 @@ endif()
 
 # The seed generator (normal build only): fuzz_make_seeds tests/fuzz/corpus
 if(NOT S2C_FUZZ)
-  add_executable(fuzz_make_seeds make_seeds.cpp fuzz_util.cpp ${S2C_FUZZ_GO2_SOURCES})
+  add_executable(fuzz_make_seeds make_seeds.cpp fuzz_util.cpp ${S2C_FUZZ_GO2_SOURCES}
+                                 ${S2C_FUZZ_CONFIG_SOURCES})
   target_link_libraries(fuzz_make_seeds PRIVATE s2c_filter s2c_policy s2c_trial ${S2C_FUZZ_LIBS_go2})
 endif()
