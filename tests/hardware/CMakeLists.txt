@@ -21,6 +21,12 @@ add_dependencies(test_hardware_cli s2c)
 s2c_add_test(test_sport SOURCES test_sport_core.cpp test_sport_dds.cpp LIBS s2c_hardware
              NETNS SportDds NETNS_TEST sport_dds_in_netns)
 
+# The twin's default human plays: default twin rounds (asymmetric, headless,
+# memq://) last and never end by the human's fault (s2c as a process).
+s2c_add_test(test_twin_human SOURCES test_twin_human.cpp LABELS e2e)
+target_compile_definitions(test_twin_human PRIVATE S2C_EXE="$<TARGET_FILE:s2c>")
+add_dependencies(test_twin_human s2c)
+
 # Hook for the console's full round over the hardware path (console ->
 # ROBOT_CMD -> go2-bridge -> DDS -> `s2c twin --dds`): add it here as
 # another Go2CliNetns.* case once the twin serves DDS (hardware/go2/
