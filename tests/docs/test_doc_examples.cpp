@@ -14,6 +14,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <ostream>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -28,6 +29,9 @@ struct Example {
   int ordinal = 0;   // 1, 2, ... within the file
   std::string code;
 };
+
+// How gtest names a block in its listing: "docs/CONSOLE.md:305".
+void PrintTo(const Example& e, std::ostream* os) { *os << e.file << ":" << e.line; }
 
 // The tag: the fence's info string is "sh runnable" (or "bash runnable").
 bool runnable_fence(const std::string& line) {
