@@ -102,10 +102,15 @@ Verdict adjudicate(const Rules& r, const StepMargins& m, const std::array<bool, 
 }
 
 StepMargins Referee::margins(const PlayerState& p0, const PlayerState& p1) const {
+  return margins(p0, p1, ema_);
+}
+
+StepMargins Referee::margins(const PlayerState& p0, const PlayerState& p1,
+                             const std::array<double, 2>& ema_before) const {
   StepMargins m;
   m.solo = {solo_margins(rules_, p0), solo_margins(rules_, p1)};
   m.hull_distance = hull_signed_distance(p0.placed(), p1.placed());
-  m.contact_initiator = m.hull_distance < 0 ? contact_initiator(ema_) : -1;
+  m.contact_initiator = m.hull_distance < 0 ? contact_initiator(ema_before) : -1;
   for (int i = 0; i < 2; ++i) {
     m.coupled[i] = coupled_margin(m.hull_distance, i, m.contact_initiator);
     m.total[i] = std::min(m.solo[i].solo(), m.coupled[i]);
@@ -114,14 +119,20 @@ StepMargins Referee::margins(const PlayerState& p0, const PlayerState& p1) const
   return m;
 }
 
+std::array<double, 2> Referee::ema_after(const PlayerState& p0, const PlayerState& p1) const {
+  const std::array<double, 2> closing = {closing_speed(p0, p1), closing_speed(p1, p0)};
+  return {beta_ * ema_[0] + (1.0 - beta_) * closing[0], beta_ * ema_[1] + (1.0 - beta_) * closing[1]};
+}
+
 StepReport Referee::step(const PlayerState& p0, const PlayerState& p1) {
   StepReport rep;
-  rep.margins = margins(p0, p1);  // contact fault reads the EMAs of the step before
+  rep.ema_before = ema_;
+  rep.margins = margins(p0, p1, rep.ema_before);  // contact fault reads the EMAs of the step before
   ++steps_;
   std::array<bool, 2> crossed = {rules_.crossed_goal(0, p0.pos), rules_.crossed_goal(1, p1.pos)};
   rep.verdict = adjudicate(rules_, rep.margins, crossed, steps_ >= rules_.episode_steps());
   rep.closing = {closing_speed(p0, p1), closing_speed(p1, p0)};
-  for (int i = 0; i < 2; ++i) ema_[i] = beta_ * ema_[i] + (1.0 - beta_) * rep.closing[i];
+  ema_ = ema_after(p0, p1);
   rep.ema = ema_;
   return rep;
 }

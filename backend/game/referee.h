@@ -81,7 +81,10 @@ Verdict adjudicate(const Rules& r, const StepMargins& m, const std::array<bool, 
 
 struct StepReport {
   StepMargins margins;
-  std::array<double, 2> ema{};            // closing-speed EMAs after this step
+  // Closing-speed EMAs the fault of this step was decided with (those of the
+  // step before: the referee's timing; the stage-1 margin reads these too).
+  std::array<double, 2> ema_before{};
+  std::array<double, 2> ema{};            // closing-speed EMAs after this step (decide the next one)
   std::array<double, 2> closing{};        // raw closing speeds this step
   Verdict verdict;
   std::array<double, 2> reward() const { return {verdict.reward0, -verdict.reward0}; }
@@ -99,7 +102,15 @@ class Referee {
   StepReport step(const PlayerState& p0, const PlayerState& p1);
   // Margins of a state without advancing the referee (observations, telemetry).
   StepMargins margins(const PlayerState& p0, const PlayerState& p1) const;
+  // The same with given fault EMAs (a report's ema_before: restored games).
+  StepMargins margins(const PlayerState& p0, const PlayerState& p1,
+                      const std::array<double, 2>& ema_before) const;
+  // The EMAs a step on this state would leave (the values that decide the
+  // fault of the step after it), without advancing the referee: step() uses
+  // it, and so do observations built before the referee steps (the console).
+  std::array<double, 2> ema_after(const PlayerState& p0, const PlayerState& p1) const;
   int steps() const { return steps_; }
+  // The current EMAs: they decide the fault of the next step.
   const std::array<double, 2>& ema() const { return ema_; }
   void set_ema(const std::array<double, 2>& e) { ema_ = e; }
   // Starts the clock at `steps` (staggered episode starts in training).

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <array>
+
 #include "backend/base/error.h"
 #include "backend/base/rng.h"
 #include "backend/game/features.h"
@@ -105,6 +107,31 @@ TEST(Referee, ContactFaultReadsThePriorStepEma) {
   EXPECT_LT(rep.margins.coupled[1], 0);
   EXPECT_DOUBLE_EQ(rep.margins.coupled[0], 0.0);
   EXPECT_FALSE(rep.margins.violated[0]);
+}
+
+TEST(Referee, ReportKeepsTheFaultEmasAndEmaAfterIsWhatAStepLeaves) {
+  Rules r = sym();
+  Referee ref(r);
+  const PlayerState a0 = at(0, 0, 0, 0, 0), b0 = at(1.0, 0, M_PI, -2.0, 0);
+  const auto predicted = ref.ema_after(a0, b0);
+  EXPECT_EQ(ref.ema(), (std::array<double, 2>{0, 0})) << "ema_after must not advance the referee";
+  auto rep = ref.step(a0, b0);
+  EXPECT_EQ(rep.ema_before, (std::array<double, 2>{0, 0}));
+  EXPECT_EQ(rep.ema, predicted);
+  EXPECT_EQ(ref.ema(), predicted);
+  // The next step's fault EMAs are the EMAs this one left; its contact verdict
+  // is contact_initiator of them, and margins() with them reproduces it.
+  const PlayerState a1 = at(0, 0, 0, 3.0, 0), b1 = at(0.5, 0, M_PI, 0, 0);
+  const auto left = ref.ema();
+  rep = ref.step(a1, b1);
+  EXPECT_EQ(rep.ema_before, left);
+  EXPECT_EQ(rep.margins.contact_initiator, contact_initiator(rep.ema_before));
+  const StepMargins again = ref.margins(a1, b1, rep.ema_before);
+  EXPECT_EQ(again.contact_initiator, rep.margins.contact_initiator);
+  EXPECT_EQ(again.coupled, rep.margins.coupled);
+  // With the EMAs after the step the same contact would be player 0's.
+  EXPECT_EQ(ref.margins(a1, b1).contact_initiator, 0);
+  EXPECT_EQ(rep.margins.contact_initiator, 1);
 }
 
 TEST(Referee, ContactTieGoesAgainstPlayerZero) {
