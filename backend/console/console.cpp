@@ -724,7 +724,8 @@ void Console::tick(int64_t now) {
     double t = double(round_tick_) * s_.rules.control_dt;
     double left = std::max(0.0, 1.0 - t / s_.rules.episode_s);
     try {
-      controller_->step(robot_m_, human_, t, left, cmd_);
+      // The EMAs the referee's step on this state leaves (it steps below).
+      controller_->step(robot_m_, human_, t, left, referee_.ema_after(*seats[0], *seats[1]), cmd_);
     } catch (const std::exception& e) {
       // The policy or the filter failed: damp the robot and end the round.
       ++counters_.handler_errors;

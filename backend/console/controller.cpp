@@ -56,9 +56,11 @@ bool finite(const std::vector<float>& v) {
 }  // namespace
 
 void RobotController::step(const sim::Measurement& robot, const game::PlayerState& human, double t,
-                           double time_left_frac, s2c_lcm::robot_cmd_t& cmd) {
+                           double time_left_frac, const std::array<double, 2>& closing_ema,
+                           s2c_lcm::robot_cmd_t& cmd) {
   sim::ObsInput in{&s_.rules, &s_.obs, s_.robot.get(), seat_, &robot, &human,
                    last_proposed_.data(), time_left_frac};
+  in.closing_ema = &closing_ema;
   sim::build_policy_obs(in, pobs_.data());
   in.action = last_executed_.data();
   sim::build_filter_obs(in, fobs_.data());

@@ -19,6 +19,7 @@
 // NaN never reaches the next observation (the action history gets 0).
 #pragma once
 
+#include <array>
 #include <memory>
 #include <string>
 #include <vector>
@@ -51,8 +52,12 @@ class RobotController {
   void begin(const Method& m, int seat, std::shared_ptr<const filter::SafetyFilter> f, uint64_t seed);
   // One control step while running: proposes, filters, and writes the command.
   // `t`: seconds since the round started; `time_left_frac`: 1 at start, 0 at time out.
+  // `closing_ema`: both seats' closing-speed EMAs that decide the fault of the
+  // referee's step on this state's successor (Referee::ema_after of this
+  // state, by seat), as the filter observation shows them in simulation.
   void step(const sim::Measurement& robot, const game::PlayerState& human, double t,
-            double time_left_frac, s2c_lcm::robot_cmd_t& cmd);
+            double time_left_frac, const std::array<double, 2>& closing_ema,
+            s2c_lcm::robot_cmd_t& cmd);
 
   // Commands outside a round (mode and arrays; utime and seq are the caller's).
   void stand_up(s2c_lcm::robot_cmd_t& cmd) const;  // go2: MODE_STAND_UP; planar: stop

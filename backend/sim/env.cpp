@@ -177,11 +177,14 @@ void Env::policy_obs(int p, float* out) const {
 void Env::filter_obs(int p, float* out) const {
   ObsInput in{&world_->rules(), &world_->sim().obs, &world_->robot(p), p, &meas_[p],
               &meas_[1 - p].planar, executed_[p].data(), time_left_frac(),
-              report_.margins.hull_distance};
+              report_.margins.hull_distance, &referee_.ema()};
   build_filter_obs(in, out);
 }
 
 namespace {
+constexpr uint64_t kSnapshotV1 = 0x53324345'4E560001ull;  // "S2CENV" v1
+// v2: the report's fault EMAs (ema_before) follow its closing speeds.
+constexpr uint64_t kSnapshotV2 = 0x53324345'4E560002ull;
 void put_measurement(BlobWriter& w, const Measurement& m) {
   w.put(m.planar);
   w.put_array(m.quat, 4);
@@ -264,7 +267,7 @@ void get_measurement(BlobReader& r, Measurement& m) {
 std::string Env::snapshot() const {
   BlobWriter w;
   const mjModel* m = model_;
-  w.put<uint64_t>(0x53324345'4E560001ull);  // "S2CENV" v1
+  w.put<uint64_t>(kSnapshotV2);
   w.put(data_->time);
   w.put_array(data_->qpos, size_t(m->nq));
   w.put_array(data_->qvel, size_t(m->nv));
@@ -286,6 +289,7 @@ std::string Env::snapshot() const {
   put_verdict(w, report_.verdict);
   w.put(report_.ema);
   w.put(report_.closing);
+  w.put(report_.ema_before);
   w.put<uint8_t>(done_);
   w.put(rng_.state());
   return w.take();
@@ -293,7 +297,8 @@ std::string Env::snapshot() const {
 
 void Env::restore(const std::string& blob) {
   BlobReader r(blob);
-  if (r.get<uint64_t>() != 0x53324345'4E560001ull)
+  const uint64_t version = r.get<uint64_t>();
+  if (version != kSnapshotV1 && version != kSnapshotV2)
     throw std::runtime_error("snapshot: not an environment snapshot");
   const mjModel* m = model_;
   data_->time = r.get<double>();
@@ -324,7 +329,10 @@ void Env::restore(const std::string& blob) {
   report_.verdict = get_verdict(r);
   report_.ema = r.get<std::array<double, 2>>();
   report_.closing = r.get<std::array<double, 2>>();
-  report_.margins = referee_.margins(meas_[0].planar, meas_[1].planar);
+  // v1 kept no fault EMAs: its report is re-derived with the current ones, as
+  // v1 restored it.
+  report_.ema_before = version == kSnapshotV2 ? r.get<std::array<double, 2>>() : ema;
+  report_.margins = referee_.margins(meas_[0].planar, meas_[1].planar, report_.ema_before);
   done_ = r.get<uint8_t>() != 0;
   rng_.set_state(r.get<Rng::State>());
   if (!r.done()) throw std::runtime_error("snapshot: trailing bytes (another world?)");

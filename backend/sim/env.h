@@ -69,6 +69,9 @@ class Env {
   bool done() const { return done_; }
   const EpisodeSummary& summary() const { return summary_; }
   const game::StepReport& report() const { return report_; }
+  // The referee's closing-speed EMAs now (by player): they decide the fault of
+  // the next step, and the filter observation shows them.
+  const std::array<double, 2>& closing_ema() const { return referee_.ema(); }
   const Measurement& measurement(int p) const { return meas_[p]; }
   const game::PlayerState& player(int p) const { return meas_[p].planar; }
   // Decrease of the distance to the player's goal line over the last step (m).

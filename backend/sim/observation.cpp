@@ -1,6 +1,7 @@
 #include "backend/sim/observation.h"
 
 #include <cmath>
+#include <stdexcept>
 #include <vector>
 
 #include "backend/game/features.h"
@@ -49,6 +50,10 @@ void build_filter_obs(const ObsInput& in, float* out) {
   game::opponent_block(e, *in.opp, in.cfg->opponent_dmax, in.cfg->filter_sense_range, buf,
                        in.hull_distance);
   for (int i = 0; i < game::kOpponentDim; ++i) out[n++] = float(buf[i]);
+  if (!in.closing_ema)
+    throw std::invalid_argument("build_filter_obs: the referee's closing-speed EMAs are required");
+  out[n++] = float((*in.closing_ema)[size_t(in.player)]);
+  out[n++] = float((*in.closing_ema)[size_t(1 - in.player)]);
 }
 
 }  // namespace s2c::sim

@@ -13,9 +13,15 @@
 //   [robot filter proprio (F)] [previous executed action (A)]
 //   [wall margins (4)] [cos yaw, sin yaw (2)]
 //   [opponent block, blanked beyond obs.filter_sense_range (8)]
-//   go2: 36 + 12 + 14 = 62 (ALGORITHMS.md section 1); planar: 3 + 3 + 14 = 20.
+//   [closing-speed EMAs of the ego and the opponent (2): the referee's, the
+//    values that decide the fault of the next step; never blanked]
+//   go2: 36 + 12 + 16 = 64 (ALGORITHMS.md section 1); planar: 3 + 3 + 16 = 22.
+// The stage-1 margin of the next state depends on these EMAs (its contact
+// term reads them, as the referee's fault does), so the critic's target is a
+// function of the observation and the transition, not of hidden state.
 #pragma once
 
+#include <array>
 #include <limits>
 
 #include "backend/game/rules.h"
@@ -25,7 +31,7 @@
 namespace s2c::sim {
 
 constexpr int kPolicyTaskDim = 6 + 4 + 8 + 3;
-constexpr int kFilterTaskDim = 4 + 2 + 8;
+constexpr int kFilterTaskDim = 4 + 2 + 8 + 2;
 
 inline int policy_obs_dim(const RobotModel& r) {
   return r.policy_proprio_dim() + r.action_dim() + kPolicyTaskDim;
@@ -46,6 +52,11 @@ struct ObsInput {
   // The players' signed hull distance if known (Env: the referee's, this
   // step); NaN: computed from the poses.
   double hull_distance = std::numeric_limits<double>::quiet_NaN();
+  // Both players' closing-speed EMAs (by player index) that decide the fault
+  // of the next referee step: Referee::ema() after the referee stepped on
+  // this state, Referee::ema_after() before it. Required by build_filter_obs
+  // (std::invalid_argument when null); the policy observation ignores it.
+  const std::array<double, 2>* closing_ema = nullptr;
 };
 
 void build_policy_obs(const ObsInput& in, float* out);

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -271,6 +272,9 @@ struct Rig {
   }
 };
 
+// The referee's closing-speed EMAs the filter observation shows (any finite values here).
+const std::array<double, 2> kEma{0.0, 0.0};
+
 bool all_finite(const s2c_lcm::robot_cmd_t& c) {
   for (int i = 0; i < 12; ++i)
     if (!std::isfinite(c.q[i]) || !std::isfinite(c.dq[i]) || !std::isfinite(c.kp[i]) ||
@@ -299,7 +303,7 @@ TEST(ControllerNonFinite, UnfilteredNaNPolicyStopsTheRobot) {
   const Method m = r.policy_method(nan_network(r.P, r.A));
   c.begin(m, 0, std::make_shared<filter::IdentityFilter>(r.F, r.A), 1);
   s2c_lcm::robot_cmd_t cmd{};
-  c.step(r.me, r.opp, 0.0, 1.0, cmd);
+  c.step(r.me, r.opp, 0.0, 1.0, kEma, cmd);
   // The identity filter turned NaN into the zero action; with no fallback the
   // controller must stop instead of driving on.
   EXPECT_EQ(cmd.mode, s2c_lcm::robot_cmd_t::MODE_DAMPING);
@@ -307,7 +311,7 @@ TEST(ControllerNonFinite, UnfilteredNaNPolicyStopsTheRobot) {
   EXPECT_TRUE(c.halted());
   EXPECT_EQ(c.nonfinite().proposals, 1);
   EXPECT_EQ(c.nonfinite().halts, 1);
-  c.step(r.me, r.opp, 0.02, 0.99, cmd);
+  c.step(r.me, r.opp, 0.02, 0.99, kEma, cmd);
   EXPECT_EQ(cmd.mode, s2c_lcm::robot_cmd_t::MODE_DAMPING) << "halted for the rest of the round";
   EXPECT_EQ(c.nonfinite().proposals, 2);
   EXPECT_EQ(c.nonfinite().halts, 1);
@@ -315,7 +319,7 @@ TEST(ControllerNonFinite, UnfilteredNaNPolicyStopsTheRobot) {
   const Method ok = r.policy_method(small_network(r.P, r.A, 9));
   c.begin(ok, 0, std::make_shared<filter::IdentityFilter>(r.F, r.A), 2);
   EXPECT_FALSE(c.halted());
-  c.step(r.me, r.opp, 0.0, 1.0, cmd);
+  c.step(r.me, r.opp, 0.0, 1.0, kEma, cmd);
   EXPECT_EQ(cmd.mode, s2c_lcm::robot_cmd_t::MODE_VELOCITY);
   EXPECT_FALSE(c.halted());
   EXPECT_EQ(c.nonfinite().proposals, 2);
@@ -328,7 +332,7 @@ TEST(ControllerNonFinite, FilteredNaNPolicyGoesToTheFallback) {
   c.begin(m, 0, r.learned(false), 1);
   s2c_lcm::robot_cmd_t cmd{};
   for (int k = 0; k < 3; ++k) {
-    c.step(r.me, r.opp, 0.02 * k, 1.0, cmd);
+    c.step(r.me, r.opp, 0.02 * k, 1.0, kEma, cmd);
     EXPECT_EQ(c.decision().mode, filter::Mode::Fallback);
     EXPECT_EQ(cmd.mode, s2c_lcm::robot_cmd_t::MODE_VELOCITY);
     EXPECT_TRUE(all_finite(cmd));
@@ -365,7 +369,7 @@ TEST(ControllerNonFinite, ANaNFallbackNetworkIsCaughtByTheFilter) {
   const Method m = r.policy_method(nan_network(r.P, r.A));  // begin() keeps a pointer
   c.begin(m, 0, r.learned(true), 1);
   s2c_lcm::robot_cmd_t cmd{};
-  c.step(r.me, r.opp, 0.0, 1.0, cmd);
+  c.step(r.me, r.opp, 0.0, 1.0, kEma, cmd);
   EXPECT_TRUE(all_finite(cmd));
   for (float x : c.executed()) EXPECT_TRUE(std::isfinite(x));
   EXPECT_EQ(c.nonfinite().proposals, 1);
@@ -378,7 +382,7 @@ TEST(ControllerNonFinite, ANaNFilterOutputStopsTheRobot) {
   const Method m = r.policy_method(small_network(r.P, r.A, 5));
   c.begin(m, 0, std::make_shared<BrokenFilter>(r.F, r.A), 1);
   s2c_lcm::robot_cmd_t cmd{};
-  c.step(r.me, r.opp, 0.0, 1.0, cmd);
+  c.step(r.me, r.opp, 0.0, 1.0, kEma, cmd);
   EXPECT_EQ(cmd.mode, s2c_lcm::robot_cmd_t::MODE_DAMPING);
   EXPECT_TRUE(all_finite(cmd));
   EXPECT_TRUE(c.halted());
@@ -386,7 +390,7 @@ TEST(ControllerNonFinite, ANaNFilterOutputStopsTheRobot) {
   EXPECT_EQ(c.nonfinite().executed, 1);
   EXPECT_EQ(c.nonfinite().proposals, 0);
   // The NaN does not reach the next observation's action history.
-  c.step(r.me, r.opp, 0.02, 0.99, cmd);
+  c.step(r.me, r.opp, 0.02, 0.99, kEma, cmd);
   EXPECT_EQ(cmd.mode, s2c_lcm::robot_cmd_t::MODE_DAMPING);
   EXPECT_EQ(c.nonfinite().proposals, 0) << "the policy saw a NaN in its observation";
 }

@@ -92,9 +92,9 @@ TEST(VecEnv, ObservationLayoutsHaveDocumentedSizes) {
   auto w = test::world("go2", "planar");
   ThreadPool pool(1);
   sim::VecEnv ve(w, 2, 1, &pool);
-  EXPECT_EQ(ve.filter_obs_dim(0), 62);
+  EXPECT_EQ(ve.filter_obs_dim(0), 64);
   EXPECT_EQ(ve.policy_obs_dim(0), 63);
-  EXPECT_EQ(ve.filter_obs_dim(1), 20);
+  EXPECT_EQ(ve.filter_obs_dim(1), 22);
   EXPECT_EQ(ve.policy_obs_dim(1), 27);
   EXPECT_EQ(ve.action_dim(0), 12);
   EXPECT_EQ(ve.action_dim(1), 3);
@@ -187,6 +187,7 @@ TEST(Env, ObservationsEqualThoseBuiltFromThePosesAlone) {
         e.filter_obs(p, fgot.data());
         sim::ObsInput in{&w->rules(), &w->sim().obs, &w->robot(p), p, &e.measurement(p),
                          &e.player(1 - p), nullptr, e.time_left_frac()};
+        in.closing_ema = &e.closing_ema();  // the referee's: the only non-pose input
         // The policy block shows the proposal; here proposal = executed.
         in.action = e.last_executed(p).data();
         sim::build_policy_obs(in, want.data());

@@ -48,7 +48,13 @@ float synthesis_margin(const game::StepReport& rep, int ego, double w) {
   // The opponent's violation ended the game: the ego is safe from then on and
   // only its own solo margin counts.
   if (rep.verdict.terminal && rep.verdict.fault == 1 - ego) return float(solo);
-  double coupled = m.hull_distance + w * std::max(0.0, rep.ema[1 - ego] - rep.ema[ego]);
+  // The EMAs the referee decided this step's fault with (those of the step
+  // before): the ones the observation of the state the step started from shows.
+  const auto& ema = rep.ema_before;
+  double coupled = m.hull_distance + w * std::max(0.0, ema[1 - ego] - ema[ego]);
+  // A contact the referee attributes to the opponent is no violation of the
+  // ego's (its coupled margin is 0 there), even when the EMAs nearly tie.
+  if (m.contact_initiator == 1 - ego) coupled = std::max(coupled, 0.0);
   double g = std::min(solo, coupled);
   // Never more optimistic than the referee when it holds the ego at fault.
   if (m.violated[ego]) g = std::min(g, m.total[ego]);

@@ -2,7 +2,9 @@
 // against an adversary that moves the opponent within its robot model's limits
 // and may push the ego. No task reward: only the ego's fault-attributed margin
 //   g = min(g_solo, hull distance + w max(0, closing_opp - closing_ego))
-// with closing speeds the referee's EMAs (the fault rule's quantities). The
+// with closing speeds the referee's EMAs (the fault rule's quantities, at its
+// timing: those of the step before, StepReport::ema_before, which the filter
+// observation of the step's start state shows; see sim/observation.h). The
 // coupled term is the hull distance only while the ego closes at least as fast
 // as the opponent; whenever the opponent is the faster one to close, it is
 // raised by w times the difference (w = 10 s by default: a contact the
@@ -10,9 +12,12 @@
 // g >= 0 alone, whatever the opponent does, by never being the faster one to
 // close and staying inside the field; a plain hull distance would instead ask
 // it to escape a rammer, which nothing can guarantee. When the referee holds
-// the ego at fault g is at most the referee's total margin (they never
-// disagree), and when the opponent's violation ends the game only the ego's
-// solo margin counts (it is safe from then on).
+// the ego at fault g is at most the referee's total margin, when it holds the
+// opponent the coupled term is at least 0 (they never disagree), and when the
+// opponent's violation ends the game only the ego's solo margin counts (it is
+// safe from then on). The target of the transition from o_t, g(s_t+1), thus
+// reads the EMAs o_t shows (the referee's after step t) and the geometry of
+// s_t+1: no hidden state.
 // Episodes start from states sampled over the whole field, end when either
 // player violates (the game would end there: the target is then g itself),
 // and are truncated at the horizon.
