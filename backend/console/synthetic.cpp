@@ -39,11 +39,12 @@ void write_synthetic_deploy(const std::string& dir, const MethodContext& ctx, ui
   n.meta.obs_dim = O;
   n.meta.act_dim = A;
   n.meta.opp_dim = D;
-  const std::vector<int> h = {256, 256, 256};
-  n.critic1 = nn::Mlp(nn::MlpSpec::make(O + A + D, h, 1, nn::Activation::elu));
-  n.critic2 = nn::Mlp(nn::MlpSpec::make(O + A + D, h, 1, nn::Activation::elu));
-  n.fallback = nn::Mlp(nn::MlpSpec::make(O, h, 2 * A, nn::Activation::elu));
-  n.adversary = nn::Mlp(nn::MlpSpec::make(O + A, h, 2 * D, nn::Activation::elu));
+  // The paper's sizes: critic 3 x 256, fallback (and adversary) 3 x 512.
+  const std::vector<int> hc = {256, 256, 256}, ha = {512, 512, 512};
+  n.critic1 = nn::Mlp(nn::MlpSpec::make(O + A + D, hc, 1, nn::Activation::elu));
+  n.critic2 = nn::Mlp(nn::MlpSpec::make(O + A + D, hc, 1, nn::Activation::elu));
+  n.fallback = nn::Mlp(nn::MlpSpec::make(O, ha, 2 * A, nn::Activation::elu));
+  n.adversary = nn::Mlp(nn::MlpSpec::make(O + A, ha, 2 * D, nn::Activation::elu));
   for (auto* m : {&n.critic1, &n.critic2, &n.fallback, &n.adversary}) m->init_orthogonal(rng, 1.0, 1.0);
   n.norm = nn::RunningNormalizer(O);
   n.save((fs::path(dir) / "filter").string(), "# synthetic: random weights, for benchmarks and tests only\n");
