@@ -233,7 +233,7 @@ TEST(Synthesis, ShortRunExportsALoadableFilterAndResumesBitForBit) {
   EXPECT_EQ(sum.evaluations, 2);
   auto nets = filter::SafetyNetworks::load(sum.filter_dir);
   EXPECT_EQ(nets->meta.robot, "planar");
-  EXPECT_EQ(nets->meta.obs_dim, 20);
+  EXPECT_EQ(nets->meta.obs_dim, 22);
   EXPECT_EQ(nets->meta.act_dim, 3);
   EXPECT_EQ(nets->meta.opp_dim, 3);
   auto rows = csv_parse(read_file(a.out_dir + "/synth.csv"));
@@ -244,7 +244,7 @@ TEST(Synthesis, ShortRunExportsALoadableFilterAndResumesBitForBit) {
     EXPECT_LE(certified, 1.0);
   }
   // The same filter serves the Q-CBF cascade.
-  auto f = filter::make_filter(filter::FilterParams{}, nets, 20, 3);
+  auto f = filter::make_filter(filter::FilterParams{}, nets, 22, 3);
   EXPECT_EQ(f->kind(), "qcbf");
 
   auto b = small_setup("b");
