@@ -422,7 +422,7 @@ void summarize(const BenchResults& res, const std::vector<std::shared_ptr<SizeFi
     for (const std::string search : kSearches) {
       std::printf("    search = %s%s\n", search.c_str(), search == "ascent" ? " (the reference cascade)" : " (default)");
       for (const FilterCase& fc : f->cases) {
-        const BenchResult* r = find_result(res, "filter/" + fc.name + "_" + s.name + "_" + search);
+        const BenchResult* r = find_result(res, "filter/" + fc.name + "_" + search + "_" + s.name);
         std::string label = "  " + fc.name;
         if (search == "ascent" && fc.expect == filter::Mode::Projected && fc.problem.empty())
           label += " (" + std::to_string(fc.grad_steps) + " steps + " + std::to_string(p.bisections) + " bis.)";
