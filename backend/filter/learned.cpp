@@ -80,6 +80,21 @@ class LearnedFilter : public SafetyFilter {
     }
     s.batch.evaluate(m, bo, bp, s.bsafe.data(), s.bval.data(), s.bq.data());
   }
+  // apply_batch of a stateless learned filter: Q^(u_task) and V of the valid
+  // rows as matrix products (evaluate_batch), then decide(obs, proposed,
+  // executed, safe, d) row by row.
+  template <class Decide>
+  void decide_rows(NetScratch& s, int n, const float* obs, const float* proposed, float* executed,
+                   Decision* out, Decide&& decide) const {
+    evaluate_batch(s, n, obs, proposed, executed, out);
+    for (size_t j = 0; j < s.rows.size(); ++j) {
+      const size_t i = size_t(s.rows[j]);
+      Decision d;
+      d.q_hat = s.bq[j];
+      d.value = s.bval[j];
+      out[i] = decide(obs + i * O, proposed + i * A, executed + i * A, s.bsafe.data() + j * A, d);
+    }
+  }
   // The fallback with pi_safe(x) already evaluated (a non-finite one becomes 0).
   Decision fallback_known(const float* safe, const float* proposed, float* executed,
                           Decision d) const {
@@ -127,31 +142,24 @@ class ValueShield final : public LearnedFilter {
     auto& s = static_cast<NetScratch&>(*scratch);
     Decision d;
     if (!evaluate(s, obs, proposed, d)) return fallback(s, proposed, executed, obs, d);
+    return decide(proposed, executed, s.safe.data(), d);
+  }
+  void apply_batch(int n, const float* obs, const float* proposed, float* executed, Decision* out,
+                   Scratch* scratch, StreamState* const*) const override {
+    decide_rows(static_cast<NetScratch&>(*scratch), n, obs, proposed, executed, out,
+                [this](const float*, const float* u, float* x, const float* safe, Decision d) {
+                  return decide(u, x, safe, d);
+                });
+  }
+
+ private:
+  Decision decide(const float* proposed, float* executed, const float* safe, Decision d) const {
     d.threshold = float(p_.epsilon);
     if (d.q_hat > p_.epsilon) {
       std::copy(proposed, proposed + A, executed);
       return d;
     }
-    return fallback_known(s.safe.data(), proposed, executed, d);
-  }
-  void apply_batch(int n, const float* obs, const float* proposed, float* executed, Decision* out,
-                   Scratch* scratch, StreamState* const*) const override {
-    auto& s = static_cast<NetScratch&>(*scratch);
-    evaluate_batch(s, n, obs, proposed, executed, out);
-    for (size_t j = 0; j < s.rows.size(); ++j) {
-      const size_t i = size_t(s.rows[j]);
-      Decision d;
-      d.q_hat = s.bq[j];
-      d.value = s.bval[j];
-      d.threshold = float(p_.epsilon);
-      const float* u = proposed + i * A;
-      if (d.q_hat > p_.epsilon) {
-        std::copy(u, u + A, executed + i * A);
-        out[i] = d;
-      } else {
-        out[i] = fallback_known(s.bsafe.data() + j * A, u, executed + i * A, d);
-      }
-    }
+    return fallback_known(safe, proposed, executed, d);
   }
 };
 
@@ -213,15 +221,10 @@ class QcbfFilter final : public LearnedFilter {
   void apply_batch(int n, const float* obs, const float* proposed, float* executed, Decision* out,
                    Scratch* scratch, StreamState* const*) const override {
     auto& s = static_cast<NetScratch&>(*scratch);
-    evaluate_batch(s, n, obs, proposed, executed, out);
-    for (size_t j = 0; j < s.rows.size(); ++j) {
-      const size_t i = size_t(s.rows[j]);
-      Decision d;
-      d.q_hat = s.bq[j];
-      d.value = s.bval[j];
-      out[i] = decide(s, obs + i * O, proposed + i * A, executed + i * A, s.bsafe.data() + j * A, d,
-                      false);
-    }
+    decide_rows(s, n, obs, proposed, executed, out,
+                [this, &s](const float* o, const float* u, float* x, const float* safe, Decision d) {
+                  return decide(s, o, u, x, safe, d, false);
+                });
   }
 
  private:
