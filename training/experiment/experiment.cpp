@@ -402,8 +402,9 @@ class Experiment {
     for (double g : s_.synthesis.gammas) st << " " << g;
     st << " |\n| stage 2 | " << s_.train.ppo.iterations << " iterations x " << s_.train.ppo.num_envs
        << " games x " << s_.train.ppo.rollout_steps << " steps, pool p = " << s_.train.pool.prob << " |\n";
-    st << "| filter | " << s_.filter.kind << " (kappa " << s_.filter.kappa << ", eta " << s_.filter.eta
-       << ", N " << s_.filter.steps << ", M " << s_.filter.bisections << ", epsilon " << s_.filter.epsilon
+    st << "| filter | " << s_.filter.kind << " (search " << s_.filter.search << ", kappa " << s_.filter.kappa
+       << ", eta " << s_.filter.eta << ", N " << s_.filter.steps << ", M " << s_.filter.bisections
+       << ", epsilon " << s_.filter.epsilon
        << ") |\n| tournament | " << e_.games_per_cell << " games per pair and seat, start seed "
        << e_.tournament_seed << " |\n\n";
     st << "Time per stage (this run; cached stages took no time):\n\n| stage | seconds | cached |\n|---|---|---|\n";
