@@ -1,5 +1,6 @@
 #include "backend/comm/bus.h"
 
+#include <cerrno>
 #include <chrono>
 #include <stdexcept>
 
@@ -137,8 +138,24 @@ std::exception_ptr Bus::take_handler_error() {
   return e;
 }
 
+int Bus::wait_and_handle(int timeout_ms) {
+  // LCM waits in select(), which a signal delivered to this thread cuts short
+  // with EINTR (a timer signal, SIGINT or SIGTERM caught by a handler): no
+  // message was handled and the transport is fine, so wait again for what is
+  // left of the timeout (a zero timeout polls once more).
+  const int64_t deadline = monotonic_us() + int64_t(timeout_ms) * 1000;
+  for (int tries = 0;; ++tries) {
+    errno = 0;
+    const int r = lcm_->handleTimeout(timeout_ms);
+    if (r >= 0 || errno != EINTR) return r;
+    if (tries >= 100) return 0;  // a signal storm: report a timeout, not a failure
+    const int64_t left_us = deadline - monotonic_us();
+    timeout_ms = left_us > 0 ? int((left_us + 999) / 1000) : 0;
+  }
+}
+
 int Bus::handle(int timeout_ms) {
-  int r = lcm_->handleTimeout(timeout_ms < 0 ? 0 : timeout_ms);
+  const int r = wait_and_handle(timeout_ms < 0 ? 0 : timeout_ms);
   if (std::exception_ptr e = take_handler_error()) std::rethrow_exception(e);
   if (r < 0) throw std::runtime_error("LCM handle failed on " + url_);
   return r > 0 ? 1 : 0;
@@ -155,7 +172,7 @@ void Bus::start_receive_thread() {
   stop_ = false;
   thread_ = std::thread([this] {
     while (!stop_.load()) {
-      int r = lcm_->handleTimeout(50);
+      int r = wait_and_handle(50);
       if (std::exception_ptr e = take_handler_error()) {
         handler_errors_++;
         std::string what = "unknown exception";

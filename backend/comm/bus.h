@@ -142,6 +142,8 @@ class Bus {
   static void trampoline(const lcm::ReceiveBuffer* rbuf, const std::string& channel, Sub* sub);
   SubscriptionId add(const std::string& channel,
                      std::function<void(const lcm::ReceiveBuffer*, const std::string&)> fn);
+  // handleTimeout, waiting again when a signal interrupts the wait (EINTR).
+  int wait_and_handle(int timeout_ms);
   void note_handler_error(std::exception_ptr e);
   void note_publish_failure(const std::string& channel, const char* why) noexcept;
   std::exception_ptr take_handler_error();

@@ -2,6 +2,10 @@
 // wrong types are rejected and counted, never delivered; link health.
 #include <gtest/gtest.h>
 
+#include <signal.h>
+#include <sys/time.h>
+
+#include <atomic>
 #include <condition_variable>
 #include <cstring>
 #include <limits>
@@ -236,6 +240,48 @@ TEST(Bus, HandlerReturningFalseCountsAsRejectedAndDoesNotRefreshAge) {
   st = bus.channel_stats(channel::kOperatorCmd);
   EXPECT_EQ(st.accepted(), 1);
   EXPECT_EQ(st.received, 2);
+}
+
+namespace {
+std::atomic<int> g_alarms{0};
+extern "C" void count_alarm(int) { g_alarms.fetch_add(1); }
+}  // namespace
+
+// A signal that interrupts LCM's select() (here a 300 us interval timer whose
+// handler has no SA_RESTART, as libFuzzer's and many watchdogs' are) is no
+// transport failure: handle() keeps waiting or polling and never throws
+// "LCM handle failed", and messages published meanwhile are all delivered.
+TEST(Bus, SignalsInterruptingTheWaitAreNotFailures) {
+  Bus bus("memq://");
+  int got = 0;
+  bus.subscribe<s2c_lcm::robot_state_t>(
+      channel::kRobotState, [&](const s2c_lcm::robot_state_t&, const MessageInfo&) { ++got; });
+  struct sigaction sa {}, old {};
+  sa.sa_handler = count_alarm;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = 0;
+  ASSERT_EQ(sigaction(SIGALRM, &sa, &old), 0);
+  itimerval every{{0, 300}, {0, 300}}, off{};
+  ASSERT_EQ(setitimer(ITIMER_REAL, &every, nullptr), 0);
+  int published = 0, timeouts = 0;
+  const int before = g_alarms.load();
+  std::string error;
+  try {
+    for (int i = 0; i < 400; ++i) {
+      if (i % 2 == 0 && bus.publish(channel::kRobotState, sample_robot_state())) ++published;
+      if (bus.handle(i % 4 == 3 ? 0 : 2) == 0) ++timeouts;
+    }
+    bus.drain();
+  } catch (const std::exception& e) {
+    error = e.what();
+  }
+  setitimer(ITIMER_REAL, &off, nullptr);
+  sigaction(SIGALRM, &old, nullptr);
+  EXPECT_EQ(error, "");
+  EXPECT_GT(g_alarms.load() - before, 100) << "the timer should have fired throughout";
+  EXPECT_EQ(published, 200);
+  EXPECT_EQ(got, published);
+  EXPECT_GT(timeouts, 0);
 }
 
 TEST(Bus, HandlerExceptionsSurfaceFromHandle) {
