@@ -42,10 +42,14 @@ add_custom_command(
   VERBATIM)
 add_custom_target(s2c_lcm_headers DEPENDS ${S2C_LCM_HEADERS})
 
-add_library(s2c_comm STATIC bus.cpp link_health.cpp auth.cpp log.cpp)
+add_library(s2c_comm STATIC bus.cpp link_health.cpp auth.cpp log.cpp json.cpp)
 add_dependencies(s2c_comm s2c_lcm_headers)
 # SYSTEM: the generated code is not ours to keep warning-free.
 # (Installed, the headers are under include/s2c/s2c_lcm: cmake/install-library.cmake.)
 target_include_directories(s2c_comm SYSTEM PUBLIC $<BUILD_INTERFACE:${S2C_LCM_GEN_DIR}>)
 target_link_libraries(s2c_comm PUBLIC s2c_base PkgConfig::LCM Threads::Threads
                       PRIVATE OpenSSL::Crypto)
+# json.h (messages as JSON) includes nlohmann/json.hpp, header-only; the
+# installed package does not name it (a consumer of json.h needs
+# nlohmann-json3-dev, one of the rest of backend/comm does not).
+target_link_libraries(s2c_comm PUBLIC $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)

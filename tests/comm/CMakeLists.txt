@@ -6,3 +6,8 @@
 s2c_add_test(test_comm SOURCES test_bus.cpp test_auth.cpp test_log.cpp test_hostile_text.cpp test_udpm.cpp
              LIBS s2c_comm
              NETNS CommUdpm NETNS_TEST comm_udpm_in_netns)
+
+# Messages as JSON (backend/comm/json.h): round trips, field lists against
+# assets/lcmtypes, floats, malformed buffers.
+s2c_add_test(test_comm_json SOURCES test_json.cpp LIBS s2c_comm)
+target_compile_definitions(test_comm_json PRIVATE S2C_LCMTYPES_DIR="${PROJECT_SOURCE_DIR}/assets/lcmtypes")
