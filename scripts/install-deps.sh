@@ -25,6 +25,8 @@ PACKAGES=(
   help2man python3-numpy
   # DDS for the Go2 driver
   cyclonedds-dev cyclonedds-tools
+  # MPI: `mpirun -np K s2c experiment` on a laptop or a cluster (backend/dist, docs/CLUSTER.md)
+  libopenmpi-dev openmpi-bin
   # network namespaces for LCM multicast tests, virtual display for window tests
   iproute2 util-linux xvfb xauth
   # the robot's CPU (tests/cross): aarch64 cross compiler (with libc6-dev-arm64-cross),
