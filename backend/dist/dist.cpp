@@ -1,0 +1,154 @@
+#include "backend/dist/dist.h"
+
+// The C API only: without these, OpenMPI's mpi.h pulls in its deprecated C++ bindings.
+#define OMPI_SKIP_MPICXX 1
+#define MPICH_SKIP_MPICXX 1
+#include <mpi.h>
+
+#include <algorithm>
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
+#include <exception>
+#include <stdexcept>
+
+namespace s2c::dist {
+namespace {
+
+bool g_mpi = false;
+bool g_stop_together = false;  // MPI_Init ran in this process (and MPI_Finalize did not yet)
+int g_rank = 0, g_size = 1;
+
+// MPI counts are int: larger messages travel in chunks of this many bytes.
+constexpr size_t kChunk = size_t(1) << 30;
+
+void check(int rc, const char* what) {
+  if (rc == MPI_SUCCESS) return;
+  char msg[MPI_MAX_ERROR_STRING];
+  int len = 0;
+  MPI_Error_string(rc, msg, &len);
+  throw std::runtime_error(std::string("mpi: ") + what + " failed on rank " + std::to_string(g_rank) + ": " +
+                           std::string(msg, size_t(len)));
+}
+
+void need_mpi(const char* what) {
+  if (!g_mpi) throw std::logic_error(std::string("dist: ") + what + " needs MPI (run under mpirun)");
+}
+
+}  // namespace
+
+bool launched_by_mpi() {
+  if (const char* f = std::getenv("S2C_MPI")) {
+    if (std::strcmp(f, "0") == 0) return false;
+    if (std::strcmp(f, "1") == 0) return true;
+  }
+  for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_RANK", "PMI_SIZE"})
+    if (std::getenv(v)) return true;
+  return false;
+}
+
+Session::Session() {
+  if (g_mpi || !launched_by_mpi()) return;  // one Session per process starts MPI
+  int inited = 0;
+  MPI_Initialized(&inited);
+  if (inited) return;
+  int provided = 0;
+  if (MPI_Init_thread(nullptr, nullptr, MPI_THREAD_FUNNELED, &provided) != MPI_SUCCESS)
+    throw std::runtime_error("mpi: MPI_Init_thread failed");
+  MPI_Comm_set_errhandler(MPI_COMM_WORLD, MPI_ERRORS_RETURN);
+  MPI_Comm_rank(MPI_COMM_WORLD, &g_rank);
+  MPI_Comm_size(MPI_COMM_WORLD, &g_size);
+  g_mpi = started_ = true;
+}
+
+Session::~Session() {
+  if (!started_) return;
+  // An exception on one rank while the others wait: MPI_Finalize would wait
+  // for them forever. Leaving without it lets the launcher end the job.
+  if (std::uncaught_exceptions() > 0 && !g_stop_together && g_size > 1) return;
+  MPI_Finalize();
+  g_mpi = false;
+  g_rank = 0;
+  g_size = 1;
+  g_stop_together = false;
+}
+
+void stop_together() { g_stop_together = true; }
+
+int rank() { return g_rank; }
+int size() { return g_size; }
+bool active() { return g_mpi && g_size > 1; }
+
+void send(int dest, int tag, const std::string& bytes) {
+  need_mpi("send");
+  uint64_t n = bytes.size();
+  check(MPI_Send(&n, 1, MPI_UINT64_T, dest, tag, MPI_COMM_WORLD), "MPI_Send");
+  for (size_t off = 0; off < bytes.size(); off += kChunk) {
+    const int len = int(std::min(kChunk, bytes.size() - off));
+    check(MPI_Send(bytes.data() + off, len, MPI_BYTE, dest, tag, MPI_COMM_WORLD), "MPI_Send");
+  }
+}
+
+std::string recv(int source, int tag, int* from) {
+  need_mpi("recv");
+  MPI_Status st;
+  uint64_t n = 0;
+  check(MPI_Recv(&n, 1, MPI_UINT64_T, source == kAnySource ? MPI_ANY_SOURCE : source, tag, MPI_COMM_WORLD, &st),
+        "MPI_Recv");
+  const int src = st.MPI_SOURCE;  // the chunks follow from the same rank, in order
+  std::string out(size_t(n), '\0');
+  for (size_t off = 0; off < out.size(); off += kChunk) {
+    const int len = int(std::min(kChunk, out.size() - off));
+    check(MPI_Recv(out.data() + off, len, MPI_BYTE, src, tag, MPI_COMM_WORLD, MPI_STATUS_IGNORE), "MPI_Recv");
+  }
+  if (from) *from = src;
+  return out;
+}
+
+bool waiting(int tag, int* from) {
+  need_mpi("waiting");
+  int flag = 0;
+  MPI_Status st;
+  check(MPI_Iprobe(MPI_ANY_SOURCE, tag, MPI_COMM_WORLD, &flag, &st), "MPI_Iprobe");
+  if (flag && from) *from = st.MPI_SOURCE;
+  return flag != 0;
+}
+
+void broadcast(std::string& bytes, int root) {
+  if (!g_mpi || g_size == 1) return;
+  uint64_t n = bytes.size();
+  check(MPI_Bcast(&n, 1, MPI_UINT64_T, root, MPI_COMM_WORLD), "MPI_Bcast");
+  bytes.resize(size_t(n));
+  for (size_t off = 0; off < bytes.size(); off += kChunk) {
+    const int len = int(std::min(kChunk, bytes.size() - off));
+    check(MPI_Bcast(bytes.data() + off, len, MPI_BYTE, root, MPI_COMM_WORLD), "MPI_Bcast");
+  }
+}
+
+void barrier() {
+  if (!g_mpi || g_size == 1) return;
+  check(MPI_Barrier(MPI_COMM_WORLD), "MPI_Barrier");
+}
+
+void allreduce_sum(std::vector<double>& x) {
+  if (!g_mpi || g_size == 1) return;
+  // Gather every rank's vector on rank 0, add them in rank order, broadcast:
+  // the sum does not depend on MPI's reduction algorithm.
+  constexpr size_t kElems = kChunk / sizeof(double);
+  std::vector<double> part;
+  for (size_t off = 0; off < x.size(); off += kElems) {
+    const size_t len = std::min(kElems, x.size() - off);
+    part.assign(g_rank == 0 ? len * size_t(g_size) : 0, 0.0);
+    check(MPI_Gather(x.data() + off, int(len), MPI_DOUBLE, part.data(), int(len), MPI_DOUBLE, 0, MPI_COMM_WORLD),
+          "MPI_Gather");
+    if (g_rank == 0)
+      for (size_t i = 0; i < len; ++i) {
+        double s = part[i];
+        for (int r = 1; r < g_size; ++r) s += part[size_t(r) * len + i];
+        x[off + i] = s;
+      }
+    check(MPI_Bcast(x.data() + off, int(len), MPI_DOUBLE, 0, MPI_COMM_WORLD), "MPI_Bcast");
+  }
+}
+
+}  // namespace s2c::dist

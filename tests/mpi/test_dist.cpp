@@ -1,0 +1,202 @@
+// backend/dist: folder packs and message fields (no MPI), one process without
+// a launcher (rank 0 of 1, nothing of MPI called), and the same binary under
+// `mpirun -np 2` (the DistRanks suite, registered as mpi_dist_np2): messages
+// of every size between the ranks, broadcast, waiting, barrier, and the
+// rank-ordered sum.
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+
+#include "backend/base/fileio.h"
+#include "backend/dist/dist.h"
+#include "backend/dist/pack.h"
+
+namespace fs = std::filesystem;
+using namespace s2c;
+
+namespace {
+
+std::string temp_dir(const std::string& name) {
+  std::string d = (fs::temp_directory_path() / ("s2c_test_dist_" + name + "_" + std::to_string(::getpid()))).string();
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+std::string bytes(size_t n, unsigned seed) {
+  std::string s(n, '\0');
+  for (size_t i = 0; i < n; ++i) s[i] = char((i * 131 + seed * 7 + (i >> 9)) & 0xff);
+  return s;
+}
+
+}  // namespace
+
+TEST(Pack, FolderRoundTripKeepsEveryFileAndByte) {
+  const std::string a = temp_dir("a"), b = temp_dir("b");
+  write_file_atomic(a + "/train.json", "{}\n");
+  fs::create_directories(a + "/checkpoints/deep");
+  write_file_atomic(a + "/checkpoints/iter_000001.ckpt", bytes(100000, 1));
+  write_file_atomic(a + "/checkpoints/deep/empty", "");
+  write_file_atomic(a + "/skipped.txt", "x");
+  const std::string p = dist::pack_dir(a, {"skipped.txt"});
+  EXPECT_EQ(dist::pack_paths(p),
+            (std::vector<std::string>{"checkpoints/deep/empty", "checkpoints/iter_000001.ckpt", "train.json"}));
+  write_file_atomic(b + "/kept", "mine");
+  EXPECT_EQ(dist::unpack_dir(p, b), 3);
+  EXPECT_EQ(read_file(b + "/checkpoints/iter_000001.ckpt"), bytes(100000, 1));
+  EXPECT_EQ(read_file(b + "/checkpoints/deep/empty"), "");
+  EXPECT_EQ(read_file(b + "/train.json"), "{}\n");
+  EXPECT_FALSE(fs::exists(b + "/skipped.txt"));
+  EXPECT_EQ(read_file(b + "/kept"), "mine");  // files the pack does not name stay
+  // The same folder packs to the same bytes; a missing folder to an empty pack.
+  EXPECT_EQ(dist::pack_dir(a, {"skipped.txt"}), p);
+  EXPECT_TRUE(dist::pack_paths(dist::pack_dir(a + "/nosuch")).empty());
+  EXPECT_EQ(dist::pack_paths(dist::pack_files(a, {"train.json"})), std::vector<std::string>{"train.json"});
+  fs::remove_all(a);
+  fs::remove_all(b);
+}
+
+TEST(Pack, DamagedOrHostilePacksWriteNothing) {
+  const std::string d = temp_dir("bad");
+  const std::string good = dist::pack_dir(d);  // the header alone
+  auto file = [](const std::string& path, const std::string& data) {
+    return dist::Writer().str(path).str(data).bytes();
+  };
+  EXPECT_THROW(dist::unpack_dir("not a pack", d), std::runtime_error);
+  for (const char* path : {"/etc/passwd", "../out", "a/../../b", "a//b", "", "./a", "a/"})
+    EXPECT_THROW(dist::unpack_dir(good + file(path, "x"), d), std::runtime_error) << path;
+  // Truncated: the second file's bytes are cut; the first is not written either.
+  std::string two = good + file("first", "1") + file("second", "22222");
+  EXPECT_THROW(dist::unpack_dir(two.substr(0, two.size() - 2), d), std::runtime_error);
+  EXPECT_FALSE(fs::exists(d + "/first"));
+  EXPECT_EQ(dist::unpack_dir(two, d), 2);
+  EXPECT_EQ(read_file(d + "/second"), "22222");
+  EXPECT_THROW(dist::pack_files(d, {"../x"}), std::runtime_error);
+  fs::remove_all(d);
+}
+
+TEST(Pack, MessageFieldsReadBackInOrderAndTruncationIsAnError) {
+  dist::Writer w;
+  w.u64(0).u64(~uint64_t(0)).i64(-5).f64(-0.1).str("").str(std::string("a\0b", 3));
+  dist::Reader r(w.bytes(), "test");
+  EXPECT_EQ(r.u64(), 0u);
+  EXPECT_EQ(r.u64(), ~uint64_t(0));
+  EXPECT_EQ(r.i64(), -5);
+  EXPECT_EQ(r.f64(), -0.1);
+  EXPECT_EQ(r.str(), "");
+  EXPECT_EQ(r.str(), std::string("a\0b", 3));
+  EXPECT_TRUE(r.done());
+  try {
+    r.u64();
+    FAIL() << "read past the end";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("message test: truncated"), std::string::npos) << e.what();
+  }
+  dist::Reader big(dist::Writer().u64(1000).bytes(), "len");
+  EXPECT_THROW(big.str(), std::runtime_error);  // a length beyond the message
+}
+
+TEST(Dist, WithoutALauncherOneProcessIsRankZeroOfOneAndCallsNoMpi) {
+  if (dist::launched_by_mpi()) GTEST_SKIP() << "under mpirun";
+  dist::Session s;
+  EXPECT_EQ(dist::rank(), 0);
+  EXPECT_EQ(dist::size(), 1);
+  EXPECT_FALSE(dist::active());
+  std::string b = "unchanged";
+  dist::broadcast(b);
+  EXPECT_EQ(b, "unchanged");
+  dist::barrier();
+  std::vector<double> x{1.5, -2};
+  dist::allreduce_sum(x);
+  EXPECT_EQ(x, (std::vector<double>{1.5, -2}));
+  // Point-to-point needs MPI: a clear error, not a crash.
+  EXPECT_THROW(dist::send(0, 1, "x"), std::logic_error);
+}
+
+TEST(Dist, TheLauncherIsRecognizedByItsEnvironmentAndS2cMpiOverridesIt) {
+  if (dist::launched_by_mpi()) GTEST_SKIP() << "under mpirun";
+  ::setenv("PMIX_RANK", "0", 1);
+  EXPECT_TRUE(dist::launched_by_mpi());
+  ::setenv("S2C_MPI", "0", 1);
+  EXPECT_FALSE(dist::launched_by_mpi());
+  ::unsetenv("PMIX_RANK");
+  ::setenv("S2C_MPI", "1", 1);
+  EXPECT_TRUE(dist::launched_by_mpi());
+  ::unsetenv("S2C_MPI");
+  EXPECT_FALSE(dist::launched_by_mpi());
+}
+
+// --- under mpirun -np 2 (mpi_dist_np2) -------------------------------------
+class DistRanks : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() { session_ = new dist::Session; }
+  static void TearDownTestSuite() {
+    delete session_;
+    session_ = nullptr;
+  }
+  void SetUp() override {
+    if (!dist::active()) GTEST_SKIP() << "needs mpirun -np 2 (ctest: mpi_dist_np2)";
+  }
+  static dist::Session* session_;
+};
+dist::Session* DistRanks::session_ = nullptr;
+
+TEST_F(DistRanks, BlobsOfEverySizeTravelBothWaysInOrder) {
+  ASSERT_EQ(dist::size(), 2);
+  const int me = dist::rank(), other = 1 - me;
+  for (size_t n : {size_t(0), size_t(1), size_t(4096), size_t(3) << 20}) {
+    if (me == 0) {
+      dist::send(other, 5, bytes(n, 1));
+      dist::send(other, 5, bytes(n + 1, 2));  // same tag: arrives second
+      int from = -1;
+      EXPECT_EQ(dist::recv(dist::kAnySource, 6, &from), bytes(n, 3));
+      EXPECT_EQ(from, 1);
+    } else {
+      EXPECT_EQ(dist::recv(0, 5), bytes(n, 1));
+      EXPECT_EQ(dist::recv(0, 5), bytes(n + 1, 2));
+      dist::send(0, 6, bytes(n, 3));
+    }
+  }
+}
+
+TEST_F(DistRanks, BroadcastGivesEveryRankTheRootsBytes) {
+  for (int root = 0; root < 2; ++root) {
+    std::string b = dist::rank() == root ? bytes(100000 + size_t(root), 9) : "something else";
+    dist::broadcast(b, root);
+    EXPECT_EQ(b, bytes(100000 + size_t(root), 9));
+  }
+  std::string empty = dist::rank() == 0 ? "" : "not empty";
+  dist::broadcast(empty);
+  EXPECT_EQ(empty, "");
+}
+
+TEST_F(DistRanks, WaitingSeesAMessageOnlyOnceItIsSent) {
+  if (dist::rank() == 1) {
+    EXPECT_FALSE(dist::waiting(7));  // rank 0 sends only after the barrier
+    dist::barrier();
+    std::string got = dist::recv(0, 7);
+    EXPECT_EQ(got, "ping");
+    dist::barrier();
+  } else {
+    dist::barrier();
+    dist::send(1, 7, "ping");
+    dist::barrier();
+  }
+  EXPECT_FALSE(dist::waiting(7));
+}
+
+TEST_F(DistRanks, AllreduceSumAddsInRankOrderOnEveryRank) {
+  // 1e16 + 1 - 1e16: in rank order ((r0 + r1) over the elements) the same bits everywhere.
+  std::vector<double> x = dist::rank() == 0 ? std::vector<double>{1e16, 0.1, 3} : std::vector<double>{1.0, 0.2, -3};
+  dist::allreduce_sum(x);
+  EXPECT_EQ(x[0], 1e16 + 1.0);
+  EXPECT_EQ(x[1], 0.1 + 0.2);
+  EXPECT_EQ(x[2], 0.0);
+  std::vector<double> big(300000, dist::rank() + 1.0);
+  dist::allreduce_sum(big);
+  for (double v : big) ASSERT_EQ(v, 3.0);
+}
