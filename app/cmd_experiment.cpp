@@ -1,5 +1,8 @@
 // `s2c experiment`: the paper's experiment end to end (training/experiment),
-// then one S2C game rendered to video (ui/).
+// then one S2C game rendered to video (ui/). Under `mpirun -np K` rank 0
+// reads the configuration and sends it to the other ranks (which need no
+// config file), the stages spread their items over the ranks, and rank 0
+// writes the run folder, renders and prints.
 #include <cstdio>
 #include <filesystem>
 
@@ -7,6 +10,7 @@
 #include "app/config.h"
 #include "backend/base/error.h"
 #include "backend/base/progress.h"
+#include "backend/dist/dist.h"
 #include "training/experiment/experiment.h"
 #include "ui/replay.h"
 
@@ -16,15 +20,44 @@ namespace {
 struct ExperimentOptions {
   ConfigOptions cfg;
   std::string out;
+  std::string scratch;
   bool quiet = false, no_video = false;
   std::string command;
 };
 
+// Rank 0 loads the configuration; every other rank gets it from rank 0 (the
+// resolved YAML, numbers written exactly). A bad configuration stops all.
+void load_everywhere(const ExperimentOptions& o, Config& c) {
+  std::string msg;
+  if (dist::rank() == 0) {
+    try {
+      load_config(o.cfg, c);
+      if (o.out.empty()) throw InputError("--out: an output folder is required");
+      if (dist::active()) msg = "1" + config::to_yaml(c, "rank 0's configuration");
+    } catch (const std::exception& e) {
+      if (dist::active()) {
+        msg = "0" + std::string(e.what());
+        dist::broadcast(msg);
+        dist::stop_together();
+      }
+      throw;
+    }
+  }
+  dist::broadcast(msg);
+  if (dist::rank() == 0) return;
+  if (msg.empty() || msg[0] != '1') {
+    dist::stop_together();
+    throw dist::Stopped("experiment: rank 0 could not load the configuration");
+  }
+  config::load_text(msg.substr(1), "configuration from rank 0", c);
+}
+
 void run_experiment_command(const ExperimentOptions& o) {
+  dist::Session mpi;
   Config c;
-  load_config(o.cfg, c);
-  if (o.out.empty()) throw InputError("--out: an output folder is required");
-  Progress::set_quiet(o.quiet);
+  load_everywhere(o, c);
+  const bool root = dist::rank() == 0;
+  Progress::set_quiet(o.quiet || !root);
   experiment::ExperimentSetup s;
   s.game = c.game;
   s.sim = c.sim;
@@ -36,7 +69,15 @@ void run_experiment_command(const ExperimentOptions& o) {
   s.config_yaml = config::to_yaml(c, "s2c experiment: resolved configuration");
   s.command = "s2c experiment" + (o.cfg.file.empty() ? std::string() : " --config " + o.cfg.file) +
               " --out " + o.out;
-  auto r = experiment::run_experiment(s);
+  s.scratch = o.scratch;
+  experiment::ExperimentResult r;
+  try {
+    r = experiment::run_experiment(s);
+  } catch (const dist::Stopped&) {
+    set_exit_code(1);  // another rank failed and reports it
+    return;
+  }
+  if (!root) return;
   std::vector<std::string> videos;
   if (c.experiment.render && !o.no_video)
     for (const auto& csv : r.trajectories) {
@@ -70,6 +111,9 @@ void add_experiment_command(CLI::App& app) {
   add_config_options(cmd, o.cfg, "the experiment (assets/experiments/*.yaml)");
   cmd->add_option("--out", o.out, "run folder (stages are cached there; rerun to resume)")->required();
   cmd->add_flag("--quiet", o.quiet, "no progress lines");
+  cmd->add_option("--scratch", o.scratch,
+                  "under mpirun: node-local folder where ranks other than 0 work (default: the system's "
+                  "temporary folder)");
   cmd->add_flag("--no-video", o.no_video, "skip rendering the S2C game");
   cmd->callback([] { run_experiment_command(o); });
 }

@@ -1,1 +1,3 @@
 target_sources(s2c_training PRIVATE experiment.cpp)
+# The experiment spreads its items over MPI ranks (backend/dist).
+target_link_libraries(s2c_training PUBLIC s2c_dist)

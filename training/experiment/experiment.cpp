@@ -1,11 +1,15 @@
 #include "training/experiment/experiment.h"
 
 #include <algorithm>
+#include <csignal>
+#include <cstdlib>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <map>
 #include <sstream>
+
+#include <unistd.h>
 
 #include <nlohmann/json.hpp>
 
@@ -15,6 +19,8 @@
 #include "backend/base/paths.h"
 #include "backend/base/progress.h"
 #include "backend/base/thread_pool.h"
+#include "backend/dist/dist.h"
+#include "backend/dist/pack.h"
 #include "backend/console/methods.h"
 #include "backend/filter/learned.h"
 #include "backend/nn/checkpoint.h"
@@ -61,6 +67,31 @@ bool stage_matches(const std::string& dir, const std::string& hash) {
 
 std::string file_sha(const std::string& path) { return sha256_hex(read_file(path)); }
 
+// Message tags between rank 0 and the other ranks (backend/dist).
+constexpr int kTagWork = 11;    // rank 0 -> rank r: the inputs of r's work items
+constexpr int kTagResult = 12;  // rank r -> rank 0: one finished (or failed) item
+
+// Tests of the failure path (tests/mpi): S2C_EXPERIMENT_FAULT=LABEL makes the
+// rank that runs the distributed item LABEL (e.g. "symmetric et seed 1") fail
+// with an error; LABEL:kill makes it die by SIGKILL instead, like a lost node.
+void fault_hook(const std::string& label) {
+  const char* f = std::getenv("S2C_EXPERIMENT_FAULT");
+  if (!f) return;
+  const std::string fault = f;
+  if (fault == label + ":kill") std::raise(SIGKILL);
+  if (fault == label) throw std::runtime_error("S2C_EXPERIMENT_FAULT names this item");
+}
+
+// A folder for this rank's work items (ranks other than 0): removed when the
+// experiment ends, however it ends.
+struct Scratch {
+  std::string dir;
+  ~Scratch() {
+    std::error_code ec;
+    if (!dir.empty()) fs::remove_all(dir, ec);
+  }
+};
+
 // The model files every stage simulates: a changed robot or field template
 // invalidates cached stages like a changed config key does.
 std::string model_assets_hash() {
@@ -83,6 +114,14 @@ struct Entry {
 class Experiment {
  public:
   explicit Experiment(const ExperimentSetup& s) : s_(s), e_(s.experiment), dir_(s.out_dir) {
+    if (!root()) {
+      // Every other rank works in a folder of its own that mirrors the run
+      // folder's layout; rank 0 owns the run folder and the cache.
+      const std::string base = s.scratch.empty() ? fs::temp_directory_path().string() : s.scratch;
+      scratch_.dir = base + "/s2c-experiment-rank" + std::to_string(dist::rank()) + "-" +
+                     std::to_string(::getpid());
+      dir_ = scratch_.dir;
+    }
     if (e_.methods.empty()) throw InputError("config: experiment.methods is empty");
     if (e_.seeds.empty()) throw InputError("config: experiment.seeds is empty");
     for (const auto& f : e_.filtered)
@@ -99,9 +138,11 @@ class Experiment {
 
   ExperimentResult run() {
     auto t0 = Clock::now();
+    if (!root()) return run_worker();
     make_dirs(dir_);
     write_file_atomic(dir_ + "/config.yaml", s_.config_yaml);
     if (uses_filter_) stage1();
+    if (dist::active()) spread_stage2();
     std::vector<eval::GameResults> results;
     for (const auto& v : e_.variants) {
       stage2(v);
@@ -121,6 +162,165 @@ class Experiment {
   }
 
  private:
+  static bool root() { return dist::rank() == 0; }
+
+  // A rank other than 0: the same stages in the same order, doing the items
+  // rank 0 assigns and sending their results back.
+  ExperimentResult run_worker() {
+    make_dirs(dir_);
+    if (uses_filter_) stage1();
+    spread_stage2();
+    for (const auto& v : e_.variants) tournament_worker(v);
+    return res_;
+  }
+
+  // Rank 0 runs `fn` (its result: bytes for every rank); the others wait for
+  // it. An error on rank 0 reaches every rank, and all of them stop.
+  template <class F>
+  std::string on_root(F&& fn) {
+    std::string msg;
+    if (root()) {
+      try {
+        msg = "1" + fn();
+      } catch (const std::exception& e) {
+        if (dist::active()) {
+          msg = "0" + std::string(e.what());
+          dist::broadcast(msg);
+          dist::stop_together();
+        }
+        throw;
+      }
+    }
+    dist::broadcast(msg);
+    if (msg.empty() || msg[0] != '1') {
+      dist::stop_together();
+      throw dist::Stopped("experiment: rank " + std::to_string(dist::rank()) + " stops: rank 0 failed: " +
+                          (msg.empty() ? std::string("?") : msg.substr(1)));
+    }
+    return msg.substr(1);
+  }
+
+  // One work item of a distributed stage: `label` names it in errors.
+  struct Item {
+    std::string label;
+    std::string input;  // bytes rank 0 sends to the rank that does it
+  };
+
+  // Spreads the items `todo` (indices into the stage's item list, which every
+  // rank can build) over the ranks: the k-th item of `todo` goes to rank
+  // k mod K. `work(index, input)` runs an item and returns its result bytes;
+  // `save(index, result)` (rank 0) stores it in the run folder as it arrives.
+  // Only rank 0 needs `todo` and the inputs; the plan reaches the others.
+  // When any item fails, every rank stops with one error naming the stage,
+  // the item and the rank (the items that finished are saved: a rerun
+  // resumes from them).
+  template <class Work, class Save>
+  void spread(const std::string& stage, const std::vector<std::pair<size_t, Item>>& todo,
+              const std::vector<std::string>& labels, Work&& work, Save&& save) {
+    const int K = dist::size(), me = dist::rank();
+    // The plan: which items, in which order.
+    std::string plan;
+    if (root()) {
+      dist::Writer w;
+      w.u64(todo.size());
+      for (const auto& t : todo) w.u64(t.first);
+      plan = w.bytes();
+    }
+    dist::broadcast(plan);
+    dist::Reader pr(plan, "plan of " + stage);
+    std::vector<size_t> ids(size_t(pr.u64()));
+    for (auto& id : ids) {
+      id = size_t(pr.u64());
+      if (id >= labels.size()) throw std::runtime_error("experiment: " + stage + ": plan names item " +
+                                                        std::to_string(id) + " of " + std::to_string(labels.size()));
+    }
+    auto owner = [&](size_t k) { return int(k % size_t(K)); };
+    // Inputs: rank 0 sends every other rank its items' inputs before working.
+    std::vector<std::string> inputs(ids.size());
+    if (root()) {
+      for (size_t k = 0; k < ids.size(); ++k)
+        if (owner(k) == 0) inputs[k] = todo[k].second.input;
+        else dist::send(owner(k), kTagWork, todo[k].second.input);
+    } else {
+      for (size_t k = 0; k < ids.size(); ++k)
+        if (owner(k) == me) inputs[k] = dist::recv(0, kTagWork);
+    }
+    struct Failure {
+      size_t k;
+      int rank;
+      std::string what;
+      bool input = false;
+    };
+    std::vector<Failure> failures;
+    size_t remote = 0, got = 0;
+    for (size_t k = 0; k < ids.size(); ++k) remote += owner(k) != 0;
+    auto receive = [&](int from_hint) {
+      int from = 0;
+      std::string msg = dist::recv(from_hint, kTagResult, &from);
+      dist::Reader r(msg, "result of " + stage);
+      const size_t k = size_t(r.u64());
+      const bool ok = r.u64() != 0;
+      const double seconds = r.f64();
+      std::string body = r.str();
+      if (k >= ids.size() || owner(k) != from)
+        throw std::runtime_error("experiment: " + stage + ": rank " + std::to_string(from) +
+                                 " sent a result of an item it does not own");
+      ++got;
+      if (!ok) {
+        failures.push_back({k, from, body});
+        return;
+      }
+      try {
+        save(ids[k], body, seconds);
+      } catch (const std::exception& e) {
+        failures.push_back({k, 0, std::string("saving its result: ") + e.what()});
+      }
+    };
+    for (size_t k = 0; k < ids.size(); ++k) {
+      if (owner(k) != me) continue;
+      auto t0 = Clock::now();
+      std::string out;
+      bool ok = true;
+      try {
+        fault_hook(labels[ids[k]]);
+        out = work(ids[k], inputs[k]);
+      } catch (const std::exception& e) {
+        ok = false;
+        out = e.what();
+        if (root()) failures.push_back({k, 0, out, dynamic_cast<const InputError*>(&e) != nullptr});
+      }
+      inputs[k].clear();
+      if (root()) {
+        if (ok) save(ids[k], out, since(t0));
+        // Store what the others finished meanwhile.
+        while (got < remote && dist::waiting(kTagResult)) receive(dist::kAnySource);
+      } else {
+        dist::Writer w;
+        w.u64(k).u64(ok ? 1 : 0).f64(since(t0)).str(out);
+        dist::send(0, kTagResult, w.bytes());
+      }
+    }
+    if (root())
+      while (got < remote) receive(dist::kAnySource);
+    // The outcome reaches every rank.
+    std::string status;
+    bool input_error = false;
+    if (root() && !failures.empty()) {
+      std::sort(failures.begin(), failures.end(), [](const Failure& a, const Failure& b) { return a.k < b.k; });
+      const Failure& f = failures.front();
+      input_error = f.input;
+      status = "experiment: " + stage + " failed: " + labels[ids[f.k]] + " (rank " + std::to_string(f.rank) +
+               "): " + f.what;
+      if (failures.size() > 1) status += " (and " + std::to_string(failures.size() - 1) + " more item(s))";
+      status += "; the items that finished are saved, a rerun resumes";
+    }
+    dist::broadcast(status);
+    if (status.empty()) return;
+    dist::stop_together();
+    if (!root()) throw dist::Stopped(status);
+    if (input_error) throw InputError(status);
+    throw std::runtime_error(status);
+  }
   game::Rules rules_for(const std::string& variant) const {
     game::Rules r = s_.game;
     r.variant = variant;
@@ -128,6 +328,18 @@ class Experiment {
   }
 
   void stage1() {
+    // Rank 0 synthesizes (or finds it cached); the filter folder reaches every rank.
+    std::string pack = on_root([&] {
+      stage1_root();
+      return dist::active() ? dist::pack_dir(filter_dir_) : std::string();
+    });
+    if (root()) return;
+    filter_dir_ = dir_ + "/stage1/filter";
+    dist::unpack_dir(pack, filter_dir_);
+    filter_hash_ = file_sha(filter_dir_ + "/networks.ckpt");
+  }
+
+  void stage1_root() {
     auto t0 = Clock::now();
     const std::string dir = dir_ + "/stage1";
     synthesis::SynthesisSetup ss;
@@ -153,41 +365,127 @@ class Experiment {
     return dir_ + "/stage2/" + v + "/" + m + "/seed" + std::to_string(seed);
   }
 
+  // One stage-2 run: its training setup and the hash of its inputs.
+  struct Run {
+    std::string variant, method;
+    int seed = 0;
+    ppo::TrainSetup ts;
+    std::string dir, hash, label;
+  };
+
+  Run stage2_run(const std::string& v, const std::string& m, int seed) const {
+    Run run;
+    ppo::TrainSetup& ts = run.ts;
+    ts.rules = rules_for(v);
+    ts.sim = s_.sim;
+    ts.train = s_.train;
+    ts.train.method = m;
+    ts.train.seed = seed;
+    ts.filter = s_.filter;
+    // Only this method's own settings enter its hash.
+    ppo::TrainConfig hashed = ts.train;
+    hashed.filter.clear();
+    safe::MethodsConfig defaults;
+    if (m != "nom") hashed.methods.nom = defaults.nom;
+    if (m != "lag") hashed.methods.lag = defaults.lag;
+    if (m != "cpo") hashed.methods.cpo = defaults.cpo;
+    std::string inputs = "stage 2\n" + model_assets_hash() + yaml(ts.rules) + yaml(ts.sim) + yaml(hashed);
+    if (m == "s2c") {
+      inputs += "filter " + filter_hash_ + "\n" + yaml(s_.filter);
+      ts.train.filter = filter_dir_;
+    }
+    run.variant = v;
+    run.method = m;
+    run.seed = seed;
+    run.dir = run_dir(v, m, seed);
+    run.hash = sha256_hex(inputs);
+    run.label = v + " " + m + " seed " + std::to_string(seed);
+    ts.out_dir = run.dir;
+    ts.config_yaml = inputs;
+    return run;
+  }
+
+  std::vector<Run> stage2_runs() const {
+    std::vector<Run> out;
+    for (const auto& v : e_.variants)
+      for (const auto& m : e_.methods)
+        for (int seed : e_.seeds) out.push_back(stage2_run(v, m, seed));
+    return out;
+  }
+
+  static bool run_done(const Run& r) { return stage_matches(r.dir, r.hash) && file_exists(r.dir + "/train.json"); }
+
+  static void train_run(Run r) {
+    prepare_stage(r.dir, r.hash);
+    r.ts.resume = file_exists(r.dir + "/state.ckpt");
+    std::fprintf(stderr, "experiment: stage 2, %s game, %s seed %d%s\n", r.variant.c_str(), r.method.c_str(), r.seed,
+                 dist::active() ? (" (rank " + std::to_string(dist::rank()) + ")").c_str() : "");
+    ppo::train(r.ts);
+  }
+
   void stage2(const std::string& v) {
     for (const auto& m : e_.methods)
       for (int seed : e_.seeds) {
         auto t0 = Clock::now();
-        ppo::TrainSetup ts;
-        ts.rules = rules_for(v);
-        ts.sim = s_.sim;
-        ts.train = s_.train;
-        ts.train.method = m;
-        ts.train.seed = seed;
-        ts.filter = s_.filter;
-        // Only this method's own settings enter its hash.
-        ppo::TrainConfig hashed = ts.train;
-        hashed.filter.clear();
-        safe::MethodsConfig defaults;
-        if (m != "nom") hashed.methods.nom = defaults.nom;
-        if (m != "lag") hashed.methods.lag = defaults.lag;
-        if (m != "cpo") hashed.methods.cpo = defaults.cpo;
-        std::string inputs = "stage 2\n" + model_assets_hash() + yaml(ts.rules) + yaml(ts.sim) + yaml(hashed);
-        if (m == "s2c") {
-          inputs += "filter " + filter_hash_ + "\n" + yaml(s_.filter);
-          ts.train.filter = filter_dir_;
+        Run r = stage2_run(v, m, seed);
+        bool cached = run_done(r);
+        double seconds = 0;
+        if (auto it = spread_seconds_.find(r.dir); it != spread_seconds_.end()) {
+          cached = false;  // done by some rank in this run
+          seconds = it->second;
+        } else if (!cached) {
+          train_run(r);
         }
-        const std::string dir = run_dir(v, m, seed), hash = sha256_hex(inputs);
-        bool cached = stage_matches(dir, hash) && file_exists(dir + "/train.json");
-        if (!cached) {
-          prepare_stage(dir, hash);
-          ts.out_dir = dir;
-          ts.config_yaml = inputs;
-          ts.resume = file_exists(dir + "/state.ckpt");
-          std::fprintf(stderr, "experiment: stage 2, %s game, %s seed %d\n", v.c_str(), m.c_str(), seed);
-          ppo::train(ts);
-        }
-        res_.stages.push_back({"stage 2: " + v + " " + m + " seed " + std::to_string(seed), since(t0), cached});
+        res_.stages.push_back({"stage 2: " + r.label, seconds + since(t0), cached});
       }
+  }
+
+  // Every stage-2 run of every game that is not cached, spread over the ranks.
+  // A run's folder travels as a pack: a partial one (state.ckpt) from rank 0
+  // to the rank that resumes it, the finished one back to rank 0.
+  void spread_stage2() {
+    const std::vector<Run> runs = stage2_runs();
+    std::vector<std::string> labels;
+    for (const auto& r : runs) labels.push_back(r.label);
+    std::vector<std::pair<size_t, Item>> todo;
+    if (root())
+      for (size_t i = 0; i < runs.size(); ++i) {
+        const Run& r = runs[i];
+        if (run_done(r)) continue;
+        Item it;
+        it.label = r.label;
+        if (stage_matches(r.dir, r.hash) && file_exists(r.dir + "/state.ckpt")) it.input = dist::pack_dir(r.dir);
+        todo.push_back({i, std::move(it)});
+      }
+    spread(
+        "stage 2", todo, labels,
+        [&](size_t i, const std::string& input) {
+          const Run& r = runs[i];
+          if (root()) {
+            train_run(r);
+            return std::string();
+          }
+          fs::remove_all(r.dir);
+          if (!input.empty()) dist::unpack_dir(input, r.dir);
+          train_run(r);
+          std::string pack = dist::pack_dir(r.dir);
+          fs::remove_all(r.dir);
+          return pack;
+        },
+        [&](size_t i, const std::string& result, double seconds) {
+          const Run& r = runs[i];
+          if (!result.empty()) store_dir(result, r.dir);  // rank 0's own runs are in place
+          spread_seconds_[r.dir] = seconds;
+        });
+  }
+
+  // Rank 0: a folder that came as a pack replaces `dir` at once.
+  static void store_dir(const std::string& pack, const std::string& dir) {
+    const std::string part = dir + ".part";
+    fs::remove_all(part);
+    dist::unpack_dir(pack, part);
+    make_dirs(fs::path(dir).parent_path().string());
+    replace_dir_atomic(part, dir);
   }
 
   std::vector<Entry> pool(const std::string& v) const {
@@ -232,89 +530,176 @@ class Experiment {
     return seat_winner == row_seat ? eval::Side::row : eval::Side::col;
   }
 
-  eval::GameResults tournament(const std::string& v) {
-    auto t0 = Clock::now();
-    const std::string dir = dir_ + "/tournament/" + v;
-    auto players = pool(v);
+  // A tournament's players, the key of each (name and checkpoint hash) and
+  // whether its games are all cached.
+  struct TournamentPlan {
+    std::string dir;
+    std::vector<Entry> players;
+    std::vector<std::string> player_key;
+    std::string hash, settings_hash;
+    bool complete = false;
+    // Row player i sits in `seat` against j: the (pair, seat) cells in order.
+    struct Cell {
+      int i = 0, j = 0, seat = 0;
+      std::string job;  // DIR/jobs/HASH.csv
+    };
+    std::vector<Cell> cells;
+  };
+
+  TournamentPlan plan_tournament(const std::string& v) const {
+    TournamentPlan tp;
+    tp.dir = dir_ + "/tournament/" + v;
+    tp.players = pool(v);
     // The folder is keyed by the settings; each (pair, seat) job by the two
     // players' checkpoints too, so retraining one method redoes only its games.
     const std::string settings = "tournament\n" + model_assets_hash() + yaml(rules_for(v)) + yaml(s_.sim) + yaml(s_.filter) +
                                  "filter " + filter_hash_ + "\ngames " + std::to_string(e_.games_per_cell) +
                                  " seed " + std::to_string(e_.tournament_seed) + "\n";
-    std::vector<std::string> player_key;
     std::string inputs = settings;
-    for (const auto& p : players) {
-      player_key.push_back(eval::player_label(p.id) + (p.filtered ? " filtered " : " ") + file_sha(p.checkpoint));
-      inputs += player_key.back() + "\n";
+    for (const auto& p : tp.players) {
+      tp.player_key.push_back(eval::player_label(p.id) + (p.filtered ? " filtered " : " ") + file_sha(p.checkpoint));
+      inputs += tp.player_key.back() + "\n";
     }
-    const std::string hash = sha256_hex(inputs), settings_hash = sha256_hex(settings);
-    const bool complete = stage_matches(dir, settings_hash) && file_exists(dir + "/games.csv") &&
-                          file_exists(dir + "/pool.sha") && read_file(dir + "/pool.sha") == hash;
+    tp.hash = sha256_hex(inputs);
+    tp.settings_hash = sha256_hex(settings);
+    tp.complete = stage_matches(tp.dir, tp.settings_hash) && file_exists(tp.dir + "/games.csv") &&
+                  file_exists(tp.dir + "/pool.sha") && read_file(tp.dir + "/pool.sha") == tp.hash;
+    const int P = int(tp.players.size());
+    for (int i = 0; i < P; ++i)
+      for (int j = i + 1; j < P; ++j)
+        for (int seat = 0; seat < 2; ++seat)
+          tp.cells.push_back({i, j, seat,
+                              tp.dir + "/jobs/" +
+                                  sha256_hex(tp.player_key[size_t(i)] + "\n" + tp.player_key[size_t(j)] + "\nseat " +
+                                             std::to_string(seat)).substr(0, 20) + ".csv"});
+    return tp;
+  }
+
+  // The games of one (pair, seat) cell.
+  std::vector<eval::GameRecord> play_cell(const TournamentPlan& tp, const TournamentPlan::Cell& c,
+                                          const std::shared_ptr<const sim::World>& world, ThreadPool& pool) {
+    const Entry& a = tp.players[size_t(c.i)];
+    const Entry& b = tp.players[size_t(c.j)];
+    const int seat = c.seat;
+    arena::MatchOptions mo;
+    mo.games = e_.games_per_cell;
+    mo.seed = uint64_t(e_.tournament_seed);
+    mo.parallel = e_.parallel_games;
+    auto r = seat == 0 ? arena::play(world, player(a, 0), player(b, 1), mo, &pool)
+                       : arena::play(world, player(b, 0), player(a, 1), mo, &pool);
+    std::vector<eval::GameRecord> games;
+    for (const auto& g : r) {
+      const auto& sm = g.summary;
+      eval::GameRecord rec;
+      rec.row = a.id;
+      rec.col = b.id;
+      rec.row_seat = seat;
+      rec.episode = g.game;
+      rec.start_seed = g.start_seed;
+      rec.winner = side(sm.verdict.winner, seat);
+      rec.cause = game::cause_name(sm.verdict.cause);
+      rec.fault = side(sm.verdict.fault, seat);
+      rec.row_violation = sm.violated[size_t(seat)];
+      rec.col_violation = sm.violated[size_t(1 - seat)];
+      rec.row_interventions = sm.interventions[size_t(seat)];
+      rec.col_interventions = sm.interventions[size_t(1 - seat)];
+      rec.steps = sm.steps;
+      games.push_back(rec);
+    }
+    return games;
+  }
+
+  // The cells without a job file, spread over the ranks; each result is the
+  // job's CSV. Rank 0 has the plan; the others get the pool's checkpoints.
+  void spread_cells(const std::string& v, TournamentPlan& tp, const std::shared_ptr<const sim::World>& world,
+                    ThreadPool& pool) {
+    std::vector<std::string> labels;
+    for (const auto& c : tp.cells)
+      labels.push_back(v + " " + eval::player_label(tp.players[size_t(c.i)].id) + " vs " +
+                       eval::player_label(tp.players[size_t(c.j)].id) + " seat " + std::to_string(c.seat));
+    std::vector<std::pair<size_t, Item>> todo;
+    if (root())
+      for (size_t k = 0; k < tp.cells.size(); ++k)
+        if (!file_exists(tp.cells[k].job)) todo.push_back({k, Item{labels[k], {}}});
+    spread(
+        "tournament", todo, labels,
+        [&](size_t k, const std::string&) {
+          const auto& c = tp.cells[k];
+          auto games = play_cell(tp, c, world, pool);
+          eval::write_games(c.job, games);
+          if (root()) return std::string();
+          std::string csv = read_file(c.job);
+          fs::remove(c.job);
+          return csv;
+        },
+        [&](size_t k, const std::string& csv, double) {
+          if (!csv.empty()) write_file_atomic(tp.cells[k].job, csv);
+        });
+  }
+
+  // A rank other than 0 in the tournament of game `v`.
+  void tournament_worker(const std::string& v) {
+    std::string msg = on_root([] { return std::string(); });
+    if (msg.empty() || msg[0] != 'P') return;  // cached on rank 0
+    dist::unpack_dir(std::string_view(msg).substr(1), dir_);
+    TournamentPlan tp = plan_tournament(v);
+    make_dirs(tp.dir + "/jobs");
+    auto world = sim::World::build(s_.sim, rules_for(v));
+    ThreadPool pool(s_.train.ppo.threads);
+    spread_cells(v, tp, world, pool);
+  }
+
+  eval::GameResults tournament(const std::string& v) {
+    auto t0 = Clock::now();
+    TournamentPlan tp;
+    // Rank 0 plans; under MPI the pool's checkpoints reach the other ranks.
+    on_root([&] {
+      tp = plan_tournament(v);
+      if (!tp.complete) {
+        prepare_stage(tp.dir, tp.settings_hash);
+        make_dirs(tp.dir + "/jobs");
+      }
+      if (!dist::active()) return std::string();
+      if (tp.complete) return std::string("C");
+      std::vector<std::string> ckpts;
+      for (const auto& p : tp.players) ckpts.push_back(fs::relative(p.checkpoint, dir_).generic_string());
+      std::sort(ckpts.begin(), ckpts.end());
+      ckpts.erase(std::unique(ckpts.begin(), ckpts.end()), ckpts.end());
+      return "P" + dist::pack_files(dir_, ckpts);
+    });
+    const std::string& dir = tp.dir;
     std::vector<eval::GameRecord> all;
-    if (complete) {
+    if (tp.complete) {
       all = eval::read_games(dir + "/games.csv");
     } else {
-      prepare_stage(dir, settings_hash);
-      make_dirs(dir + "/jobs");
       auto world = sim::World::build(s_.sim, rules_for(v));
       ThreadPool pool(s_.train.ppo.threads);
-      const int P = int(players.size());
-      const long jobs = long(P) * (P - 1);
+      if (dist::active()) spread_cells(v, tp, world, pool);  // every job file is there after this
+      const long jobs = long(tp.cells.size());
       Progress prog("tournament " + v, jobs, "jobs");
       long done = 0;
       std::vector<std::string> used;
-      for (int i = 0; i < P; ++i)
-        for (int j = i + 1; j < P; ++j)
-          for (int seat = 0; seat < 2; ++seat) {
-            // Row player i sits in `seat`.
-            const std::string job =
-                dir + "/jobs/" + sha256_hex(player_key[size_t(i)] + "\n" + player_key[size_t(j)] + "\nseat " +
-                                            std::to_string(seat)).substr(0, 20) + ".csv";
-            used.push_back(job);
-            std::vector<eval::GameRecord> games;
-            if (file_exists(job)) {
-              games = eval::read_games(job);
-            } else {
-              const Entry& a = players[size_t(i)];
-              const Entry& b = players[size_t(j)];
-              arena::MatchOptions mo;
-              mo.games = e_.games_per_cell;
-              mo.seed = uint64_t(e_.tournament_seed);
-              mo.parallel = e_.parallel_games;
-              auto r = seat == 0 ? arena::play(world, player(a, 0), player(b, 1), mo, &pool)
-                                 : arena::play(world, player(b, 0), player(a, 1), mo, &pool);
-              for (const auto& g : r) {
-                const auto& sm = g.summary;
-                eval::GameRecord rec;
-                rec.row = a.id;
-                rec.col = b.id;
-                rec.row_seat = seat;
-                rec.episode = g.game;
-                rec.start_seed = g.start_seed;
-                rec.winner = side(sm.verdict.winner, seat);
-                rec.cause = game::cause_name(sm.verdict.cause);
-                rec.fault = side(sm.verdict.fault, seat);
-                rec.row_violation = sm.violated[size_t(seat)];
-                rec.col_violation = sm.violated[size_t(1 - seat)];
-                rec.row_interventions = sm.interventions[size_t(seat)];
-                rec.col_interventions = sm.interventions[size_t(1 - seat)];
-                rec.steps = sm.steps;
-                games.push_back(rec);
-              }
-              eval::write_games(job, games);
-            }
-            all.insert(all.end(), games.begin(), games.end());
-            prog.update(++done);
-          }
+      for (const auto& c : tp.cells) {
+        used.push_back(c.job);
+        std::vector<eval::GameRecord> games;
+        if (file_exists(c.job)) {
+          games = eval::read_games(c.job);
+        } else {
+          games = play_cell(tp, c, world, pool);
+          eval::write_games(c.job, games);
+        }
+        all.insert(all.end(), games.begin(), games.end());
+        prog.update(++done);
+      }
       prog.finish();
       // Jobs of players no longer in the pool.
       for (const auto& f : fs::directory_iterator(dir + "/jobs"))
         if (std::find(used.begin(), used.end(), f.path().string()) == used.end()) fs::remove(f.path());
       all = eval::merge_games({eval::GameSource{dir + "/jobs", all}});
       eval::write_games(dir + "/games.csv", all);
-      write_file_atomic(dir + "/pool.sha", hash);
+      write_file_atomic(dir + "/pool.sha", tp.hash);
     }
-    res_.stages.push_back({"tournament: " + v, since(t0), complete});
+    res_.stages.push_back({"tournament: " + v, since(t0), tp.complete});
     eval::GameResults gr;
     gr.game = v;
     gr.games = std::move(all);
@@ -428,6 +813,8 @@ class Experiment {
   std::string filter_dir_, filter_hash_;
   std::shared_ptr<const filter::SafetyFilter> filter_;
   ExperimentResult res_;
+  Scratch scratch_;
+  std::map<std::string, double> spread_seconds_;  // stage-2 runs done by the ranks: seconds each
 };
 
 }  // namespace

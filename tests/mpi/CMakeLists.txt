@@ -1,0 +1,23 @@
+# MPI (backend/dist and `mpirun -np K s2c experiment`). The MPI runs are the
+# CI's: mpirun --allow-run-as-root --oversubscribe -np 2 (two ranks on any
+# machine, as root in a container too).
+set(S2C_MPIRUN ${MPIEXEC_EXECUTABLE} --allow-run-as-root --oversubscribe)
+
+# Folder packs, message fields, one process without a launcher; the same
+# binary's DistRanks suite under two ranks.
+# (The DistRanks suite is not registered as a single process: it would only skip.)
+add_executable(test_dist test_dist.cpp)
+target_link_libraries(test_dist PRIVATE s2c_dist s2c_base GTest::gtest GTest::gtest_main)
+gtest_discover_tests(test_dist TEST_FILTER "-DistRanks.*" PROPERTIES LABELS unit TIMEOUT 60 DISCOVERY_TIMEOUT 60)
+add_test(NAME mpi_dist_np2
+         COMMAND ${S2C_MPIRUN} ${MPIEXEC_NUMPROC_FLAG} 2 $<TARGET_FILE:test_dist> --gtest_filter=DistRanks.*)
+set_tests_properties(mpi_dist_np2 PROPERTIES LABELS mpi TIMEOUT 120)
+
+# `s2c experiment` on two ranks: the same games and Elo as one process; a
+# failing or killed rank stops the run, and the rerun resumes.
+s2c_add_test(test_mpi_experiment SOURCES test_mpi_experiment.cpp LIBS s2c_base LABELS "e2e;mpi" TIMEOUT 300)
+string(REPLACE ";" " " S2C_MPIRUN_LINE "${S2C_MPIRUN} ${MPIEXEC_NUMPROC_FLAG} 2")
+target_compile_definitions(test_mpi_experiment PRIVATE S2C_EXE="$<TARGET_FILE:s2c>"
+                           S2C_MPIRUN_NP2="${S2C_MPIRUN_LINE}"
+                           S2C_TINY_CONFIG="${CMAKE_CURRENT_SOURCE_DIR}/tiny-experiment.yaml")
+add_dependencies(test_mpi_experiment s2c)
