@@ -29,6 +29,7 @@ void add_twin_command(CLI::App& app);
 void add_deploy_command(CLI::App& app);
 void add_ckpt_command(CLI::App& app);        // app/cmd_ckpt.cpp
 void add_completion_command(CLI::App& app);  // app/cmd_completion.cpp
+void add_lcm_command(CLI::App& app);         // app/cmd_lcm.cpp
 
 void add_all_commands(CLI::App& app) {
   add_bench_command(app);
@@ -48,6 +49,7 @@ void add_all_commands(CLI::App& app) {
   add_deploy_command(app);
   add_ckpt_command(app);
   add_completion_command(app);
+  add_lcm_command(app);
 }
 
 }  // namespace s2c::app

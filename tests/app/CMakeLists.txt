@@ -19,3 +19,8 @@ find_program(S2C_NUMPY_PYTHON python3 REQUIRED)
 s2c_add_test(test_ckpt SOURCES test_ckpt.cpp LIBS s2c_policy s2c_nn s2c_base LABELS e2e)
 target_compile_definitions(test_ckpt PRIVATE S2C_EXE="$<TARGET_FILE:s2c>" S2C_PYTHON="${S2C_NUMPY_PYTHON}")
 add_dependencies(test_ckpt s2c)
+
+# s2c lcm echo / stats / spy on a recorded .lcmlog and memq:// (seconds).
+s2c_add_test(test_lcm_cmd SOURCES test_lcm_cmd.cpp LIBS s2c_comm LABELS e2e)
+target_compile_definitions(test_lcm_cmd PRIVATE S2C_EXE="$<TARGET_FILE:s2c>")
+add_dependencies(test_lcm_cmd s2c)
