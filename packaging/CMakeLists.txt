@@ -28,6 +28,7 @@ install(FILES s2c-ui.desktop DESTINATION ${CMAKE_INSTALL_DATADIR}/applications)
 install(FILES s2c-console.service DESTINATION ${S2C_INSTALL_DATADIR}/packaging)
 add_subdirectory(man)  # share/man/man1: a page per command (help2man); then completion/: bash completion
 add_subdirectory(completion)
+add_subdirectory(lcm-spy)  # s2c_lcmtypes.jar + lcm-spy wrapper, built only when javac and liblcm-java are present
 
 # --- copyright, changelog (Debian policy 12.5, 12.7) -------------------------
 # LICENSE is the Apache-2.0 text; `copyright` (machine-readable, DEP-5) says
