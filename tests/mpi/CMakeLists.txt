@@ -21,3 +21,8 @@ target_compile_definitions(test_mpi_experiment PRIVATE S2C_EXE="$<TARGET_FILE:s2
                            S2C_MPIRUN_NP2="${S2C_MPIRUN_LINE}"
                            S2C_TINY_CONFIG="${CMAKE_CURRENT_SOURCE_DIR}/tiny-experiment.yaml")
 add_dependencies(test_mpi_experiment s2c)
+
+# Communication costs (not a test; docs/BENCHMARKS.md, "MPI"):
+#   mpirun -np 2 build/tests/mpi/bench_dist
+add_executable(bench_dist bench_dist.cpp)
+target_link_libraries(bench_dist PRIVATE s2c_dist s2c_base)
