@@ -21,6 +21,8 @@ target_compile_definitions(test_ckpt PRIVATE S2C_EXE="$<TARGET_FILE:s2c>" S2C_PY
 add_dependencies(test_ckpt s2c)
 
 # s2c lcm echo / stats / spy on a recorded .lcmlog and memq:// (seconds).
-s2c_add_test(test_lcm_cmd SOURCES test_lcm_cmd.cpp LIBS s2c_comm LABELS e2e)
+# LcmCmdUdpm: another process's udpm:// traffic, inside tests/tools/lcm-netns.
+s2c_add_test(test_lcm_cmd SOURCES test_lcm_cmd.cpp LIBS s2c_comm LABELS e2e
+             NETNS LcmCmdUdpm NETNS_TEST lcm_cmd_udpm_in_netns)
 target_compile_definitions(test_lcm_cmd PRIVATE S2C_EXE="$<TARGET_FILE:s2c>")
 add_dependencies(test_lcm_cmd s2c)

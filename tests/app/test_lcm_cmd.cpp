@@ -5,14 +5,18 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <atomic>
+#include <chrono>
 #include <filesystem>
 #include <map>
 #include <sstream>
+#include <thread>
 
 #include "backend/comm/json.h"
 #include "backend/comm/log.h"
 #include "tests/app/cli.h"
 #include "tests/comm/sample_messages.h"
+#include "tests/tools/netns.h"
 
 using namespace s2c;
 using namespace s2c::comm;
@@ -207,4 +211,47 @@ TEST_F(LcmCmd, BadInputIsOneLineAndExitTwo) {
   }
   auto r = run("lcm echo NO_SUCH_CHANNEL --log " + log_);
   EXPECT_NE(r.out.find("TRIAL_STATE"), std::string::npos) << "names the channels: " << r.out;
+}
+
+// The live bus for real: another process (this test) publishes ROBOT_CMD at
+// 100 Hz over udpm:// with every 10th seq left out while `s2c lcm` listens
+// (inside tests/tools/lcm-netns only; ctest lcm_cmd_udpm_in_netns).
+TEST(LcmCmdUdpm, StatsAndEchoHearAnotherProcess) {
+  S2C_REQUIRE_LOOPBACK_ONLY();
+  std::atomic<bool> stop{false};
+  std::thread pub([&] {
+    Bus bus(s2c::test::kUdpmUrl);
+    auto c = sample_robot_cmd();
+    for (int64_t seq = 1; !stop.load(); ++seq) {
+      if (seq % 10 != 0) {
+        c.seq = seq;
+        bus.publish(channel::kRobotCmd, c);
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+  });
+  const std::string url = std::string("'") + s2c::test::kUdpmUrl + "'";
+  auto st = run("lcm stats --url " + url + " --seconds 1.5 --json");
+  auto echo = run("lcm echo ROBOT_CMD --url " + url + " --count 12");
+  auto spy = run("lcm spy --url " + url + " --once --seconds 0.5");
+  stop = true;
+  pub.join();
+
+  ASSERT_EQ(st.code, 0) << st.out;
+  Json row;
+  for (const auto& l : split_lines(st.out))
+    if (Json j = Json::parse(l); j["stream"] == "ROBOT_CMD") row = j;
+  ASSERT_FALSE(row.is_null()) << st.out;
+  const int64_t count = row["count"], lost = row["lost"];
+  EXPECT_GT(count, 60) << st.out;  // ~135 in 1.5 s; a loaded machine sleeps longer
+  EXPECT_NEAR(double(lost), double(count) / 9.0, 2.0) << "one in ten left out: " << st.out;
+  EXPECT_EQ(row["errors"], 0);
+
+  ASSERT_EQ(echo.code, 0) << echo.out;
+  auto lines = split_lines(echo.out);
+  ASSERT_EQ(lines.size(), 12u) << echo.out;
+  for (const auto& l : lines) EXPECT_NE(Json::parse(l)["seq"].get<int64_t>() % 10, 0) << l;
+
+  ASSERT_EQ(spy.code, 0) << spy.out;
+  EXPECT_NE(spy.out.find("robot_cmd_t"), std::string::npos) << spy.out;
 }
