@@ -16,6 +16,7 @@
 #include "backend/nn/checkpoint.h"
 #include "backend/policy/task_policy.h"
 #include "backend/sim/observation.h"
+#include "backend/sim/robots/registry.h"
 #include "backend/sim/trajectory.h"
 #include "training/arena/arena.h"
 #include "backend/sim/world.h"
@@ -62,7 +63,7 @@ void run_sim(const SimOptions& o) {
       auto ck = nn::Checkpoint::load(file);
       auto pol = std::make_shared<policy::TaskPolicy>(policy::TaskPolicy::load(ck, "seat" + std::to_string(p)));
       policy::PolicyMeta want;
-      want.robot = c.sim.player(p);
+      want.robot = world->robot(p).trained_as();
       want.variant = c.game.variant;
       want.player = p;
       want.obs_dim = sim::policy_obs_dim(world->robot(p));
@@ -78,7 +79,7 @@ void run_sim(const SimOptions& o) {
     }
     if (o.filtered[p]) {
       filter::FilterMeta want;
-      want.robot = c.sim.player(p);
+      want.robot = world->robot(p).trained_as();
       seat[p].filter = filter::load_filter(o.filter_dir, c.filter, want);
       names[p] += " + " + c.filter.kind;
     }
@@ -150,10 +151,11 @@ void add_sim_command(CLI::App& app) {
   add_config_options(cmd, o.cfg, "game and sim settings");
   cmd->add_option("--game", o.game, "symmetric | asymmetric (overrides game.variant)")
       ->check(CLI::IsMember({"symmetric", "asymmetric"}));
-  cmd->add_option("--robot", o.robot, "player 0's robot: go2 | planar (sim.player0)")
-      ->check(CLI::IsMember({"go2", "planar"}));
-  cmd->add_option("--opponent", o.opponent, "player 1: go2 | planar | human (sim.player1)")
-      ->check(CLI::IsMember({"go2", "planar", "human"}));
+  cmd->add_option("--robot", o.robot, "player 0's robot: go2 | go2walk | planar (sim.player0)")
+      ->check(CLI::IsMember({"go2", "go2walk", "planar"}));
+  cmd->add_option("--opponent", o.opponent,
+                  "player 1: go2 | go2walk | planar | human (sim.player1)")
+      ->check(CLI::IsMember(sim::robot_names()));
   cmd->add_option("--policy", o.policy, "random | scripted (both players)")->capture_default_str()
       ->check(CLI::IsMember({"random", "scripted"}));
   cmd->add_option("--strategy0", o.strategy0, "player 0's controller: random or a strategy name");

@@ -27,6 +27,7 @@ ScriptedController::ScriptedController(const std::string& strategy, int num_envs
 double top_speed(const World& w, int player) {
   const auto& name = w.robot(player).name();
   if (name == "human") return w.sim().robots.human.max_speed;
+  if (name == "go2walk") return w.sim().robots.go2walk.max_forward;
   return w.sim().robots.planar.max_forward;
 }
 

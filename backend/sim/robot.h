@@ -101,6 +101,10 @@ class RobotModel {
  public:
   virtual ~RobotModel() = default;
   virtual std::string name() const = 0;
+  // The robot whose trained policies and filters this one runs (same
+  // observation and action layout): its own name, or e.g. "planar" for a
+  // velocity-commanded model that observes what the planar model observes.
+  virtual std::string trained_as() const { return name(); }
   virtual std::string mjcf_asset() const = 0;  // relative to assets/
   // Extra {KEY} -> value replacements in the MJCF template (parameters that
   // shape the model, e.g. the human's radius).

@@ -4,6 +4,7 @@
 #include <utility>
 
 #include "backend/base/error.h"
+#include "backend/sim/robots/go2walk/go2walk.h"
 
 namespace s2c::sim {
 namespace {
@@ -11,6 +12,7 @@ using Factory = std::function<std::unique_ptr<RobotModel>(const RobotsConfig&)>;
 const std::vector<std::pair<std::string, Factory>>& table() {
   static const std::vector<std::pair<std::string, Factory>> t = {
       {"go2", [](const RobotsConfig& c) { return make_go2_model(c.go2); }},
+      {"go2walk", [](const RobotsConfig& c) { return make_go2walk_model(c.go2, c.go2walk); }},
       {"planar", [](const RobotsConfig& c) { return make_planar_model(c.planar); }},
       {"human", [](const RobotsConfig& c) { return make_human_model(c.human); }},
   };

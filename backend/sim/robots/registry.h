@@ -9,6 +9,7 @@
 
 #include "backend/sim/robot.h"
 #include "backend/sim/robots/go2/go2.h"
+#include "backend/sim/robots/go2walk/walker.h"
 #include "backend/sim/robots/human/human.h"
 #include "backend/sim/robots/planar/planar.h"
 
@@ -16,10 +17,13 @@ namespace s2c::sim {
 
 struct RobotsConfig {
   Go2Params go2;
+  Go2WalkParams go2walk;
   PlanarParams planar;
   HumanParams human;
   void visit(config::Visitor& v) {
     config::section(v, "go2", go2, "Go2-class quadruped (12 joints, PD control)");
+    config::section(v, "go2walk", go2walk,
+                    "the go2 under velocity commands through the walker (gait + learned residual)");
     config::section(v, "planar", planar, "planar rigid-body stand-in (velocity commands)");
     config::section(v, "human", human, "human opponent (planar body, human limits)");
   }

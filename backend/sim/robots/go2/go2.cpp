@@ -1,6 +1,7 @@
 #include "backend/sim/robots/go2/go2.h"
 
 #include "backend/sim/robots/go2/action_law.h"
+#include "backend/sim/robots/go2/go2_body.h"
 
 #include <algorithm>
 #include <cmath>
@@ -23,152 +24,36 @@ int need(const mjModel* m, int type, const std::string& name) {
 // Rotation matrix (row-major) of quaternion w, x, y, z.
 void quat_to_mat(const double* q, double* R) { mju_quat2Mat(R, q); }
 
-std::array<double, kJ> default_pose(const Go2Params& p) { return go2_default_pose(p); }
 
 class Go2Robot final : public Robot {
  public:
   Go2Robot(const mjModel* m, const std::string& prefix, const Go2Params& p, game::Hull hull)
-      : p_(p), hull_(hull), default_(default_pose(p)), law_(go2_action_law(p, m, prefix)) {
-    trunk_ = need(m, mjOBJ_BODY, prefix + "trunk");
-    int root = need(m, mjOBJ_JOINT, prefix + "root");
-    qroot_ = m->jnt_qposadr[root];
-    vroot_ = m->jnt_dofadr[root];
-    for (int l = 0; l < 4; ++l) {
-      const char* part[3] = {"hip", "thigh", "calf"};
-      for (int k = 0; k < 3; ++k) {
-        int j = need(m, mjOBJ_JOINT, prefix + kLegs[l] + "_" + part[k] + "_joint");
-        int i = 3 * l + k;
-        qadr_[i] = m->jnt_qposadr[j];
-        dadr_[i] = m->jnt_dofadr[j];
-        act_[i] = need(m, mjOBJ_ACTUATOR, prefix + kLegs[l] + "_" + part[k]);
-        tau_max_[i] = m->actuator_ctrlrange[2 * act_[i] + 1];
-      }
-      foot_[l] = need(m, mjOBJ_GEOM, prefix + kLegs[l] + "_foot");
-    }
-    floor_ = mj_name2id(m, mjOBJ_GEOM, "floor");
-    for (int g = 0; g < m->ngeom; ++g) {
-      int b = m->geom_bodyid[g];
-      while (b > 0 && b != trunk_) b = m->body_parentid[b];
-      if (b == trunk_) geoms_.push_back(g);
-    }
-    if (p.kp.size() != 3 || p.kd.size() != 3)
-      throw InputError("robots.go2.kp/kd: expected 3 values [hip, thigh, calf]");
-  }
+      : body_(m, prefix, p, hull), law_(go2_action_law(p, m, prefix)) {}
 
   void reset(mjModel* mw, const mjModel* base, mjData* d, const game::Pose2& pose,
              const RobotRandomization& rnd) override {
-    if (mw) {
-      for (int g : geoms_) mw->geom_friction[3 * g] = base->geom_friction[3 * g] * rnd.friction_scale;
-      mw->body_mass[trunk_] = base->body_mass[trunk_] * rnd.mass_scale;
-      for (int k = 0; k < 3; ++k)
-        mw->body_inertia[3 * trunk_ + k] = base->body_inertia[3 * trunk_ + k] * rnd.mass_scale;
-    }
-    kp_scale_ = rnd.kp_scale;
-    kd_scale_ = rnd.kd_scale;
-    latency_ = rnd.latency_substeps;
-    double* q = d->qpos + qroot_;
-    q[0] = pose.x;
-    q[1] = pose.y;
-    q[2] = p_.stand_height + 0.035;
-    q[3] = std::cos(0.5 * pose.yaw);
-    q[4] = q[5] = 0;
-    q[6] = std::sin(0.5 * pose.yaw);
-    for (int k = 0; k < 6; ++k) d->qvel[vroot_ + k] = 0;
-    for (int i = 0; i < kJ; ++i) {
-      d->qpos[qadr_[i]] = default_[i];
-      d->qvel[dadr_[i]] = 0;
-    }
-    target_ = prev_target_ = default_;
-    push_ = {};
+    body_.reset(mw, base, d, pose, rnd);
   }
-
   void set_action(const double* a) override {
-    prev_target_ = target_;
-    law_.step(target_, a);
+    body_.prev_target = body_.target;
+    law_.step(body_.target, a);
   }
-
-  void before_substep(const mjModel*, mjData* d, int substep) override {
-    const auto& t = substep < latency_ ? prev_target_ : target_;
-    for (int i = 0; i < kJ; ++i) {
-      int k = i % 3;
-      double tau = kp_scale_ * p_.kp[k] * (t[i] - d->qpos[qadr_[i]]) -
-                   kd_scale_ * p_.kd[k] * d->qvel[dadr_[i]];
-      d->ctrl[act_[i]] = std::clamp(tau, -tau_max_[i], tau_max_[i]);
-    }
-    push_.apply(d, trunk_);
-  }
-
+  void before_substep(const mjModel*, mjData* d, int substep) override { body_.pd(d, substep); }
   void measure(const mjModel* m, const mjData* d, Measurement& out) const override {
-    const double* q = d->qpos + qroot_;
-    const double* v = d->qvel + vroot_;
-    double R[9];
-    quat_to_mat(q + 3, R);
-    for (int k = 0; k < 4; ++k) out.quat[k] = q[3 + k];
-    // Free joint: linear velocity in the world frame, angular in the body frame.
-    for (int r = 0; r < 3; ++r) {
-      out.lin_vel_body[r] = R[0 + r] * v[0] + R[3 + r] * v[1] + R[6 + r] * v[2];
-      out.ang_vel_body[r] = v[3 + r];
-    }
-    auto& p = out.planar;
-    p.pos = {q[0], q[1]};
-    p.yaw = std::atan2(R[3], R[0]);
-    p.vel = {v[0], v[1]};
-    p.yaw_rate = R[6] * v[3] + R[7] * v[4] + R[8] * v[5];
-    p.cos_tilt = R[8];
-    p.height = q[2];
-    p.hull = hull_;
-    out.q.resize(kJ);
-    out.dq.resize(kJ);
-    for (int i = 0; i < kJ; ++i) {
-      out.q[i] = d->qpos[qadr_[i]];
-      out.dq[i] = d->qvel[dadr_[i]];
-    }
-    for (int l = 0; l < 4; ++l) out.foot_contact[l] = 0;
-    for (int c = 0; c < d->ncon; ++c) {
-      const mjContact& con = d->contact[c];
-      for (int l = 0; l < 4; ++l)
-        if ((con.geom1 == foot_[l] && con.geom2 == floor_) ||
-            (con.geom2 == foot_[l] && con.geom1 == floor_))
-          out.foot_contact[l] = 1;
-    }
-    (void)m;
+    body_.measure(m, d, out);
   }
-
-  void push(double fx, double fy, int substeps) override { push_.start(fx, fy, substeps); }
-  void save_state(BlobWriter& w) const override {
-    w.put(target_);
-    w.put(prev_target_);
-    w.put(kp_scale_);
-    w.put(kd_scale_);
-    w.put<int32_t>(latency_);
-    push_.save(w);
-  }
-  void load_state(BlobReader& r) override {
-    target_ = r.get<decltype(target_)>();
-    prev_target_ = r.get<decltype(prev_target_)>();
-    kp_scale_ = r.get<double>();
-    kd_scale_ = r.get<double>();
-    latency_ = r.get<int32_t>();
-    push_.load(r);
-  }
+  void push(double fx, double fy, int substeps) override { body_.push.start(fx, fy, substeps); }
+  void save_state(BlobWriter& w) const override { body_.save(w); }
+  void load_state(BlobReader& r) override { body_.load(r); }
 
  private:
-  Go2Params p_;
-  game::Hull hull_;
-  std::array<double, kJ> default_, target_{}, prev_target_{}, tau_max_{};
+  Go2Body body_;
   Go2ActionLaw law_;
-  std::array<int, kJ> qadr_{}, dadr_{}, act_{};
-  std::array<int, 4> foot_{};
-  std::vector<int> geoms_;
-  int trunk_ = -1, qroot_ = -1, vroot_ = -1, floor_ = -1;
-  double kp_scale_ = 1, kd_scale_ = 1;
-  int latency_ = 0;
-  Push push_;
 };
 
 class Go2Model final : public RobotModel {
  public:
-  explicit Go2Model(const Go2Params& p) : p_(p), default_(default_pose(p)) {}
+  explicit Go2Model(const Go2Params& p) : p_(p), default_(go2_default_pose(p)) {}
   std::string name() const override { return "go2"; }
   std::string mjcf_asset() const override { return "robots/go2.xml"; }
   game::Hull hull() const override { return {0.29, 0.193, 0.05, 0.0}; }
@@ -225,6 +110,125 @@ const std::array<const char*, 12>& go2_joint_names() {
       "FR_calf_joint", "RL_hip_joint", "RL_thigh_joint", "RL_calf_joint", "RR_hip_joint",
       "RR_thigh_joint", "RR_calf_joint"};
   return names;
+}
+
+Go2Body::Go2Body(const mjModel* m, const std::string& prefix, const Go2Params& p, game::Hull hull)
+    : p_(p), hull_(hull), default_(go2_default_pose(p)) {
+  if (p.kp.size() != 3 || p.kd.size() != 3)
+    throw InputError("robots.go2.kp/kd: expected 3 values [hip, thigh, calf]");
+  trunk_ = need(m, mjOBJ_BODY, prefix + "trunk");
+  int root = need(m, mjOBJ_JOINT, prefix + "root");
+  qroot_ = m->jnt_qposadr[root];
+  vroot_ = m->jnt_dofadr[root];
+  for (int l = 0; l < 4; ++l) {
+    const char* part[3] = {"hip", "thigh", "calf"};
+    for (int k = 0; k < 3; ++k) {
+      int j = need(m, mjOBJ_JOINT, prefix + kLegs[size_t(l)] + "_" + part[k] + "_joint");
+      int i = 3 * l + k;
+      qadr_[size_t(i)] = m->jnt_qposadr[j];
+      dadr_[size_t(i)] = m->jnt_dofadr[j];
+      act_[size_t(i)] = need(m, mjOBJ_ACTUATOR, prefix + kLegs[size_t(l)] + "_" + part[k]);
+      tau_max_[size_t(i)] = m->actuator_ctrlrange[2 * act_[size_t(i)] + 1];
+    }
+    foot_[size_t(l)] = need(m, mjOBJ_GEOM, prefix + kLegs[size_t(l)] + "_foot");
+  }
+  floor_ = mj_name2id(m, mjOBJ_GEOM, "floor");
+  for (int g = 0; g < m->ngeom; ++g) {
+    int b = m->geom_bodyid[g];
+    while (b > 0 && b != trunk_) b = m->body_parentid[b];
+    if (b == trunk_) geoms_.push_back(g);
+  }
+}
+
+void Go2Body::reset(mjModel* mw, const mjModel* base, mjData* d, const game::Pose2& pose,
+                    const RobotRandomization& rnd) {
+  if (mw) {
+    for (int g : geoms_) mw->geom_friction[3 * g] = base->geom_friction[3 * g] * rnd.friction_scale;
+    mw->body_mass[trunk_] = base->body_mass[trunk_] * rnd.mass_scale;
+    for (int k = 0; k < 3; ++k)
+      mw->body_inertia[3 * trunk_ + k] = base->body_inertia[3 * trunk_ + k] * rnd.mass_scale;
+  }
+  kp_scale_ = rnd.kp_scale;
+  kd_scale_ = rnd.kd_scale;
+  latency_ = rnd.latency_substeps;
+  double* q = d->qpos + qroot_;
+  q[0] = pose.x;
+  q[1] = pose.y;
+  q[2] = p_.stand_height + 0.035;
+  q[3] = std::cos(0.5 * pose.yaw);
+  q[4] = q[5] = 0;
+  q[6] = std::sin(0.5 * pose.yaw);
+  for (int k = 0; k < 6; ++k) d->qvel[vroot_ + k] = 0;
+  for (int i = 0; i < kJ; ++i) {
+    d->qpos[qadr_[size_t(i)]] = default_[size_t(i)];
+    d->qvel[dadr_[size_t(i)]] = 0;
+  }
+  target = prev_target = default_;
+  push = {};
+}
+
+void Go2Body::pd_to(mjData* d, const Go2Joints& t, const Go2Joints* t_dot) {
+  for (int i = 0; i < kJ; ++i) {
+    int k = i % 3;
+    const double v_ref = t_dot ? (*t_dot)[size_t(i)] : 0.0;
+    double tau = kp_scale_ * p_.kp[size_t(k)] * (t[size_t(i)] - d->qpos[qadr_[size_t(i)]]) +
+                 kd_scale_ * p_.kd[size_t(k)] * (v_ref - d->qvel[dadr_[size_t(i)]]);
+    d->ctrl[act_[size_t(i)]] = std::clamp(tau, -tau_max_[size_t(i)], tau_max_[size_t(i)]);
+  }
+  push.apply(d, trunk_);
+}
+
+void Go2Body::measure(const mjModel*, const mjData* d, Measurement& out) const {
+  const double* q = d->qpos + qroot_;
+  const double* v = d->qvel + vroot_;
+  double R[9];
+  mju_quat2Mat(R, q + 3);
+  for (int k = 0; k < 4; ++k) out.quat[k] = q[3 + k];
+  // Free joint: linear velocity in the world frame, angular in the body frame.
+  for (int r = 0; r < 3; ++r) {
+    out.lin_vel_body[r] = R[0 + r] * v[0] + R[3 + r] * v[1] + R[6 + r] * v[2];
+    out.ang_vel_body[r] = v[3 + r];
+  }
+  auto& p = out.planar;
+  p.pos = {q[0], q[1]};
+  p.yaw = std::atan2(R[3], R[0]);
+  p.vel = {v[0], v[1]};
+  p.yaw_rate = R[6] * v[3] + R[7] * v[4] + R[8] * v[5];
+  p.cos_tilt = R[8];
+  p.height = q[2];
+  p.hull = hull_;
+  out.q.resize(kJ);
+  out.dq.resize(kJ);
+  for (int i = 0; i < kJ; ++i) {
+    out.q[size_t(i)] = d->qpos[qadr_[size_t(i)]];
+    out.dq[size_t(i)] = d->qvel[dadr_[size_t(i)]];
+  }
+  for (int l = 0; l < 4; ++l) out.foot_contact[l] = 0;
+  for (int c = 0; c < d->ncon; ++c) {
+    const mjContact& con = d->contact[c];
+    for (int l = 0; l < 4; ++l)
+      if ((con.geom1 == foot_[size_t(l)] && con.geom2 == floor_) ||
+          (con.geom2 == foot_[size_t(l)] && con.geom1 == floor_))
+        out.foot_contact[l] = 1;
+  }
+}
+
+void Go2Body::save(BlobWriter& w) const {
+  w.put(target);
+  w.put(prev_target);
+  w.put(kp_scale_);
+  w.put(kd_scale_);
+  w.put<int32_t>(latency_);
+  push.save(w);
+}
+
+void Go2Body::load(BlobReader& r) {
+  target = r.get<Go2Joints>();
+  prev_target = r.get<Go2Joints>();
+  kp_scale_ = r.get<double>();
+  kd_scale_ = r.get<double>();
+  latency_ = r.get<int32_t>();
+  push.load(r);
 }
 
 std::unique_ptr<RobotModel> make_go2_model(const Go2Params& p) {

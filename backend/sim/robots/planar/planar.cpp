@@ -30,35 +30,27 @@ class PlanarRobot final : public PlanarBodyRobot<kAction> {
   PlanarParams p_;
 };
 
-class PlanarModel final : public RobotModel {
+class PlanarModel final : public PlanarLikeModel {
  public:
-  explicit PlanarModel(const PlanarParams& p) : p_(p) {}
+  explicit PlanarModel(const PlanarParams& p) : PlanarLikeModel(p) {}
   std::string name() const override { return "planar"; }
   std::string mjcf_asset() const override { return "robots/planar.xml"; }
-  game::Hull hull() const override { return {0.29, 0.193, 0.05, 0.0}; }
-  int action_dim() const override { return kAction; }
-  int policy_proprio_dim() const override { return kPlanarProprioDim; }
-  int filter_proprio_dim() const override { return kPlanarProprioDim; }
-  void policy_proprio(const Measurement& m, double* out) const override { planar_proprio(m, out); }
-  void filter_proprio(const Measurement& m, double* out) const override { planar_proprio(m, out); }
-  bool velocity_action(const Measurement& m, game::Vec2 v_world, double desired_yaw,
-                       double* a) const override {
-    game::Vec2 vb = game::to_body(v_world, m.planar.yaw);
-    a[0] = vb.x >= 0 ? vb.x / p_.max_forward : (p_.max_backward > 0 ? vb.x / p_.max_backward : 0);
-    a[1] = p_.max_lateral > 0 ? vb.y / p_.max_lateral : 0;
-    a[2] = 3.0 * game::wrap_angle(desired_yaw - m.planar.yaw) / p_.max_yaw_rate;
-    for (int i = 0; i < kAction; ++i) a[i] = std::clamp(a[i], -1.0, 1.0);
-    return true;
-  }
   std::unique_ptr<Robot> bind(const mjModel* m, const std::string& prefix) const override {
-    return std::make_unique<PlanarRobot>(m, prefix, p_, hull());
+    return std::make_unique<PlanarRobot>(m, prefix, limits(), hull());
   }
-
- private:
-  PlanarParams p_;
 };
 
 }  // namespace
+
+int PlanarLikeModel::policy_proprio_dim() const { return kPlanarProprioDim; }
+int PlanarLikeModel::filter_proprio_dim() const { return kPlanarProprioDim; }
+void PlanarLikeModel::policy_proprio(const Measurement& m, double* out) const { planar_proprio(m, out); }
+void PlanarLikeModel::filter_proprio(const Measurement& m, double* out) const { planar_proprio(m, out); }
+bool PlanarLikeModel::velocity_action(const Measurement& m, game::Vec2 v_world, double desired_yaw,
+                                      double* a) const {
+  planar_velocity_action(limits_, m, v_world, desired_yaw, a);
+  return true;
+}
 
 std::unique_ptr<RobotModel> make_planar_model(const PlanarParams& p) {
   return std::make_unique<PlanarModel>(p);
@@ -72,6 +64,15 @@ PlanarCommand planar_command(const PlanarParams& p, const double* a) {
   c.lateral = u[1] * p.max_lateral;
   c.yaw_rate = u[2] * p.max_yaw_rate;
   return c;
+}
+
+void planar_velocity_action(const PlanarParams& p, const Measurement& m, game::Vec2 v_world,
+                            double desired_yaw, double* a) {
+  game::Vec2 vb = game::to_body(v_world, m.planar.yaw);
+  a[0] = vb.x >= 0 ? vb.x / p.max_forward : (p.max_backward > 0 ? vb.x / p.max_backward : 0);
+  a[1] = p.max_lateral > 0 ? vb.y / p.max_lateral : 0;
+  a[2] = 3.0 * game::wrap_angle(desired_yaw - m.planar.yaw) / p.max_yaw_rate;
+  for (int i = 0; i < 3; ++i) a[i] = std::clamp(a[i], -1.0, 1.0);
 }
 
 void planar_action(const PlanarParams& p, const PlanarCommand& c, double* a) {

@@ -28,6 +28,28 @@ struct PlanarParams {
 
 std::unique_ptr<RobotModel> make_planar_model(const PlanarParams& p);
 
+// What every velocity-commanded robot of the Go2's size shares with the
+// planar stand-in: the Go2's hull, the 3-number action (forward, lateral,
+// yaw rate, scaled by `limits`), the planar observation blocks and the
+// scripted strategies' velocity action. planar and go2walk derive from it,
+// so their policies and filters are interchangeable.
+class PlanarLikeModel : public RobotModel {
+ public:
+  explicit PlanarLikeModel(const PlanarParams& limits) : limits_(limits) {}
+  game::Hull hull() const override { return {0.29, 0.193, 0.05, 0.0}; }
+  int action_dim() const override { return 3; }
+  int policy_proprio_dim() const override;
+  int filter_proprio_dim() const override;
+  void policy_proprio(const Measurement& m, double* out) const override;
+  void filter_proprio(const Measurement& m, double* out) const override;
+  bool velocity_action(const Measurement& m, game::Vec2 v_world, double desired_yaw,
+                       double* a) const override;
+  const PlanarParams& limits() const { return limits_; }
+
+ private:
+  PlanarParams limits_;
+};
+
 // The velocity command a normalized action means (shared by the simulated
 // robot and the console, which sends it in ROBOT_CMD): forward (m/s, scaled by
 // max_forward ahead and max_backward behind), lateral (m/s), yaw rate (rad/s).
@@ -38,5 +60,10 @@ struct PlanarCommand {
 PlanarCommand planar_command(const PlanarParams& p, const double* a);
 // The inverse (a velocity robot such as the twin receiving ROBOT_CMD), clipped to [-1, 1].
 void planar_action(const PlanarParams& p, const PlanarCommand& c, double* a);
+// The normalized action that tracks world-frame velocity v_world and turns
+// toward desired_yaw (scripted strategies) for any velocity-commanded robot
+// with these limits.
+void planar_velocity_action(const PlanarParams& p, const Measurement& m, game::Vec2 v_world,
+                            double desired_yaw, double* a);
 
 }  // namespace s2c::sim

@@ -1,0 +1,25 @@
+// go2walk: the go2 model driven by velocity commands through the walker
+// (walker.h). Action = 3 normalized numbers, body-frame forward, lateral and
+// yaw rate, scaled like the planar model's (max_forward ahead, max_backward
+// behind, max_lateral, max_yaw_rate of robots.go2walk); the walker turns them
+// into joint targets each control step, tracked by the go2's PD law
+// (robots.go2: gains, default pose) at every substep.
+//
+// Observations are the planar model's (forward and lateral velocity, yaw
+// rate), so policies and filters trained on the planar stand-in run on the
+// walking go2 unchanged (the tournament's planar -> go2 transfer table).
+#pragma once
+
+#include "backend/sim/robot.h"
+#include "backend/sim/robots/go2/go2.h"
+#include "backend/sim/robots/go2walk/walker.h"
+#include "backend/sim/robots/planar/planar.h"
+
+namespace s2c::sim {
+
+std::unique_ptr<RobotModel> make_go2walk_model(const Go2Params& body, const Go2WalkParams& walk);
+
+// The command limits a normalized go2walk action is scaled by (as planar's).
+PlanarParams go2walk_limits(const Go2WalkParams& walk);
+
+}  // namespace s2c::sim
