@@ -30,6 +30,7 @@ struct TwinConfig {
   double cmd_timeout_s = 0.2;       // planar: no ROBOT_CMD for this long stops the robot
   int64_t seed = 1;                 // noise, dropout and strategy randomness
   bool place_on_arm = true;         // ARMED puts the players at their spawns
+  std::string sport_body = "go2walk";  // --sport: what Move drives (go2walk | planar)
 
   void visit(config::Visitor& v) {
     v.value("robot_hz", robot_hz, 1, 1000, "ROBOT_STATE (and --dds rt/lowstate) rate (Hz)");
@@ -54,6 +55,9 @@ struct TwinConfig {
             "planar: no ROBOT_CMD for this long stops the robot (s)");
     v.value("seed", seed, int64_t(0), int64_t(1) << 62, "noise, dropout and strategy seed");
     v.value("place_on_arm", place_on_arm, "ARMED puts both players at their spawns");
+    v.value("sport_body", sport_body, {"go2walk", "planar"},
+            "--sport: the body Move drives: the walking go2 (its walker's response) or the planar "
+            "stand-in behind a first-order lag and dead time");
   }
 };
 

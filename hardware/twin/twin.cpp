@@ -11,6 +11,7 @@
 #include "backend/comm/messages.h"
 #include "backend/console/console.h"
 #include "backend/sim/robots/go2/go2.h"
+#include "backend/sim/robots/go2walk/go2walk.h"
 #include "backend/sim/robots/planar/planar.h"
 #include "hardware/go2/dds_robot_port.h"
 #include "hardware/go2/limits.h"
@@ -63,8 +64,8 @@ Twin::Twin(const TwinSetup& s, comm::Bus& bus) : s_(s), bus_(bus), rng_(uint64_t
   if (s_.sport && !s_.dds) throw_input("--sport", "sport", "true", "--sport needs --dds");
   if (s_.sport && s_.robot != "planar")
     throw_input("--sport", "console.robot", s_.robot,
-                "the twin's sport service drives the planar stand-in (the Go2's hull and velocity "
-                "limits) until a learned walker exists: set console.robot=planar");
+                "in sport mode the console sends velocity commands (console.robot=planar); the "
+                "twin's body is twin.sport_body");
   if (s_.dds && !s_.sport && s_.robot != "go2")
     throw_input("--dds", "console.robot", s_.robot, "the DDS interface is the Go2's (robot go2)");
   go2_ = s_.robot == "go2";
@@ -76,7 +77,10 @@ Twin::Twin(const TwinSetup& s, comm::Bus& bus) : s_(s), bus_(bus), rng_(uint64_t
   strategy_ = make_human_strategy(s_.twin.human_strategy);
 
   sim::SimConfig sc = s_.sim;
-  sc.player0 = s_.robot;
+  sc.player0 = s_.sport ? s_.twin.sport_body : s_.robot;
+  walker_body_ = sc.player0 == "go2walk";
+  // Move's velocity goes to the body, scaled by its limits.
+  velocity_limits_ = walker_body_ ? sim::go2walk_limits(sc.robots.go2walk) : sc.robots.planar;
   sc.player1 = "human";
   sc.randomization.enabled = false;
   world_ = sim::World::build(sc, s_.rules);
@@ -100,8 +104,12 @@ Twin::Twin(const TwinSetup& s, comm::Bus& bus) : s_(s), bus_(bus), rng_(uint64_t
 
   if (s_.sport) {
     sport_port_ = std::make_unique<go2::SportRobotPort>(s_.dds_options);
+    // The walking body brings its own response; the planar one gets the
+    // measured robot's lag and dead time.
     sport_ = std::make_unique<go2::SportService>(
-        go2::SportServiceParams{s_.go2_bridge.sport.sim_latency_s, s_.go2_bridge.sport.sim_tau_s});
+        walker_body_ ? go2::SportServiceParams{0.0, 0.0}
+                     : go2::SportServiceParams{s_.go2_bridge.sport.sim_latency_s,
+                                               s_.go2_bridge.sport.sim_tau_s});
   }
 
   mj_resetData(m_, d_);
@@ -206,7 +214,7 @@ void Twin::apply_robot(int64_t now) {
     const go2::SportVelocity v = sport_->velocity(t);
     sim::PlanarCommand pc{v.vx, v.vy, v.vyaw};
     double a[3];
-    sim::planar_action(s_.sim.robots.planar, pc, a);
+    sim::planar_action(velocity_limits_, pc, a);
     robot_->set_action(a);
     std::lock_guard<std::mutex> sl(stat_mu_);
     stats_.commands += int64_t(calls.size());

@@ -10,14 +10,14 @@
 //           --dds (go2): instead serves rt/lowstate and consumes rt/lowcmd
 //           (CRC-checked) through go2::DdsRobotPort, as the real robot does;
 //           `s2c go2-bridge` then carries ROBOT_CMD / ROBOT_STATE.
-//           --dds --sport (planar): serves the Go2's sport mode instead
-//           (go2::SportRobotPort, go2::SportService): answers the calls on
-//           rt/api/sport/request and publishes rt/sportmodestate at robot_hz;
-//           Move drives the planar stand-in (the Go2's hull and velocity
-//           limits) through a first-order lag with a dead time
-//           (go2_bridge.sport.sim_tau_s, sim_latency_s) until a learned
-//           walker replaces it; `s2c go2-bridge --mode sport` carries
-//           ROBOT_CMD / ROBOT_STATE.
+//           --dds --sport (console robot planar): serves the Go2's sport
+//           mode instead (go2::SportRobotPort, go2::SportService): answers
+//           the calls on rt/api/sport/request and publishes
+//           rt/sportmodestate at robot_hz. Move drives twin.sport_body: the
+//           walking go2 (go2walk, the default: the walker's own response)
+//           or the planar stand-in through a first-order lag with a dead
+//           time (go2_bridge.sport.sim_tau_s, sim_latency_s);
+//           `s2c go2-bridge --mode sport` carries ROBOT_CMD / ROBOT_STATE.
 //   trackers publishes TRACKER_POSE for the robot's and the human's tracker
 //           at tracker_hz, with position/heading noise, dropout and latency.
 //   human   a planar body with human limits (sim/robots/human), driven by a
@@ -52,6 +52,7 @@
 #include "backend/comm/bus.h"
 #include "backend/game/rules.h"
 #include "backend/sim/config.h"
+#include "backend/sim/robots/planar/planar.h"
 #include "backend/sim/scripted.h"
 #include "backend/sim/world.h"
 #include "hardware/go2/bridge_core.h"
@@ -78,7 +79,7 @@ struct TwinSetup {
   std::string human_tracker = "human";
   go2::Go2BridgeConfig go2_bridge;    // go2 over LCM: the driver logic built in
   bool dds = false;                   // go2: serve the robot's DDS interface instead
-  bool sport = false;                 // with dds: serve sport mode (planar body)
+  bool sport = false;                 // with dds: serve sport mode (body: twin.sport_body)
   go2::DdsOptions dds_options;
 };
 
@@ -151,6 +152,8 @@ class Twin {
   mjData* d_ = nullptr;
   std::unique_ptr<sim::Robot> robot_, human_;
   bool go2_ = false;
+  bool walker_body_ = false;         // --sport on the walking go2
+  sim::PlanarParams velocity_limits_;  // what a velocity command is scaled by
   int substeps_ = 4;
   double dt_ = 0.005;
   Rng rng_;

@@ -67,13 +67,14 @@ struct SportRig {
   StateLog states;
   int64_t seq = 1;
 
-  SportRig() {
+  explicit SportRig(const std::string& body = "planar") {
     c.console.robot = "planar";
     c.go2_bridge.sport.stand_up_s = 0.5;
     c.go2_bridge.sport.damp_delay_s = 0.1;
     twin::TwinSetup t;
     t.twin = c.twin;
     t.twin.human = "keyboard";  // the human stands still
+    t.twin.sport_body = body;   // planar: the exact first-order response the checks below assume
     t.rules = c.game;
     t.sim = c.sim;
     t.robot = "planar";
@@ -194,6 +195,28 @@ TEST(SportDds, VelocityCommandsMoveTheTwinAndComeBackAsState) {
   EXPECT_NEAR(r.tw->sport_velocity()[0], 0.0, 1e-9);
   EXPECT_EQ(r.bridge->report().reply_errors, 0);
   EXPECT_GT(r.bridge->report().replies, 2);
+}
+
+// The twin's default sport body: the walking go2. Move walks it (the trot
+// sways the yaw rate within a step, so the turn is checked over the run).
+TEST(SportDds, MoveWalksTheWalkingGo2) {
+  S2C_REQUIRE_LOOPBACK_ONLY();
+  SportRig r("go2walk");
+  ASSERT_TRUE(r.start()) << "no rt/sportmodestate on lo";
+  ASSERT_TRUE(wait_until([&] { return r.states.count() > 5; }, 5.0)) << "no ROBOT_STATE";
+  ASSERT_TRUE(r.stand()) << r.tw->robot_mode();
+  const auto x0 = r.tw->robot_truth().pos;
+  const double yaw0 = r.tw->robot_truth().yaw;
+  r.send(0.6, 0.0, 0.5, 3.0);
+  const auto st = r.states.get();
+  EXPECT_NEAR(st.dq[0], 0.6, 0.3) << "body-frame forward velocity in ROBOT_STATE";
+  EXPECT_EQ(st.mode, 0);
+  const auto x1 = r.tw->robot_truth().pos;
+  EXPECT_GT(std::hypot(x1.x - x0.x, x1.y - x0.y), 1.0) << "the go2 walked";
+  const double turned = r.tw->robot_truth().yaw - yaw0;
+  EXPECT_GT(turned, 0.8) << "0.5 rad/s for 3 s";
+  EXPECT_LT(turned, 2.2);
+  EXPECT_GT(r.tw->robot_truth().height, 0.2) << "still standing";
 }
 
 TEST(SportDds, StaleCommandAndEStopGiveStopMoveThenDamp) {
