@@ -126,7 +126,7 @@ void FieldScene::index_players() {
     } else if (m->jnt_type[j] == mjJNT_HINGE || m->jnt_type[j] == mjJNT_SLIDE) {
       pj.joints.push_back(adr);
       double d = m->qpos0[adr];
-      if (spec_.models[size_t(p)] == "go2") {
+      if (spec_.models[size_t(p)] == "go2" || spec_.models[size_t(p)] == "go2walk") {
         const bool left = name.size() > 1 && name[1] == 'L';
         const bool front = !name.empty() && name[0] == 'F';
         if (name.find("hip") != std::string::npos) d = left ? go2.hip_default : -go2.hip_default;

@@ -45,8 +45,9 @@ struct ConsoleConfig {
   ConsoleConfig() { robot_tracking.jerk_psd = 50; }
 
   void visit(config::Visitor& v) {
-    v.value("robot", robot, {"go2", "planar"},
-            "robot model on the field (planar only with a simulated twin)");
+    v.value("robot", robot, {"go2", "planar", "go2walk"},
+            "robot model on the field (planar, and go2walk: the go2 walked by the walker, only with "
+            "a simulated twin)");
     v.value("opponent", opponent, {"human", "planar", "go2"},
             "model the human is refereed as: its hull, and the opponent the filter was trained against");
     v.value("control_hz", control_hz, 1, 1000, "control loop rate (Hz); must equal 1 / game.control_dt");

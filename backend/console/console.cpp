@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <thread>
 
+#include "backend/sim/robots/go2walk/go2walk.h"
 #include "backend/base/error.h"
 #include "backend/base/fileio.h"
 #include "backend/base/rng.h"
@@ -108,7 +109,7 @@ Console::Console(const ConsoleSetup& s, comm::Bus& bus, trial::TrialStore& store
   }
 
   MethodContext ctx;
-  ctx.robot = cc.robot;
+  ctx.robot = robot_model_->trained_as();  // go2walk runs planar-trained methods
   ctx.opponent = cc.opponent;
   ctx.variant = s_.rules.variant;
   ctx.policy_obs_dim = sim::policy_obs_dim(*robot_model_);
@@ -133,7 +134,8 @@ Console::Console(const ConsoleSetup& s, comm::Bus& bus, trial::TrialStore& store
   cs.obs = sc.obs;
   cs.robot = robot_model_;
   cs.go2 = sc.robots.go2;
-  cs.planar = sc.robots.planar;
+  // Velocity commands are scaled by the robot's own limits (the walker's for go2walk).
+  cs.planar = cc.robot == "go2walk" ? sim::go2walk_limits(sc.robots.go2walk) : sc.robots.planar;
   if (cc.robot == "go2")
     cs.law = sim::go2_action_law(sc.robots.go2, world_->model(), sim::World::prefix(0));
   controller_ = std::make_unique<RobotController>(cs);

@@ -59,8 +59,8 @@ std::vector<std::array<double, 3>> read_track(const std::string& path) {
 }
 
 Twin::Twin(const TwinSetup& s, comm::Bus& bus) : s_(s), bus_(bus), rng_(uint64_t(s.twin.seed)) {
-  if (s_.robot != "go2" && s_.robot != "planar")
-    throw_input("config", "console.robot", s_.robot, "the twin simulates go2 or planar");
+  if (s_.robot != "go2" && s_.robot != "planar" && s_.robot != "go2walk")
+    throw_input("config", "console.robot", s_.robot, "the twin simulates go2, go2walk or planar");
   if (s_.sport && !s_.dds) throw_input("--sport", "sport", "true", "--sport needs --dds");
   if (s_.sport && s_.robot != "planar")
     throw_input("--sport", "console.robot", s_.robot,
@@ -237,7 +237,7 @@ void Twin::apply_robot(int64_t now) {
       planar_cmd_ = {0, 0, 0};
     sim::PlanarCommand pc{planar_cmd_[0], planar_cmd_[1], planar_cmd_[2]};
     double a[3];
-    sim::planar_action(s_.sim.robots.planar, pc, a);
+    sim::planar_action(velocity_limits_, pc, a);
     robot_->set_action(a);
   }
   if (refused || !cmds.empty()) {

@@ -35,6 +35,36 @@ std::vector<std::string> event_kinds(trial::TrialStore& store, int64_t round) {
 
 }  // namespace
 
+// The walking go2 in the twin: the console sends velocity commands scaled by
+// the walker's limits, the twin walks the 12-joint go2, and a scripted
+// attacker walks it around a still human to a touchdown.
+TEST(ConsoleLive, WalkingGo2InTheTwinScoresAScriptedTouchdown) {
+  auto c = quick_config();
+  c.console.robot = "go2walk";
+  c.game.episode_s = 10.0;
+  c.twin.human_strategy = "still";
+  Live live(c);
+  auto& ui = *live.ui;
+  ASSERT_TRUE(ui.wait_status());
+  auto methods = ui.status().methods;
+  EXPECT_NE(std::find(methods.begin(), methods.end(), "goal"), methods.end())
+      << "go2walk gets the planar robot's built-in strategies";
+  ASSERT_TRUE(wait_until([&] { return live.twin->stats().tracker_poses > 20; }));
+  const double x0 = live.twin->robot_truth().pos.x;
+  ui.arm("attacker", "goal");
+  ASSERT_TRUE(ui.wait_event(round_event_t::ARMED)) << live.console->counters().last_rejection;
+  ui.start();
+  ASSERT_TRUE(ui.wait_event(round_event_t::STARTED));
+  auto fin = ui.wait_event(round_event_t::FINISHED, 40);
+  ASSERT_TRUE(fin) << "no outcome; last rejection: " << live.console->counters().last_rejection;
+  EXPECT_EQ(fin->ev.cause, std::string("touchdown"));
+  EXPECT_EQ(fin->ev.winner, std::string("robot"));
+  EXPECT_TRUE(fin->ev.robot_safe);
+  EXPECT_GT(live.twin->robot_truth().pos.x - x0, 2.0) << "the go2 walked to the line";
+  EXPECT_GT(live.twin->robot_truth().height, 0.2) << "standing";
+  live.shutdown();
+}
+
 TEST(ConsoleLive, FullRoundInTwinModeStoredRowMatchesTheEvents) {
   auto c = quick_config();
   Live live(c);
