@@ -4,12 +4,9 @@
 #include <cmath>
 
 #include "backend/sim/robots/go2/go2_body.h"
-#include "backend/sim/robots/planar/planar.h"
-#include "backend/sim/robots/planar_body.h"
 
 namespace s2c::sim {
 namespace {
-
 
 // The go2's parameters with the walker's PD gains.
 Go2Params walker_body(Go2Params body, const Go2WalkParams& walk) {
@@ -24,7 +21,7 @@ class Go2WalkRobot final : public Robot {
                const Go2WalkParams& walk, game::Hull hull,
                std::shared_ptr<const policy::TaskPolicy> residual)
       : body_(m, prefix, walker_body(body, walk), hull),
-        walker_(walk, body_.default_pose(), m->opt.timestep),
+        walker_(walk, m->opt.timestep),
         limits_(go2walk_limits(walk)),
         residual_(std::move(residual)) {}
 

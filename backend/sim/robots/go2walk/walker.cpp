@@ -49,10 +49,7 @@ Go2Joints walker_targets(const Go2WalkParams& p, double clock, const std::array<
   return q;
 }
 
-Walker::Walker(const Go2WalkParams& p, const Go2Joints& default_pose, double substep_dt)
-    : p_(p), trot_(p.trot()), dt_(substep_dt) {
-  (void)default_pose;
-}
+Walker::Walker(const Go2WalkParams& p, double substep_dt) : p_(p), trot_(p.trot()), dt_(substep_dt) {}
 
 void Walker::reset() {
   clock_ = 0;

@@ -88,7 +88,7 @@ std::shared_ptr<const policy::TaskPolicy> load_walker_policy(const Go2WalkParams
 
 class Walker {
  public:
-  Walker(const Go2WalkParams& p, const Go2Joints& default_pose, double substep_dt);
+  Walker(const Go2WalkParams& p, double substep_dt);
   void reset();
   // One control step: the command to ramp toward (vx, vy, wz; clipped to the
   // limits) and the walker observation of this instant.
