@@ -69,10 +69,13 @@ find_program(LCM_GEN lcm-gen REQUIRED)
 # Everything includes from the repository root: #include "backend/game/rules.h".
 include_directories(${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/generated)
 
-# Where installed assets live; the binary also finds them next to a build tree.
+# Where installed assets live. A binary run from this build tree finds the
+# source tree's assets through the marker file below, read at run time: the
+# source path is compiled into no library or program (an installed copy must
+# name no folder of the machine that built it; tests/packaging checks that).
 set(S2C_INSTALL_DATADIR "share/s2c")
-add_compile_definitions(S2C_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-                        S2C_INSTALL_DATADIR="${CMAKE_INSTALL_PREFIX}/${S2C_INSTALL_DATADIR}"
+file(WRITE ${PROJECT_BINARY_DIR}/s2c-source-dir "${PROJECT_SOURCE_DIR}\n")
+add_compile_definitions(S2C_INSTALL_DATADIR="${CMAKE_INSTALL_PREFIX}/${S2C_INSTALL_DATADIR}"
                         S2C_VERSION="${PROJECT_VERSION}")
 
 add_subdirectory(backend)

@@ -2,6 +2,9 @@
 #   s2c_add_test(NAME SOURCES a.cpp b.cpp LIBS s2c_game LABELS unit)
 find_package(GTest REQUIRED)
 include(GoogleTest)
+# Tests read fixtures from the source tree; the product itself finds it only at
+# run time (backend/base/paths.cpp), so this is defined for tests alone.
+add_compile_definitions(S2C_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # s2c_add_test(NAME SOURCES ... LIBS ... [LABELS ...] [TIMEOUT s]
 #              [NETNS Suite... NETNS_TEST name])

@@ -1,7 +1,9 @@
 // Where s2c finds its assets (MJCF models, experiment configs, LCM types).
 //
-// Order: $S2C_ASSETS; the source tree the binary was built from; the
-// installed data folder (share/s2c/assets); ./assets.
+// Order: $S2C_ASSETS; the source tree of the build tree the running binary
+// sits in (found through the build tree's `s2c-source-dir` file, so nothing
+// of the build machine is compiled in); the installed data folder
+// (share/s2c/assets); ./assets.
 #pragma once
 
 #include <string>
