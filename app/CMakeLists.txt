@@ -15,3 +15,4 @@ add_custom_target(s2c_revision BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/revision.c
   COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/revision.cpp -P ${CMAKE_CURRENT_SOURCE_DIR}/revision.cmake)
 target_sources(s2c PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/revision.cpp)
 add_dependencies(s2c s2c_revision)
+target_sources(s2c PRIVATE cmd_walker.cpp)  # s2c walker train/eval (training/walker)

@@ -30,6 +30,7 @@ void add_deploy_command(CLI::App& app);
 void add_ckpt_command(CLI::App& app);        // app/cmd_ckpt.cpp
 void add_completion_command(CLI::App& app);  // app/cmd_completion.cpp
 void add_lcm_command(CLI::App& app);         // app/cmd_lcm.cpp
+void add_walker_command(CLI::App& app);      // app/cmd_walker.cpp
 
 void add_all_commands(CLI::App& app) {
   add_bench_command(app);
@@ -50,6 +51,7 @@ void add_all_commands(CLI::App& app) {
   add_ckpt_command(app);
   add_completion_command(app);
   add_lcm_command(app);
+  add_walker_command(app);
 }
 
 }  // namespace s2c::app
