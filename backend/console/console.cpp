@@ -160,6 +160,7 @@ Console::Console(const ConsoleSetup& s, comm::Bus& bus, trial::TrialStore& store
   si.game = s_.rules.variant;
   si.twin = s_.twin;
   session_ = store_.create_session(si);
+  io_ = std::make_unique<IoWorker>(store_);
   if (!store_.recovered_rounds().empty()) {
     std::fprintf(stderr, "console: %zu round(s) left live by an earlier console marked aborted (%s)\n",
                  store_.recovered_rounds().size(), trial::kInterruptedReason);
@@ -202,6 +203,7 @@ Console::~Console() {
   for (auto id : subs_) bus_.unsubscribe(id);
   if (log_) close_log();
   close_retired_logs();
+  io_->flush();
 }
 
 // ---------------------------------------------------------------- inputs
@@ -292,14 +294,29 @@ bool Console::on_command(const operator_cmd_t& c, bool text_ok) {
                          std::to_string(session_));
   comm::AuthResult a = auth_.check(c, wall_us());
   if (a != comm::AuthResult::ok) return reject(c, comm::to_string(a));
+  // While an ARM waits for the store, later commands wait behind it, in
+  // order (a START sent right after an ARM starts the round it armed).
+  if (arm_pending_ && c.command != operator_cmd_t::HUMAN_INPUT) {
+    if (deferred_.size() >= kMaxDeferred) return reject(c, "busy: an ARM is still being stored");
+    deferred_.push_back(c);
+    return true;
+  }
+  return dispatch(c, now);
+}
+
+bool Console::dispatch(const operator_cmd_t& c, int64_t now) {
   bool ok = false;
   try {
     switch (c.command) {
-      case operator_cmd_t::ARM: ok = cmd_arm(c, now); break;
+      case operator_cmd_t::ARM:
+        // Answered when the store has the round (IoWorker): counted then.
+        if (cmd_arm(c, now, true)) return true;
+        ok = false;
+        break;
       case operator_cmd_t::START: ok = cmd_start(c, now); break;
       case operator_cmd_t::ABORT: ok = cmd_abort(c, now); break;
-      case operator_cmd_t::ANNOTATE: ok = cmd_annotate(c, now); break;
-      case operator_cmd_t::EXPORT: ok = cmd_export(c, now); break;
+      case operator_cmd_t::ANNOTATE: return cmd_annotate(c, now);  // answered by the I/O worker
+      case operator_cmd_t::EXPORT: return cmd_export(c, now);      // answered by the I/O worker
       case operator_cmd_t::RESET_ESTOP: ok = cmd_reset_estop(c, now); break;
       case operator_cmd_t::JOB: ok = cmd_job(c, now); break;
       case operator_cmd_t::HUMAN_INPUT: {
@@ -323,9 +340,18 @@ bool Console::on_command(const operator_cmd_t& c, bool text_ok) {
   return true;
 }
 
+void Console::replay_deferred() {
+  while (!deferred_.empty() && !arm_pending_) {
+    operator_cmd_t c = std::move(deferred_.front());
+    deferred_.pop_front();
+    dispatch(c, comm::Bus::monotonic_us());
+  }
+}
+
 // ---------------------------------------------------------------- commands
 
-bool Console::cmd_arm(const operator_cmd_t& c, int64_t now) {
+bool Console::cmd_arm(const operator_cmd_t& c, int64_t now, bool counted, bool start_after) {
+  if (arm_pending_) return reject(c, "ARM refused: the previous ARM is still being stored");
   if (!next_phase(phase_, Event::arm)) return reject(c, std::string("ARM in state ") + phase_name(phase_));
   int seat = role_seat(c.role, variant_);
   if (seat < 0) return reject(c, "role '" + c.role + "' is not a role of the " + s_.rules.variant + " game");
@@ -343,19 +369,42 @@ bool Console::cmd_arm(const operator_cmd_t& c, int64_t now) {
   }
 
   // A round exists only once it is in the store: a store that cannot take it
-  // refuses the ARM (the robot stays as it is).
+  // refuses the ARM (the robot stays as it is). The store writes on the I/O
+  // worker; the ARM completes (or is refused) at the tick after it did.
   trial::NewRound nr;
   nr.session = session_;
   nr.method = m->name;
   nr.role = c.role;
   nr.game = s_.rules.variant;
   nr.armed_us = wall_us();
-  int64_t round = 0;
-  try {
-    round = store_.create_round(nr);
-  } catch (const std::exception& e) {
-    io_error(std::string("trial store: ") + e.what(), now);
-    return reject(c, std::string("ARM refused: trial store: ") + e.what());
+  auto id = std::make_shared<int64_t>(0);
+  arm_pending_ = true;
+  io_->post([id, nr](trial::TrialStore& st) { *id = st.create_round(nr); },
+            [this, c, m, seat, id, counted, start_after](const IoResult& r) {
+              arm_pending_ = false;
+              complete_arm(c, m, seat, r.ok() ? *id : 0, r, counted, start_after);
+              replay_deferred();
+            });
+  return true;
+}
+
+void Console::complete_arm(const operator_cmd_t& c, const Method* m, int seat, int64_t round, const IoResult& r,
+                           bool counted, bool start_after) {
+  const int64_t now = comm::Bus::monotonic_us();
+  if (!r.ok()) {
+    io_error("trial store: " + r.error, now);
+    reject(c, "ARM refused: trial store: " + r.error);
+    return;
+  }
+  // What happened while the store wrote (an e-stop, a stale robot) decides.
+  std::string why;
+  if (!next_phase(phase_, Event::arm)) why = std::string("ARM in state ") + phase_name(phase_);
+  else if (std::string stale = robot_stale_reason(now); !stale.empty()) why = "ARM refused: " + stale;
+  if (!why.empty()) {
+    const int64_t t = wall_us();
+    store_io("abort_round", [round, t, why](trial::TrialStore& st) { st.abort_round(round, t, why); });
+    reject(c, why);
+    return;
   }
   round_ = round;
   method_ = m;
@@ -366,10 +415,11 @@ bool Console::cmd_arm(const operator_cmd_t& c, int64_t now) {
   transition(Event::arm, now);
   fs::path lp = fs::path(log_dir_) / ("session_" + std::to_string(session_)) /
                 ("round_" + std::to_string(round_) + ".lcmlog");
-  store_io("set_log_path", now, [&] { store_.set_log_path(round_, lp.string()); });
+  store_io("set_log_path", [round, path = lp.string()](trial::TrialStore& st) { st.set_log_path(round, path); });
   open_log(lp.string());
   publish_event(round_event_t::ARMED, "", now);
-  return true;
+  if (counted) ++counters_.commands_accepted;
+  if (start_after) cmd_start(c, now);
 }
 
 bool Console::cmd_start(const operator_cmd_t& c, int64_t now) {
@@ -378,7 +428,7 @@ bool Console::cmd_start(const operator_cmd_t& c, int64_t now) {
   if (!stale.empty()) return reject(c, "START refused: " + stale);
   countdown_end_ = now + int64_t(s_.console.countdown_s * 1e6);
   transition(Event::start, now);
-  store_io("set_countdown", now, [&] { store_.set_countdown(round_, wall_us()); });
+  store_io("set_countdown", [r = round_, t = wall_us()](trial::TrialStore& st) { st.set_countdown(r, t); });
   if (s_.console.countdown_s <= 0 && stood(now)) begin_running(now);
   return true;
 }
@@ -408,10 +458,9 @@ void Console::cmd_estop(const operator_cmd_t& c, int64_t now, bool text_ok) {
   const std::string sender = text_ok ? c.sender : printable(c.sender, 64);
   std::optional<int64_t> r;
   if (live) r = round_;
-  store_io("estop event", now, [&] {
-    store_.add_event(session_, r, wall_us(), "estop",
-                     nlohmann::json({{"sender", sender}, {"authenticated", authenticated}}).dump());
-  });
+  store_io("estop event", [ses = session_, r, t = wall_us(),
+                            p = nlohmann::json({{"sender", sender}, {"authenticated", authenticated}}).dump()](
+                               trial::TrialStore& st) { st.add_event(ses, r, t, "estop", p); });
   publish_event(round_event_t::ESTOP, "e-stop from '" + printable(c.sender, 64) + "'", now);
 }
 
@@ -420,58 +469,93 @@ bool Console::cmd_reset_estop(const operator_cmd_t& c, int64_t now) {
     return reject(c, std::string("RESET_ESTOP in state ") + phase_name(phase_));
   safe_stop_ = true;  // the robot stays damped until the next ARM stands it up
   transition(Event::reset_estop, now);
-  store_io("estop_reset event", now, [&] {
-    store_.add_event(session_, std::nullopt, wall_us(), "estop_reset",
-                     nlohmann::json({{"sender", c.sender}}).dump());
-  });
+  store_io("estop_reset event",
+           [ses = session_, t = wall_us(), p = nlohmann::json({{"sender", c.sender}}).dump()](trial::TrialStore& st) {
+             st.add_event(ses, std::nullopt, t, "estop_reset", p);
+           });
   return true;
 }
 
 bool Console::cmd_annotate(const operator_cmd_t& c, int64_t now) {
-  int64_t r = c.round_id > 0 ? c.round_id : store_.last_round_id();
-  if (r <= 0) return reject(c, "ANNOTATE: no round to annotate");
-  store_.annotate(r, wall_us(), c.text, c.outcome_override);
-  round_event_t ev = round_event(round_event_t::ANNOTATED, wall_us());
-  ev.round_id = int32_t(r);
-  ev.robot_safe = false;
-  ev.method = ev.robot_role = "";
-  if (auto rec = store_.round(r)) {
-    ev.method = rec->method;
-    ev.robot_role = rec->role;
-  }
-  ev.winner = c.outcome_override;
-  ev.reason = c.text;
-  bus_.publish(comm::channel::kRoundEvent, ev);
+  // What needs no store is checked now; the store reads and writes on the
+  // I/O worker, and the ANNOTATED event (or the rejection) follows after.
+  if (!trial::valid_override(c.outcome_override))
+    return reject(c, "ANNOTATE: outcome '" + c.outcome_override + "': expected robot|human|draw|void");
+  if (c.text.empty() && c.outcome_override.empty())
+    return reject(c, "ANNOTATE: an annotation needs a text or an outcome override");
+  struct Out {
+    int64_t round = 0;
+    std::string method, role;
+  };
+  auto out = std::make_shared<Out>();
+  const int64_t t = wall_us();
+  io_->post(
+      [out, c, t](trial::TrialStore& st) {
+        out->round = c.round_id > 0 ? c.round_id : st.last_round_id();
+        if (out->round <= 0) throw InputError("ANNOTATE: no round to annotate");
+        st.annotate(out->round, t, c.text, c.outcome_override);
+        if (auto rec = st.round(out->round)) {
+          out->method = rec->method;
+          out->role = rec->role;
+        }
+      },
+      [this, c, out, t](const IoResult& r) {
+        if (!r.ok()) {
+          if (!r.input_error) io_error("OPERATOR_CMD ANNOTATE: " + r.error, comm::Bus::monotonic_us());
+          reject(c, r.error);
+          return;
+        }
+        round_event_t ev = round_event(round_event_t::ANNOTATED, t);
+        ev.round_id = int32_t(out->round);
+        ev.robot_safe = false;
+        ev.method = out->method;
+        ev.robot_role = out->role;
+        ev.winner = c.outcome_override;
+        ev.reason = c.text;
+        bus_.publish(comm::channel::kRoundEvent, ev);
+        ++counters_.commands_accepted;
+      });
   (void)now;
   return true;
 }
 
 bool Console::cmd_export(const operator_cmd_t& c, int64_t now) {
   trial::ExportFormat f = trial::parse_export_format(c.text, "EXPORT text");
-  std::string text = trial::export_text(trial::load_rounds(store_), f);
   std::string ext = f == trial::ExportFormat::csv ? "csv" : f == trial::ExportFormat::json ? "json" : "md";
   std::string stamp = trial::utc_iso(wall_us());
   std::replace(stamp.begin(), stamp.end(), ':', '-');
-  fs::path out = fs::path(export_dir_) / ("trials_" + stamp + "." + ext);
-  make_dirs(export_dir_);
-  write_file_atomic(out.string(), text);
-  store_.add_event(session_, std::nullopt, wall_us(), "exported",
-                   nlohmann::json({{"path", out.string()}, {"format", c.text}}).dump());
-  round_event_t ev = round_event(round_event_t::EXPORTED, wall_us());
-  ev.method = ev.robot_role = "";
-  ev.robot_safe = false;
-  ev.reason = out.string();
-  bus_.publish(comm::channel::kRoundEvent, ev);
+  const std::string out = (fs::path(export_dir_) / ("trials_" + stamp + "." + ext)).string();
+  // Reading every round and writing the file (fsync) happen on the I/O worker.
+  io_->post(
+      [f, out, dir = export_dir_, ses = session_, t = wall_us(), format = c.text](trial::TrialStore& st) {
+        std::string text = trial::export_text(trial::load_rounds(st), f);
+        make_dirs(dir);
+        write_file_atomic(out, text);
+        st.add_event(ses, std::nullopt, t, "exported", nlohmann::json({{"path", out}, {"format", format}}).dump());
+      },
+      [this, c, out](const IoResult& r) {
+        if (!r.ok()) {
+          if (!r.input_error) io_error("OPERATOR_CMD EXPORT: " + r.error, comm::Bus::monotonic_us());
+          reject(c, r.error);
+          return;
+        }
+        round_event_t ev = round_event(round_event_t::EXPORTED, wall_us());
+        ev.method = ev.robot_role = "";
+        ev.robot_safe = false;
+        ev.reason = out;
+        bus_.publish(comm::channel::kRoundEvent, ev);
+        ++counters_.commands_accepted;
+      });
   (void)now;
   return true;
 }
 
 bool Console::cmd_job(const operator_cmd_t& c, int64_t now) {
   int id = jobs_->start(c.method, c.text);
-  store_.add_event(session_, std::nullopt, wall_us(), "job_started",
-                   nlohmann::json({{"job", id}, {"kind", c.method}, {"config", c.text},
-                                   {"dir", jobs_->dir(id)}})
-                       .dump());
+  store_io("job event", [ses = session_, t = wall_us(),
+                         p = nlohmann::json({{"job", id}, {"kind", c.method}, {"config", c.text},
+                                             {"dir", jobs_->dir(id)}})
+                                 .dump()](trial::TrialStore& st) { st.add_event(ses, std::nullopt, t, "job_started", p); });
   status_due_ = true;
   (void)now;
   return true;
@@ -488,13 +572,11 @@ bool Console::transition(Event e, int64_t now) {
   return true;
 }
 
-template <class F>
-void Console::store_io(const char* what, int64_t now, F&& f) {
-  try {
-    f();
-  } catch (const std::exception& e) {
-    io_error(std::string("trial store (") + what + "): " + e.what(), now);
-  }
+void Console::store_io(const char* what, IoWorker::Work work, std::function<void()> then) {
+  io_->post(std::move(work), [this, what, then = std::move(then)](const IoResult& r) {
+    if (!r.ok()) io_error(std::string("trial store (") + what + "): " + r.error, comm::Bus::monotonic_us());
+    if (then) then();
+  });
 }
 
 std::string Console::robot_stale_reason(int64_t now) const {
@@ -543,8 +625,10 @@ void Console::begin_running(int64_t now) {
   uint64_t seed = derive_seed(uint64_t(session_), uint64_t(round_), 0x636f6e736f6c65ull);
   controller_->begin(*method_, seat_, methods_.filter_for(*method_), seed);
   transition(Event::go, now);
-  store_io("start_round", now, [&] { store_.start_round(round_, started_wall_); });
-  publish_event(round_event_t::STARTED, "", now);
+  // The event follows the store write: a STARTED round is in the store.
+  round_event_t ev = round_event(round_event_t::STARTED, wall_us());
+  store_io("start_round", [r = round_, t = started_wall_](trial::TrialStore& st) { st.start_round(r, t); },
+           [this, ev] { bus_.publish(comm::channel::kRoundEvent, ev); });
 }
 
 void Console::finish_round(const game::Verdict& v, int64_t now) {
@@ -575,7 +659,6 @@ void Console::finish_round(const game::Verdict& v, int64_t now) {
   transition(Event::finish, now);
   method_ = nullptr;
   log_close_at_ = now + int64_t(std::min(1.0, s_.console.finished_hold_s) * 1e6);
-  store_io("finish_round", now, [&] { store_.finish_round(round_, o); });
   round_event_t ev = round_event(round_event_t::FINISHED, o.finished_us);
   ev.winner = o.winner;
   ev.cause = o.cause;
@@ -585,7 +668,9 @@ void Console::finish_round(const game::Verdict& v, int64_t now) {
   ev.human_peak_speed = o.hps ? float(*o.hps) : -1.f;
   ev.human_peak_accel = o.hpa ? float(*o.hpa) : -1.f;
   ev.interventions = o.interventions;
-  bus_.publish(comm::channel::kRoundEvent, ev);
+  // The event follows the store write: a FINISHED round is in the store.
+  store_io("finish_round", [r = round_, o](trial::TrialStore& st) { st.finish_round(r, o); },
+           [this, ev] { bus_.publish(comm::channel::kRoundEvent, ev); });
 }
 
 void Console::abort_round(const std::string& reason, int64_t now) {
@@ -597,14 +682,14 @@ void Console::abort_round(const std::string& reason, int64_t now) {
   if (phase_ != Phase::estop) transition(Event::abort, now);
   log_close_at_ = now + 200'000;
   const int64_t t = wall_us();
-  store_io("abort_round", now, [&] { store_.abort_round(round_, t, reason); });
   round_event_t ev = round_event(round_event_t::ABORTED, t);
   ev.reason = reason;
   ev.duration_s = running ? float(double(round_tick_) * s_.rules.control_dt) : 0.f;
   ev.human_peak_speed = float(estimator_->human_peak_speed());
   ev.human_peak_accel = float(estimator_->human_peak_accel());
   ev.interventions = interventions_;
-  bus_.publish(comm::channel::kRoundEvent, ev);
+  store_io("abort_round", [r = round_, t, reason](trial::TrialStore& st) { st.abort_round(r, t, reason); },
+           [this, ev] { bus_.publish(comm::channel::kRoundEvent, ev); });
 }
 
 round_event_t Console::round_event(int8_t kind, int64_t utime) const {
@@ -646,19 +731,26 @@ void Console::check_log(int64_t now) {
   // Recording stopped (disk full, size cap): say so once; the round goes on.
   log_failure_seen_ = true;
   io_error("round " + std::to_string(round_) + ": LCM log stopped: " + why, now);
-  store_io("log event", now, [&] {
-    store_.add_event(session_, round_, wall_us(), "log_stopped", nlohmann::json({{"reason", why}}).dump());
+  store_io("log event", [ses = session_, r = round_, t = wall_us(),
+                         p = nlohmann::json({{"reason", why}}).dump()](trial::TrialStore& st) {
+    st.add_event(ses, r, t, "log_stopped", p);
   });
+}
+
+void Console::close_on_worker(std::unique_ptr<comm::LogWriter> log) {
+  // Unsubscribed already: nothing writes to it any more. Closing flushes,
+  // fsyncs and renames, which is the I/O worker's business.
+  std::shared_ptr<comm::LogWriter> l(std::move(log));
+  io_->post([l](trial::TrialStore&) { l->close(); },
+            [this](const IoResult& r) {
+              if (!r.ok()) io_error("LCM log: " + r.error, comm::Bus::monotonic_us());
+            });
 }
 
 void Console::close_retired_logs() {
   for (auto& r : retired_logs_) {
     bus_.unsubscribe(r.sub);
-    try {
-      r.log->close();
-    } catch (const std::exception& e) {
-      io_error(std::string("LCM log: ") + e.what(), comm::Bus::monotonic_us());
-    }
+    close_on_worker(std::move(r.log));
   }
   retired_logs_.clear();
 }
@@ -667,12 +759,7 @@ void Console::close_log() {
   if (!log_) return;
   bus_.unsubscribe(log_sub_);
   check_log(comm::Bus::monotonic_us());
-  try {
-    log_->close();
-  } catch (const std::exception& e) {
-    io_error(std::string("LCM log: ") + e.what(), comm::Bus::monotonic_us());
-  }
-  log_.reset();
+  close_on_worker(std::move(log_));
   log_close_at_ = -1;
 }
 
@@ -680,6 +767,7 @@ void Console::close_log() {
 
 void Console::tick(int64_t now) {
   ++counters_.ticks;
+  io_->poll();  // what the I/O worker finished: ARMs to complete, events to publish, failures
   if (!retired_logs_.empty()) close_retired_logs();
   // Watchdog: a live round needs fresh robot and tracker data.
   if (is_live(phase_)) {
@@ -691,8 +779,9 @@ void Console::tick(int64_t now) {
       send_command(now);  // safe stop first
       const int64_t r = round_;
       abort_round("watchdog: " + stale, now);
-      store_io("watchdog event", now, [&] {
-        store_.add_event(session_, r, wall_us(), "watchdog", nlohmann::json({{"reason", stale}}).dump());
+      store_io("watchdog event", [ses = session_, r, t = wall_us(),
+                                  p = nlohmann::json({{"reason", stale}}).dump()](trial::TrialStore& st) {
+        st.add_event(ses, r, t, "watchdog", p);
       });
     }
   } else if ((phase_ == Phase::idle || phase_ == Phase::finished) && !safe_stop_ &&
@@ -716,7 +805,7 @@ void Console::tick(int64_t now) {
     c.command = operator_cmd_t::ARM;
     c.role = auto_role_;
     c.method = auto_method_;
-    if (cmd_arm(c, now)) cmd_start(c, now);
+    cmd_arm(c, now, /*counted=*/false, /*start_after=*/true);
   }
   if (phase_ == Phase::countdown && now >= countdown_end_ && stood(now)) begin_running(now);
   if (phase_ == Phase::finished && now - finished_mono_ >= int64_t(s_.console.finished_hold_s * 1e6))
@@ -897,6 +986,7 @@ void Console::shutdown(const std::string& reason) {
   send_command(now);
   if (log_) close_log();
   close_retired_logs();
+  io_->flush();  // everything accepted reaches the store (and its events the bus) before the exit
   publish_status(now);
 }
 

@@ -30,7 +30,9 @@
 #pragma once
 
 #include <atomic>
+#include <functional>
 #include <cstdint>
+#include <deque>
 #include <memory>
 #include <string>
 #include <vector>
@@ -41,6 +43,7 @@
 #include "backend/console/config.h"
 #include "backend/console/controller.h"
 #include "backend/console/estimator.h"
+#include "backend/console/io_worker.h"
 #include "backend/console/jobs.h"
 #include "backend/console/methods.h"
 #include "backend/console/round_machine.h"
@@ -121,9 +124,19 @@ class Console {
   bool on_tracker(const s2c_lcm::tracker_pose_t& m, int64_t recv_utime);
   bool on_command(const s2c_lcm::operator_cmd_t& c, bool text_ok = true);
   bool reject(const s2c_lcm::operator_cmd_t& c, const std::string& why);
+  // An authenticated command's effect (on_command checks, then this).
+  bool dispatch(const s2c_lcm::operator_cmd_t& c, int64_t now);
+  // Commands that arrived while an ARM waited for the store, in order.
+  void replay_deferred();
 
   // commands
-  bool cmd_arm(const s2c_lcm::operator_cmd_t& c, int64_t now);
+  // ARM: checks now, stores the round on the I/O worker and completes at the
+  // tick after (complete_arm). true: the ARM is under way; false: rejected.
+  // `counted`: an operator's command (counted when it completes);
+  // `start_after`: START once armed (console.auto_round).
+  bool cmd_arm(const s2c_lcm::operator_cmd_t& c, int64_t now, bool counted = true, bool start_after = false);
+  void complete_arm(const s2c_lcm::operator_cmd_t& c, const Method* m, int seat, int64_t round, const IoResult& r,
+                    bool counted, bool start_after);
   bool cmd_start(const s2c_lcm::operator_cmd_t& c, int64_t now);
   bool cmd_abort(const s2c_lcm::operator_cmd_t& c, int64_t now);
   void cmd_estop(const s2c_lcm::operator_cmd_t& c, int64_t now, bool text_ok);
@@ -138,9 +151,10 @@ class Console {
   void abort_round(const std::string& reason, int64_t now);
   // The only way the phase changes (round_machine.h); false when illegal.
   bool transition(Event e, int64_t now);
-  // Runs a trial-store write; a failure is an io_error, never a control-flow break.
-  template <class F>
-  void store_io(const char* what, int64_t now, F&& f);
+  // Queues a trial-store write on the I/O worker (`work` must capture by
+  // value); a failure is an io_error, never a control-flow break. `then`
+  // runs on the loop thread once the write is done, whether it failed or not.
+  void store_io(const char* what, IoWorker::Work work, std::function<void()> then = {});
   void io_error(const std::string& what, int64_t now);
   // One throttled stderr line (at most 10 a second); `line` must be escaped.
   void warn(const std::string& line);
@@ -157,6 +171,7 @@ class Console {
   void check_log(int64_t now);  // reports a round log that stopped recording
   void close_log();
   void close_retired_logs();  // logs of earlier rounds, closed outside the bus dispatch
+  void close_on_worker(std::unique_ptr<comm::LogWriter> log);  // flush, fsync, rename on the I/O worker
 
   static int64_t wall_us();
 
@@ -221,6 +236,12 @@ class Console {
   ConsoleCounters counters_;
   bool log_failure_seen_ = false;
   LineThrottle stderr_throttle_{10, 1'000'000};
+  bool arm_pending_ = false;  // an ARM waits for the store
+  static constexpr size_t kMaxDeferred = 16;
+  std::deque<s2c_lcm::operator_cmd_t> deferred_;
+  // Last member: destroyed first, so the work it still holds runs while
+  // everything it refers to exists.
+  std::unique_ptr<IoWorker> io_;
 };
 
 }  // namespace s2c::console

@@ -3,6 +3,7 @@
 // whatever fails after it, aborts that cannot wedge a round, bounded clocks on
 // tracker samples and commands, the hardware key rule, capped round logs.
 #include <gtest/gtest.h>
+#include <sqlite3.h>
 
 #include <algorithm>
 #include <chrono>
@@ -258,6 +259,77 @@ TEST(ConsoleFaults, AbortFailingToReachTheStoreStillEndsTheRound) {
 }
 
 // ---------------------------------------------------------------- clocks
+
+// Another process holding the store's write lock (a `s2c trials` export, a
+// backup, a slow disk's fsync) stalls every store write for as long as it
+// holds it. The 50 Hz loop must not wait with it: ROBOT_CMD keeps flowing,
+// the ARM completes once the store has the round, and an e-stop while an ARM
+// waits still stops the robot at once and refuses the ARM afterwards.
+TEST(ConsoleFaults, AStoreLockedByAnotherProcessNeverPausesRobotCommands) {
+  auto c = quick_config();
+  Live live(c);
+  auto& ui = *live.ui;
+  ASSERT_TRUE(ui.wait_status());
+  ASSERT_TRUE(wait_until([&] { return live.twin->stats().tracker_poses > 20; }));
+  sqlite3* other = nullptr;
+  ASSERT_EQ(sqlite3_open(live.store_path.c_str(), &other), SQLITE_OK);
+  auto lock = [&] { ASSERT_EQ(sqlite3_exec(other, "BEGIN EXCLUSIVE", nullptr, nullptr, nullptr), SQLITE_OK); };
+  auto unlock = [&] { ASSERT_EQ(sqlite3_exec(other, "COMMIT", nullptr, nullptr, nullptr), SQLITE_OK); };
+  // The largest gap between ROBOT_CMDs (their send times) after order `mark`.
+  auto max_gap_us = [&](int64_t mark, size_t* n) {
+    int64_t prev = -1, gap = 0;
+    *n = 0;
+    for (const auto& k : ui.cmds()) {
+      if (k.order <= mark) continue;
+      if (prev >= 0) gap = std::max(gap, k.cmd.utime - prev);
+      prev = k.cmd.utime;
+      ++*n;
+    }
+    return gap;
+  };
+  constexpr double kHoldS = 1.5;
+
+  // 1. ARM + START while the store is locked.
+  lock();
+  const int64_t mark = ui.order();
+  ui.arm("attacker", "goal");
+  ui.start();
+  std::this_thread::sleep_for(std::chrono::duration<double>(kHoldS));
+  size_t n = 0;
+  const int64_t gap = max_gap_us(mark, &n);
+  EXPECT_FALSE(ui.event(round_event_t::ARMED, mark)) << "ARMED before the store had the round";
+  unlock();
+  EXPECT_GE(n, size_t(0.8 * kHoldS * 50)) << "ROBOT_CMD stopped while the store was locked";
+  EXPECT_LT(gap, 150'000) << "ROBOT_CMD paused " << gap / 1000 << " ms while the store was locked";
+  ASSERT_TRUE(ui.wait_event(round_event_t::ARMED, 10, mark)) << live.console->counters().last_rejection;
+  ASSERT_TRUE(ui.wait_event(round_event_t::STARTED, 10, mark)) << live.console->counters().last_rejection;
+  auto fin = ui.wait_event(round_event_t::FINISHED, 30, mark);
+  ASSERT_TRUE(fin) << ui.event_log();
+  auto row = live.store->round(fin->ev.round_id);
+  ASSERT_TRUE(row);
+  EXPECT_EQ(row->state, trial::RoundState::finished) << "FINISHED was announced before the store had it";
+  ASSERT_TRUE(wait_until([&] { return live.console->phase() == Phase::idle; }, 10));
+
+  // 2. An e-stop while the ARM waits for the locked store.
+  lock();
+  const int64_t mark2 = ui.order();
+  ui.arm("attacker", "goal");
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  const int64_t before_estop = ui.order();
+  ui.send(operator_cmd_t::ESTOP);
+  expect_only_stops_after(ui, before_estop, 20);
+  unlock();
+  ASSERT_TRUE(wait_until([&] {
+    return live.console->counters().last_rejection.find("ARM in state estop") != std::string::npos;
+  }, 10)) << live.console->counters().last_rejection;
+  EXPECT_EQ(live.console->phase(), Phase::estop);
+  EXPECT_FALSE(ui.event(round_event_t::ARMED, mark2));
+  live.shutdown();
+  auto last = live.store->round(live.store->last_round_id());
+  ASSERT_TRUE(last);
+  EXPECT_EQ(last->state, trial::RoundState::aborted) << "the refused ARM's round is left live in the store";
+  sqlite3_close(other);
+}
 
 TEST(ConsoleFaults, AFutureDatedTrackerSampleIsRefusedAndTheVelocityStaysLive) {
   auto c = quick_config();

@@ -196,7 +196,8 @@ TEST(ConsoleLive, EstopActsAtOnceFromAnySenderAndLatchesUntilReset) {
   ui.send(operator_cmd_t::ESTOP, "", "", int64_t(999));
   auto es = ui.wait_event(round_event_t::ESTOP, 5);
   ASSERT_TRUE(es);
-  auto ab = ui.event(round_event_t::ABORTED);
+  // ESTOP is published at once; ABORTED once the store has the aborted round.
+  auto ab = ui.wait_event(round_event_t::ABORTED, 5);
   ASSERT_TRUE(ab);
   EXPECT_EQ(ab->ev.reason, "e-stop");
   ASSERT_TRUE(wait_until([&] {
