@@ -232,11 +232,15 @@ TEST(ConsoleHostile, RoundsUnderThirtySecondsOfHostileTraffic) {
   hp.start();
 
   int ctl_n = 0;
+  std::string ctl_failed;  // what the failed ctl calls printed
   auto ctl = [&](std::vector<std::string> args) {
     std::vector<std::string> a = {"ctl"};
     a.insert(a.end(), args.begin(), args.end());
     a = cat(a, {"--lcm", kUrl, "--key", keyf, "--sender", "live-op", "--timeout", "5"});
-    return run_s2c(a, (dir / ("ctl_" + std::to_string(++ctl_n))).string());
+    const std::string base = (dir / ("ctl_" + std::to_string(++ctl_n))).string();
+    const int rc = run_s2c(a, base);
+    if (rc != 0) ctl_failed += args[0] + " (exit " + std::to_string(rc) + "): " + slurp(base + ".out") + slurp(base + ".err");
+    return rc;
   };
 
   int arms = 0, arm_failures = 0;
@@ -341,7 +345,8 @@ TEST(ConsoleHostile, RoundsUnderThirtySecondsOfHostileTraffic) {
   std::printf("hostile: %d arms (%d refused or unanswered), %d rounds finished, ROBOT_CMD %.1f Hz, max gap %lld ms\n",
               arms, arm_failures, finished, cmd_hz, (long long)(max_gap / 1000));
   EXPECT_GE(finished, 3);
-  EXPECT_LE(arm_failures, 2) << "signed ctl commands were refused or unanswered under attack";
+  EXPECT_LE(arm_failures, 2) << "signed ctl commands were refused or unanswered under attack:\n"
+                             << printable(ctl_failed);
 
   // The e-stop latched under attack: every ROBOT_CMD from one tick after it
   // until the signed reset is MODE_STOP, whatever the forged resets said.
