@@ -117,7 +117,7 @@ void run_walker_eval(const WalkerOptions& o) {
   walker::WalkerTrainConfig c = load_walker_config(o);
   std::string pol = o.policy;
   if (!pol.empty()) {
-    if (!file_exists(pol)) throw InputError(bad_value("--policy", "file", pol, "an existing walker checkpoint"));
+    if (!file_exists(pol)) throw InputError("--policy " + pol + ": no such walker checkpoint");
     pol = std::filesystem::absolute(pol).string();
   }
   std::fputs(eval_table(c.sim, pol, o.seeds).c_str(), stdout);

@@ -7,7 +7,7 @@ sim:
 walker:
   seed: 1
   episode_s: 20
-  checkpoint_every: 25
+  checkpoint_every: 50
   commands:
     segment_s: [2.0, 5.0]
     p_zero: 0.15
@@ -28,7 +28,7 @@ walker:
 ppo:
   num_envs: 32
   rollout_steps: 128
-  iterations: 1000
+  iterations: 2000
   epochs: 5
   minibatches: 4
   lr: 0.0003

@@ -6,3 +6,7 @@ s2c_add_test(test_training_runs SOURCES test_learning.cpp test_resume.cpp test_b
 s2c_add_test(test_fidelity SOURCES test_fidelity_cpo.cpp test_fidelity_configs.cpp LIBS s2c_training)
 s2c_add_test(test_fidelity_runs SOURCES test_fidelity_select.cpp test_fidelity_synthesis.cpp
              LIBS s2c_training LABELS e2e TIMEOUT 300)
+# s2c walker train / eval: learning, resume, bad configs, the shipped walker's tracking (seconds each).
+s2c_add_test(test_walker_train SOURCES test_walker_train.cpp LIBS s2c_training TIMEOUT 300)
+target_compile_definitions(test_walker_train PRIVATE S2C_EXE="$<TARGET_FILE:s2c>")
+add_dependencies(test_walker_train s2c)

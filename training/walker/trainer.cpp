@@ -346,7 +346,7 @@ class Trainer {
 }  // namespace
 
 void validate(const WalkerTrainConfig& c, const std::string& where) {
-  if (c.sim.player0 != "go2walk") throw_input(where, "sim.player0", c.sim.player0, "go2walk");
+  if (c.sim.player0 != "go2walk") throw_input(where, "sim.player0", c.sim.player0, "go2walk (the residual is the go2walk robot's)");
   check_range(c.walker.commands.segment_s, where, "walker.commands.segment_s");
   check_range(c.walker.pushes.every_s, where, "walker.pushes.every_s");
   check_range(c.walker.pushes.force, where, "walker.pushes.force");

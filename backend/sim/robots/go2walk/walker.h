@@ -51,7 +51,9 @@ struct Go2WalkParams {
   // joint-level go2's, which a learned joint policy compensates).
   std::vector<double> kp{90.0, 90.0, 180.0}, kd{2.25, 2.25, 4.5};
   // Learned residual.
-  std::string policy;            // residual checkpoint relative to assets/ ("": the gait alone)
+  // Residual checkpoint relative to assets/ ("": the gait alone); the shipped
+  // one was trained by `s2c walker train --config assets/walker/walker.yaml`.
+  std::string policy = "walker/walker.ckpt";
   double residual_scale = 0.25;                    // rad per unit residual
   void visit(config::Visitor& v) {
     v.value("max_forward", max_forward, 0.01, 5, "top forward command (m/s)");
