@@ -205,3 +205,5 @@ experiment:
   figures: true                           # write PNG figures (gnuplot)
   render: true                            # render one S2C tournament game to MP4
   deploy: true                            # write a console deploy folder per game
+  transfer: []                            # robot models the trained policies are also evaluated on, against scripted opponents (each must run what sim.player0 trains, e.g. go2walk for planar); [] none (go2 | go2walk | planar | human)
+  transfer_games: 16                      # transfer games per (player, seat, body) [1, 1048576]

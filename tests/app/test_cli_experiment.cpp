@@ -59,6 +59,20 @@ TEST(Experiment, QuickConfigProducesACompleteConsistentReport) {
   EXPECT_GT(fs::file_size(out + "/videos/s2c_symmetric.mp4"), 10000u);
   EXPECT_TRUE(fs::exists(out + "/deploy/symmetric/manifest.json"));
   EXPECT_TRUE(fs::exists(out + "/deploy/symmetric/filter/networks.ckpt"));
+  // The planar -> go2walk transfer table: every pool member on both bodies.
+  EXPECT_NE(md.find("## Transfer: symmetric game, planar → go2walk"), std::string::npos);
+  {
+    auto trows = s2c::csv_parse(s2c::read_file(out + "/report/transfer_symmetric.csv"));
+    ASSERT_EQ(int(trows.size()), 1 + 2 * players) << "a row per (method, body)";
+    int walk = 0;
+    for (size_t k = 1; k < trows.size(); ++k) {
+      walk += trows[k][1] == "go2walk";
+      EXPECT_GT(std::stoi(trows[k][2]), 0) << "games";
+    }
+    EXPECT_EQ(walk, players);
+    auto tgames = s2c::read_file(out + "/transfer/symmetric/games.csv");
+    EXPECT_NE(tgames.find(",go2walk,"), std::string::npos);
+  }
 
   // A rerun is served from the cache, and gives the same games.
   const std::string before = s2c::read_file(out + "/tournament/symmetric/games.csv");
@@ -67,6 +81,6 @@ TEST(Experiment, QuickConfigProducesACompleteConsistentReport) {
   EXPECT_NE(r.out.find("(cached)"), std::string::npos);
   int cached = 0;
   for (size_t p = r.out.find("(cached)"); p != std::string::npos; p = r.out.find("(cached)", p + 1)) ++cached;
-  EXPECT_EQ(cached, 7) << r.out;  // stage 1, five stage-2 runs, the tournament
+  EXPECT_EQ(cached, 8) << r.out;  // stage 1, five stage-2 runs, the tournament, the transfer
   EXPECT_EQ(s2c::read_file(out + "/tournament/symmetric/games.csv"), before);
 }

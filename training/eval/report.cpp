@@ -731,6 +731,8 @@ std::string report_markdown(const ReportInput& in, const std::vector<GameEvaluat
     }
   }
 
+  for (const auto& sec : in.sections) s << "## " << sec.heading << "\n\n" << sec.markdown << "\n";
+
   s << "## Reading the numbers\n\n" << findings(evals);
 
   s << "## Files\n\n"
@@ -740,6 +742,7 @@ std::string report_markdown(const ReportInput& in, const std::vector<GameEvaluat
   for (const auto* e : games)
     s << "- `matrix_" << e->game << ".csv`, `methods_" << e->game << ".csv`, `players_" << e->game
       << ".csv`: the win-rate matrix, every per-method and per-seed number of the " << e->game << " game.\n";
+  for (const auto& f : in.files) s << "- `" << f.name << "`: " << f.what << "\n";
   if (o.figures) s << "- `figures/`: PNGs with the gnuplot scripts (`.gp`) and data (`.dat`) that drew them.\n";
   s << "\nDefinitions in full: docs/EVALUATION.md.\n";
   return s.str();
@@ -810,6 +813,7 @@ ReportOutput write_report(const ReportInput& in, const ReportOptions& o, const s
     write_file_atomic(p, text);
     out.files.push_back(p);
   };
+  for (const auto& f : in.files) put(f.name, f.text);
   put("report.md", report_markdown(in, ev, o));
   put("table.csv", table_csv(ev));
   put("table.tex", table_tex(ev));

@@ -39,6 +39,17 @@ struct ReportInput {
   std::string title = "S2C experiment report";
   std::string setup;                 // Markdown block from the caller: config summary, commands, timings
   std::vector<GameResults> results;  // one per game run (at most one per game)
+  // Further sections from the caller (heading, Markdown body), after the
+  // results and before "Reading the numbers"; and files they add (name, text),
+  // written into the report folder and listed under "Files".
+  struct Section {
+    std::string heading, markdown;
+  };
+  std::vector<Section> sections;
+  struct File {
+    std::string name, text, what;
+  };
+  std::vector<File> files;
 };
 
 struct ReportOptions {

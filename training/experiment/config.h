@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "backend/base/config.h"
+#include "backend/sim/robots/registry.h"
 
 namespace s2c::experiment {
 
@@ -22,6 +23,10 @@ struct ExperimentConfig {
   bool figures = true;            // PNG figures (needs gnuplot)
   bool render = true;             // render one S2C game to video
   bool deploy = true;             // write a console deploy folder per game
+  // Bodies the trained policies are also evaluated on (training/eval/transfer.h),
+  // e.g. go2walk for planar-trained ones; [] none.
+  std::vector<std::string> transfer;
+  int transfer_games = 16;        // games per (player, seat, body)
   void visit(config::Visitor& v) {
     v.value("title", title, {}, "report title");
     v.value("variants", variants, {"symmetric", "asymmetric"}, "games to run (the game section's layouts)");
@@ -36,6 +41,10 @@ struct ExperimentConfig {
     v.value("figures", figures, "write PNG figures (gnuplot)");
     v.value("render", render, "render one S2C tournament game to MP4");
     v.value("deploy", deploy, "write a console deploy folder per game");
+    v.value("transfer", transfer, sim::robot_names(),
+            "robot models the trained policies are also evaluated on, against scripted opponents (each must run "
+            "what sim.player0 trains, e.g. go2walk for planar); [] none");
+    v.value("transfer_games", transfer_games, 1, 1 << 20, "transfer games per (player, seat, body)");
   }
 };
 

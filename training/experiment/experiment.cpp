@@ -24,12 +24,14 @@
 #include "backend/console/methods.h"
 #include "backend/filter/learned.h"
 #include "backend/nn/checkpoint.h"
+#include "backend/sim/controllers.h"
 #include "backend/sim/trajectory.h"
 #include "backend/sim/world.h"
 #include "training/arena/arena.h"
 #include "training/eval/curves.h"
 #include "training/eval/games.h"
 #include "training/eval/report.h"
+#include "training/eval/transfer.h"
 #include "training/ppo/trainer.h"
 #include "training/safe/method.h"
 #include "training/synthesis/synthesizer.h"
@@ -128,6 +130,13 @@ class Experiment {
       if (std::find(e_.methods.begin(), e_.methods.end(), f) == e_.methods.end())
         throw InputError(bad_value("config", "experiment.filtered", f,
                                    "a filtered variant needs its method in experiment.methods"));
+    for (const auto& b : e_.transfer) {
+      auto model = sim::make_robot_model(b, s.sim.robots);
+      if (b == s.sim.player0 || model->trained_as() != s.sim.player0 || model->trained_as() != s.sim.player1)
+        throw InputError(bad_value("config", "experiment.transfer", b,
+                                   "a transfer body must be another robot model that runs what " + s.sim.player0 +
+                                       " vs " + s.sim.player1 + " trains (e.g. go2walk for planar)"));
+    }
     uses_filter_ = !e_.filtered.empty() ||
                    std::find(e_.methods.begin(), e_.methods.end(), "s2c") != e_.methods.end();
     if (uses_filter_ && s.sim.player0 != s.sim.player1)
@@ -147,6 +156,7 @@ class Experiment {
     for (const auto& v : e_.variants) {
       stage2(v);
       results.push_back(tournament(v));
+      if (!e_.transfer.empty()) transfer(v);
       if (e_.deploy) deploy(v);
       if (e_.render) record_game(v);
     }
@@ -712,6 +722,83 @@ class Experiment {
     return gr;
   }
 
+  // Transfer (training/eval/transfer.h): every pool member, each seat, against
+  // the other seat's default scripted strategy on its training body and on
+  // each body of experiment.transfer. Rank 0 plays it all (it is small).
+  void transfer(const std::string& v) {
+    auto t0 = Clock::now();
+    const std::string dir = dir_ + "/transfer/" + v;
+    const game::Rules rules = rules_for(v);
+    std::vector<Entry> players = pool(v);
+    std::vector<std::string> bodies{s_.sim.player0};
+    bodies.insert(bodies.end(), e_.transfer.begin(), e_.transfer.end());
+    std::string inputs = "transfer\n" + model_assets_hash() + yaml(rules) + yaml(s_.sim) + yaml(s_.filter) +
+                         "filter " + filter_hash_ + "\ngames " + std::to_string(e_.transfer_games) + " seed " +
+                         std::to_string(e_.tournament_seed) + "\n";
+    for (const auto& b : bodies) inputs += "body " + b + "\n";
+    if (!s_.sim.robots.go2walk.policy.empty())
+      inputs += "walker " + file_sha(asset_path(s_.sim.robots.go2walk.policy)) + "\n";
+    for (const auto& p : players)
+      inputs += eval::player_label(p.id) + (p.filtered ? " filtered " : " ") + file_sha(p.checkpoint) + "\n";
+    const std::string hash = sha256_hex(inputs);
+    std::vector<eval::TransferGame> games;
+    const bool cached = stage_matches(dir, hash) && file_exists(dir + "/games.csv");
+    if (cached) {
+      games = eval::parse_transfer(read_file(dir + "/games.csv"), dir + "/games.csv");
+    } else {
+      prepare_stage(dir, hash);
+      ThreadPool tp(s_.train.ppo.threads);
+      Progress prog("transfer " + v, long(bodies.size() * 2 * players.size()), "cells");
+      long done = 0;
+      for (const auto& body : bodies)
+        for (int seat = 0; seat < 2; ++seat) {
+          sim::SimConfig sc = s_.sim;
+          (seat == 0 ? sc.player0 : sc.player1) = body;
+          auto world = sim::World::build(sc, rules);
+          arena::Player opp;
+          opp.scripted = sim::default_strategy(rules, 1 - seat);
+          opp.label = opp.scripted;
+          arena::MatchOptions mo;
+          mo.games = e_.transfer_games;
+          mo.seed = uint64_t(e_.tournament_seed);
+          mo.parallel = e_.parallel_games;
+          for (const auto& p : players) {
+            auto r = seat == 0 ? arena::play(world, player(p, 0), opp, mo, &tp)
+                               : arena::play(world, opp, player(p, 1), mo, &tp);
+            for (const auto& g : r) {
+              const auto& sm = g.summary;
+              eval::TransferGame t;
+              t.method = p.id.method;
+              t.seed = p.id.seed;
+              t.seat = seat;
+              t.body = body;
+              t.opponent = opp.scripted;
+              t.game = g.game;
+              t.start_seed = g.start_seed;
+              t.winner = sm.verdict.winner < 0 ? 0 : sm.verdict.winner == seat ? 1 : -1;
+              t.cause = game::cause_name(sm.verdict.cause);
+              t.ego_violation = sm.violated[size_t(seat)];
+              t.interventions = sm.interventions[size_t(seat)];
+              t.steps = sm.steps;
+              games.push_back(std::move(t));
+            }
+            prog.update(++done);
+          }
+        }
+      prog.finish();
+      write_file_atomic(dir + "/games.csv", eval::transfer_csv(games));
+    }
+    res_.stages.push_back({"transfer: " + v, since(t0), cached});
+    auto rows = eval::transfer_table(games, s_.sim.player0);
+    std::string body_list;
+    for (const auto& b : e_.transfer) body_list += (body_list.empty() ? "" : ", ") + b;
+    transfer_sections_.push_back({"Transfer: " + v + " game, " + s_.sim.player0 + " → " + body_list,
+                                  eval::transfer_markdown(rows, s_.sim.player0, e_.transfer_games)});
+    transfer_files_.push_back({"transfer_" + v + ".csv", eval::transfer_table_csv(rows),
+                               "the transfer table of the " + v + " game (rates as fractions); its games are in "
+                               "transfer/" + v + "/games.csv"});
+  }
+
   void deploy(const std::string& v) {
     const std::string dir = dir_ + "/deploy/" + v, tmp = dir + ".tmp";
     fs::remove_all(tmp);
@@ -796,6 +883,8 @@ class Experiment {
     for (auto& s : res_.stages) st << "| " << s.stage << " | " << Progress::num(s.seconds) << " | " << (s.cached ? "yes" : "") << " |\n";
     in.setup = st.str();
     in.results = results;
+    for (const auto& sec : transfer_sections_) in.sections.push_back({sec.first, sec.second});
+    in.files = transfer_files_;
     eval::ReportOptions ro;
     ro.bootstrap.replicates = e_.bootstrap;
     ro.bootstrap.seed = uint64_t(e_.tournament_seed);
@@ -815,6 +904,8 @@ class Experiment {
   ExperimentResult res_;
   Scratch scratch_;
   std::map<std::string, double> spread_seconds_;  // stage-2 runs done by the ranks: seconds each
+  std::vector<std::pair<std::string, std::string>> transfer_sections_;  // (heading, Markdown) per game
+  std::vector<eval::ReportInput::File> transfer_files_;
 };
 
 }  // namespace
