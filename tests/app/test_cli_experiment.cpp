@@ -83,4 +83,19 @@ TEST(Experiment, QuickConfigProducesACompleteConsistentReport) {
   for (size_t p = r.out.find("(cached)"); p != std::string::npos; p = r.out.find("(cached)", p + 1)) ++cached;
   EXPECT_EQ(cached, 8) << r.out;  // stage 1, five stage-2 runs, the tournament, the transfer
   EXPECT_EQ(s2c::read_file(out + "/tournament/symmetric/games.csv"), before);
+
+  // A setting of a robot model the planar stages do not simulate (the
+  // walker's) redoes only the transfer, which walks the go2.
+  r = run("experiment --quiet --no-video --config " + cfg + " --out " + out +
+          " --set sim.robots.go2walk.residual_scale=0.2");
+  ASSERT_EQ(r.code, 0) << r.out;
+  cached = 0;
+  for (size_t p = r.out.find("(cached)"); p != std::string::npos; p = r.out.find("(cached)", p + 1)) ++cached;
+  EXPECT_EQ(cached, 7) << r.out;  // all but the transfer
+  {
+    const size_t at = r.out.find("transfer: symmetric");
+    ASSERT_NE(at, std::string::npos) << r.out;
+    const std::string line = r.out.substr(at, r.out.find('\n', at) - at);
+    EXPECT_EQ(line.find("(cached)"), std::string::npos) << "the transfer was not redone: " << line;
+  }
 }

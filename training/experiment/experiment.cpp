@@ -69,6 +69,38 @@ bool stage_matches(const std::string& dir, const std::string& hash) {
 
 std::string file_sha(const std::string& path) { return sha256_hex(read_file(path)); }
 
+// The simulation settings a stage depends on: all of them, except that of
+// `sim.robots` only the sections of the models the stage simulates count (a
+// new walker default must not retrain a planar experiment).
+std::string sim_inputs(const sim::SimConfig& sc, std::vector<std::string> models) {
+  std::istringstream in(yaml(sc));
+  std::string out, line;
+  size_t skip_deeper = std::string::npos;  // inside `robots:`, indented deeper than this
+  while (std::getline(in, line)) {
+    const size_t ind = line.find_first_not_of(' ');
+    if (skip_deeper != std::string::npos) {
+      if (ind == std::string::npos || ind > skip_deeper) continue;
+      skip_deeper = std::string::npos;
+    }
+    if (ind != std::string::npos && line.compare(ind, 7, "robots:") == 0) {
+      skip_deeper = ind;
+      continue;
+    }
+    out += line + "\n";
+  }
+  std::sort(models.begin(), models.end());
+  models.erase(std::unique(models.begin(), models.end()), models.end());
+  for (const auto& m : models) {
+    out += "robot " + m + "\n";
+    if (m == "go2") out += yaml(sc.robots.go2);
+    else if (m == "go2walk") out += yaml(sc.robots.go2walk) + yaml(sc.robots.go2);
+    else if (m == "planar") out += yaml(sc.robots.planar);
+    else if (m == "human") out += yaml(sc.robots.human);
+    else out += yaml(sc.robots);  // a model this function does not know: every section counts
+  }
+  return out;
+}
+
 // Message tags between rank 0 and the other ranks (backend/dist).
 constexpr int kTagWork = 11;    // rank 0 -> rank r: the inputs of r's work items
 constexpr int kTagResult = 12;  // rank r -> rank 0: one finished (or failed) item
@@ -357,7 +389,10 @@ class Experiment {
     ss.sim = s_.sim;
     ss.cfg = s_.synthesis;
     ss.out_dir = dir;
-    ss.config_yaml = "stage 1\n" + model_assets_hash() + yaml(ss.rules) + yaml(ss.sim) + yaml(ss.cfg);
+    ss.config_yaml = "stage 1\n" + model_assets_hash() + yaml(ss.rules) +
+                     sim_inputs(ss.sim, {ss.sim.player0, ss.sim.player1,
+                                         ss.cfg.opponent_model.empty() ? ss.sim.player1 : ss.cfg.opponent_model}) +
+                     yaml(ss.cfg);
     const std::string hash = sha256_hex(ss.config_yaml);
     bool cached = stage_matches(dir, hash) && file_exists(dir + "/synthesis.json");
     if (!cached) {
@@ -399,7 +434,8 @@ class Experiment {
     if (m != "nom") hashed.methods.nom = defaults.nom;
     if (m != "lag") hashed.methods.lag = defaults.lag;
     if (m != "cpo") hashed.methods.cpo = defaults.cpo;
-    std::string inputs = "stage 2\n" + model_assets_hash() + yaml(ts.rules) + yaml(ts.sim) + yaml(hashed);
+    std::string inputs = "stage 2\n" + model_assets_hash() + yaml(ts.rules) +
+                         sim_inputs(ts.sim, {ts.sim.player0, ts.sim.player1}) + yaml(hashed);
     if (m == "s2c") {
       inputs += "filter " + filter_hash_ + "\n" + yaml(s_.filter);
       ts.train.filter = filter_dir_;
@@ -562,7 +598,8 @@ class Experiment {
     tp.players = pool(v);
     // The folder is keyed by the settings; each (pair, seat) job by the two
     // players' checkpoints too, so retraining one method redoes only its games.
-    const std::string settings = "tournament\n" + model_assets_hash() + yaml(rules_for(v)) + yaml(s_.sim) + yaml(s_.filter) +
+    const std::string settings = "tournament\n" + model_assets_hash() + yaml(rules_for(v)) +
+                                 sim_inputs(s_.sim, {s_.sim.player0, s_.sim.player1}) + yaml(s_.filter) +
                                  "filter " + filter_hash_ + "\ngames " + std::to_string(e_.games_per_cell) +
                                  " seed " + std::to_string(e_.tournament_seed) + "\n";
     std::string inputs = settings;
@@ -732,7 +769,9 @@ class Experiment {
     std::vector<Entry> players = pool(v);
     std::vector<std::string> bodies{s_.sim.player0};
     bodies.insert(bodies.end(), e_.transfer.begin(), e_.transfer.end());
-    std::string inputs = "transfer\n" + model_assets_hash() + yaml(rules) + yaml(s_.sim) + yaml(s_.filter) +
+    std::vector<std::string> models{s_.sim.player0, s_.sim.player1};
+    models.insert(models.end(), e_.transfer.begin(), e_.transfer.end());
+    std::string inputs = "transfer\n" + model_assets_hash() + yaml(rules) + sim_inputs(s_.sim, models) + yaml(s_.filter) +
                          "filter " + filter_hash_ + "\ngames " + std::to_string(e_.transfer_games) + " seed " +
                          std::to_string(e_.tournament_seed) + "\n";
     for (const auto& b : bodies) inputs += "body " + b + "\n";
