@@ -1,6 +1,8 @@
-// `s2c trials list|show|annotate|export`: look at, annotate and export the
+// `s2c trials list|show|annotate|export|identify`: look at, annotate and export the
 // trial store the console writes (backend/trial). Opens the store as a tool:
 // never creates it, never disturbs a console that is running a round.
+#include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -11,7 +13,10 @@
 #include "app/commands.h"
 #include "backend/base/error.h"
 #include "backend/base/fileio.h"
+#include "backend/comm/log.h"
+#include "backend/comm/messages.h"
 #include "backend/trial/export.h"
+#include "backend/trial/response.h"
 #include "backend/trial/store.h"
 
 namespace s2c::app {
@@ -29,6 +34,10 @@ struct TrialsOptions {
   std::string outcome;
   std::string format;
   std::string out;
+  std::vector<int64_t> rounds;  // identify: 0 = the last round
+  std::string tracker = "robot";
+  double physics_dt = 0.005;
+  double half_window_s = 0.05;
 };
 
 int64_t now_us() {
@@ -161,6 +170,100 @@ void add_filters(CLI::App* c, TrialsOptions& o) {
   c->add_option("--state", o.state, "only rounds in this state: armed|countdown|running|finished|aborted");
 }
 
+// `identify`: the rounds' logs -> per axis, the commanded and the measured
+// body velocity over every running stretch (ROBOT_CMD MODE_VELOCITY without
+// a gap over 0.2 s, at least 1 s long).
+void run_identify(const TrialsOptions& o) {
+  using s2c_lcm::robot_cmd_t;
+  if (!(o.half_window_s > 0) || o.half_window_s > 1)
+    throw_input("s2c trials identify", "--half-window", std::to_string(o.half_window_s), "expected (0, 1] s");
+  if (!(o.physics_dt > 0) || o.physics_dt > 0.1)
+    throw_input("s2c trials identify", "--physics-dt", std::to_string(o.physics_dt), "expected (0, 0.1] s");
+  trial::TrialStore store(o.store, trial::StoreMode::tool);
+  std::vector<int64_t> ids = o.rounds.empty() ? std::vector<int64_t>{0} : o.rounds;
+  std::array<std::vector<trial::ResponseSegment>, 3> axes;
+  int64_t cmds_total = 0, poses_total = 0;
+  for (int64_t& id : ids) {
+    id = resolve_round(store, id);
+    auto r = *store.round(id);
+    if (r.log_path.empty())
+      throw_input(o.store, "round " + std::to_string(id) + " log_path", "", "the round has no LCM log");
+    comm::LogReader log(r.log_path);
+    struct Cmd {
+      double t;
+      std::array<double, 3> v;
+    };
+    std::vector<Cmd> cmds;
+    std::vector<trial::PlanarPose> poses;
+    while (auto ev = log.next()) {
+      if (ev->channel == comm::channel::kRobotCmd) {
+        robot_cmd_t c;
+        if (ev->decode_as(c) != comm::DecodeStatus::ok || c.mode != robot_cmd_t::MODE_VELOCITY) continue;
+        cmds.push_back({double(c.utime > 0 ? c.utime : ev->utime) * 1e-6, {c.dq[0], c.dq[1], c.dq[2]}});
+      } else if (ev->channel == comm::channel::kTrackerPose) {
+        s2c_lcm::tracker_pose_t p;
+        if (ev->decode_as(p) != comm::DecodeStatus::ok || !p.valid || p.tracker_id != o.tracker) continue;
+        const double w = p.orientation[0], x = p.orientation[1], y = p.orientation[2], z = p.orientation[3];
+        poses.push_back({double(p.utime > 0 ? p.utime : ev->utime) * 1e-6, p.position[0], p.position[1],
+                         std::atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))});
+      }
+    }
+    std::sort(cmds.begin(), cmds.end(), [](const Cmd& a, const Cmd& b) { return a.t < b.t; });
+    std::sort(poses.begin(), poses.end(), [](const auto& a, const auto& b) { return a.t < b.t; });
+    cmds_total += int64_t(cmds.size());
+    poses_total += int64_t(poses.size());
+    const auto vel = trial::body_velocities(poses, o.half_window_s);
+    // Running stretches.
+    size_t a = 0;
+    while (a < cmds.size()) {
+      size_t b = a;
+      while (b + 1 < cmds.size() && cmds[b + 1].t - cmds[b].t < 0.2) ++b;
+      const double t0 = cmds[a].t, t1 = cmds[b].t;
+      if (t1 - t0 >= 1.0)
+        for (int k = 0; k < 3; ++k) {
+          trial::ResponseSegment seg;
+          for (size_t i = a; i <= b; ++i) seg.cmd.push_back({cmds[i].t, cmds[i].v[size_t(k)]});
+          for (const auto& v : vel)
+            if (v.t >= t0 && v.t <= t1)
+              seg.meas.push_back({v.t, k == 0 ? v.forward : k == 1 ? v.lateral : v.yaw_rate});
+          if (!seg.meas.empty()) axes[size_t(k)].push_back(std::move(seg));
+        }
+      a = b + 1;
+    }
+  }
+  if (axes[0].empty())
+    throw_input(o.store, "rounds", std::to_string(ids.size()) + " round(s)",
+                "no running stretch with velocity commands and '" + o.tracker + "' tracker poses (" +
+                    std::to_string(cmds_total) + " MODE_VELOCITY commands, " + std::to_string(poses_total) +
+                    " poses)");
+  std::printf("velocity response, first order plus dead time y' = (u(t - L) - y) / tau, from %zu round(s), "
+              "%zu running stretch(es); measured: TRACKER_POSE '%s' differentiated over +-%.3f s\n",
+              ids.size(), axes[0].size(), o.tracker.c_str(), o.half_window_s);
+  std::printf("%-9s %8s %8s %9s %14s %9s %10s\n", "axis", "L (s)", "tau (s)", "RMS", "RMS no model", "samples",
+              "cmd range");
+  const char* names[3] = {"forward", "lateral", "yaw"};
+  std::array<trial::FopdtFit, 3> fits;
+  for (int k = 0; k < 3; ++k) {
+    fits[size_t(k)] = trial::fit_fopdt(axes[size_t(k)]);
+    const auto& f = fits[size_t(k)];
+    std::printf("%-9s %8.2f %8.2f %9.3f %14.3f %9lld %10.2f%s\n", names[k], f.latency_s, f.tau_s, f.rms,
+                f.rms_hold, (long long)f.samples, f.cmd_range,
+                f.cmd_range < 0.2 ? "  (commands barely change: not identified)" : "");
+  }
+  const auto& fw = fits[0];
+  double lmax = 0;
+  for (const auto& f : fits)
+    if (f.cmd_range >= 0.2) lmax = std::max(lmax, f.latency_s);
+  std::printf("\nsettings (docs/HARDWARE.md, \"Identifying the velocity response\"):\n");
+  std::printf("  go2_bridge.sport.sim_latency_s = %.2f, go2_bridge.sport.sim_tau_s = %.2f  (the twin's sport "
+              "response, forward axis)\n", fw.latency_s, fw.tau_s);
+  std::printf("  sim.randomization.max_latency_substeps >= %d  (largest L %.2f s / physics_dt %.4f s)\n",
+              int(std::ceil(lmax / o.physics_dt - 1e-9)), lmax, o.physics_dt);
+  if (fw.tau_s > 0)
+    std::printf("  sim.robots.planar.max_accel ~ %.1f m/s^2  (a 1.5 m/s step in about 2 tau)\n",
+                1.5 / (2 * fw.tau_s));
+}
+
 }  // namespace
 
 void add_trials_command(CLI::App& app) {
@@ -190,6 +293,14 @@ void add_trials_command(CLI::App& app) {
   exp->add_option("--out", o.out, "write this file (atomically) instead of standard output");
   add_filters(exp, o);
   exp->callback([] { run_export(o); });
+
+  auto* id = cmd->add_subcommand(
+      "identify", "Fit the robot's velocity response (dead time, lag) per axis from rounds' LCM logs");
+  id->add_option("ROUND", o.rounds, "round ids whose logs to use (0 or none: the last round)");
+  id->add_option("--tracker", o.tracker, "the robot's TRACKER_POSE id (console.robot_tracker)");
+  id->add_option("--physics-dt", o.physics_dt, "sim.physics_dt the latency suggestion is counted in (s)");
+  id->add_option("--half-window", o.half_window_s, "the velocity difference spans this much each side of a pose (s)");
+  id->callback([] { run_identify(o); });
 }
 
 }  // namespace s2c::app

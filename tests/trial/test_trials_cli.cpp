@@ -3,12 +3,16 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "backend/base/csv.h"
 #include "backend/base/fileio.h"
+#include "backend/comm/log.h"
+#include "backend/comm/messages.h"
 #include "backend/trial/store.h"
 #include "tests/trial/trial_fixtures.h"
 
@@ -173,4 +177,70 @@ TEST(TrialsCli, BadStoresExitTwoNamingTheFile) {
 
   CliResult no_store = run_s2c("trials list");
   EXPECT_EQ(no_store.code, 2) << no_store.out;
+}
+
+// `identify` on a round whose log holds velocity commands and tracker poses
+// of a known first-order-plus-dead-time response (L 0.1 s, tau 0.2 s on the
+// forward axis); a round whose log is missing is bad input naming the file.
+TEST(TrialsCli, IdentifyFitsTheVelocityResponseFromARoundsLog) {
+  Store st;
+  const std::string log = (st.dir / "round.lcmlog").string();
+  {
+    comm::LogWriter w(log);
+    const double L = 0.1, tau = 0.2, yaw = 0.3, h = 1e-4;
+    const double levels[] = {0.0, 0.8, 0.2, 0.6, 0.0, 0.7};
+    double v = 0, x = 0, y = 0, t = 0;
+    const int64_t t0 = 1'700'000'000'000'000;
+    int next_cmd = 0, next_pose = 0;
+    while (t < 6.0) {
+      if (t >= 0.02 * next_cmd - 1e-9) {
+        s2c_lcm::robot_cmd_t c{};
+        c.utime = t0 + int64_t(std::llround(0.02 * next_cmd * 1e6));
+        c.mode = s2c_lcm::robot_cmd_t::MODE_VELOCITY;
+        c.dq[0] = float(levels[(next_cmd / 50) % 6]);
+        w.write(comm::channel::kRobotCmd, c.utime, c);
+        ++next_cmd;
+      }
+      if (t >= 0.01 * next_pose - 1e-9) {
+        s2c_lcm::tracker_pose_t p{};
+        p.utime = t0 + int64_t(std::llround(0.01 * next_pose * 1e6));
+        p.tracker_id = "robot";
+        p.position[0] = float(x);
+        p.position[1] = float(y);
+        p.orientation[0] = float(std::cos(yaw / 2));
+        p.orientation[3] = float(std::sin(yaw / 2));
+        p.valid = true;
+        w.write(comm::channel::kTrackerPose, p.utime, p);
+        ++next_pose;
+      }
+      const double td = t - L;
+      const double u = td < 0 ? 0.0 : levels[(int(std::floor(td / 0.02 + 1e-9)) / 50) % 6];
+      v += h * (u - v) / tau;
+      x += h * v * std::cos(yaw);
+      y += h * v * std::sin(yaw);
+      t += h;
+    }
+    w.close();
+  }
+  {
+    TrialStore s(st.path);
+    s.set_log_path(st.r3, log);
+  }
+  auto r = run_s2c("trials --store " + quote(st.path) + " identify " + std::to_string(st.r3));
+  ASSERT_EQ(r.code, 0) << r.out;
+  const size_t at = r.out.find("\nforward ");
+  ASSERT_NE(at, std::string::npos) << r.out;
+  double L = -1, tau = -1, rms = -1;
+  ASSERT_EQ(std::sscanf(r.out.c_str() + at, "\nforward %lf %lf %lf", &L, &tau, &rms), 3) << r.out;
+  EXPECT_NEAR(L, 0.1, 0.021) << r.out;
+  EXPECT_NEAR(tau, 0.2, 0.031) << r.out;
+  EXPECT_LT(rms, 0.05) << r.out;
+  EXPECT_NE(r.out.find("not identified"), std::string::npos) << "lateral and yaw commands never change";
+  EXPECT_NE(r.out.find("go2_bridge.sport.sim_latency_s = 0.1"), std::string::npos) << r.out;
+
+  r = run_s2c("trials --store " + quote(st.path) + " identify " + std::to_string(st.r1));
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("round_1.lcmlog"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("cannot open"), std::string::npos) << r.out;
+  EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << r.out;
 }
