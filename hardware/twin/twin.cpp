@@ -193,6 +193,10 @@ void Twin::apply_robot(int64_t now) {
     cmds.swap(cmd_queue_);
   }
   int64_t refused = 0;
+  // A velocity body takes its command once per control step, as in the
+  // simulator it was trained in (the walker runs its gait controller and its
+  // residual policy at each new command: 50 Hz, not at every physics step).
+  const bool control_step = steps_ % substeps_ == 0;
   if (go2_) {
     go2::Joints q{}, dq{};
     go2_body_.read_joints(d_, q, dq);
@@ -215,7 +219,7 @@ void Twin::apply_robot(int64_t now) {
     sim::PlanarCommand pc{v.vx, v.vy, v.vyaw};
     double a[3];
     sim::planar_action(velocity_limits_, pc, a);
-    robot_->set_action(a);
+    if (control_step) robot_->set_action(a);
     std::lock_guard<std::mutex> sl(stat_mu_);
     stats_.commands += int64_t(calls.size());
     for (auto& c : calls) sport_log_.push_back(std::move(c));
@@ -238,7 +242,7 @@ void Twin::apply_robot(int64_t now) {
     sim::PlanarCommand pc{planar_cmd_[0], planar_cmd_[1], planar_cmd_[2]};
     double a[3];
     sim::planar_action(velocity_limits_, pc, a);
-    robot_->set_action(a);
+    if (control_step) robot_->set_action(a);
   }
   if (refused || !cmds.empty()) {
     std::lock_guard<std::mutex> sl(stat_mu_);

@@ -5,6 +5,9 @@
 // robot: every round a contact fault after 0.84 s).
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <sstream>
 #include <string>
@@ -75,5 +78,47 @@ TEST(TwinHuman, DefaultHumanPlaysTheAsymmetricGame) {
     EXPECT_FALSE(human_fault) << "round ended by the human's " << r.cause << "\n" << list.out;
     EXPECT_GT(r.dur_s, kMinRound) << list.out;
   }
+  fs::remove_all(dir);
+}
+
+// The walking go2 in the twin runs its walker (gait and learned residual) once
+// per control step, as in the simulator it was trained in: told to stand
+// (`still`), it stays where it is. Run at every physics step instead (the
+// twin before this test), the residual's corrections came four times a
+// control step and the robot walked off, 0.55 m in 9 s.
+TEST(TwinWalk, TheWalkingGo2StandsWhereItIsOnAZeroCommand) {
+  const fs::path dir = fs::temp_directory_path() / ("s2c_twin_walk_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string store = (dir / "trials.db").string();
+  auto con = run("console --twin --lcm memq:// --store " + store +
+                 " --set console.robot=go2walk --set game.variant=asymmetric --set twin.human_strategy=still"
+                 " --auto attacker:still --duration 9");
+  ASSERT_EQ(con.code, 0) << con.out;
+  std::string log;
+  for (const auto& e : fs::recursive_directory_iterator(dir / "logs"))
+    if (e.path().filename() == "round_1.lcmlog") log = e.path().string();
+  ASSERT_FALSE(log.empty()) << "no log of round 1";
+  auto echo = run("lcm echo --log " + log + " TRIAL_STATE");
+  ASSERT_EQ(echo.code, 0) << echo.out;
+  std::istringstream in(echo.out);
+  std::string line;
+  double x0 = 0, y0 = 0, worst = 0, span_s = 0, t0 = -1;
+  int n = 0;
+  while (std::getline(in, line)) {
+    const size_t p = line.find("\"robot\":{\"position\":[");
+    const size_t u = line.find("\"utime\":");
+    if (p == std::string::npos || u == std::string::npos) continue;
+    double x = 0, y = 0;
+    long long ut = 0;
+    if (std::sscanf(line.c_str() + p, "\"robot\":{\"position\":[%lf,%lf", &x, &y) != 2) continue;
+    if (std::sscanf(line.c_str() + u, "\"utime\":%lld", &ut) != 1) continue;
+    if (n++ == 0) x0 = x, y0 = y, t0 = double(ut) * 1e-6;
+    worst = std::max(worst, std::hypot(x - x0, y - y0));
+    span_s = double(ut) * 1e-6 - t0;
+  }
+  ASSERT_GT(n, 100) << echo.out.substr(0, 2000);
+  EXPECT_GT(span_s, 5.0);
+  EXPECT_LT(worst, 0.1) << "the walking go2 moved " << worst << " m in " << span_s << " s on a zero command";
   fs::remove_all(dir);
 }
