@@ -200,6 +200,7 @@ Console::Console(const ConsoleSetup& s, comm::Bus& bus, trial::TrialStore& store
 }
 
 Console::~Console() {
+  stopping_ = true;  // an ARM still in flight is refused, opens no log
   for (auto id : subs_) bus_.unsubscribe(id);
   if (log_) close_log();
   close_retired_logs();
@@ -341,6 +342,11 @@ bool Console::dispatch(const operator_cmd_t& c, int64_t now) {
 }
 
 void Console::replay_deferred() {
+  if (stopping_) {  // nothing starts while the console stops
+    for (const auto& c : deferred_) reject(c, "the console is stopping");
+    deferred_.clear();
+    return;
+  }
   while (!deferred_.empty() && !arm_pending_) {
     operator_cmd_t c = std::move(deferred_.front());
     deferred_.pop_front();
@@ -396,9 +402,11 @@ void Console::complete_arm(const operator_cmd_t& c, const Method* m, int seat, i
     reject(c, "ARM refused: trial store: " + r.error);
     return;
   }
-  // What happened while the store wrote (an e-stop, a stale robot) decides.
+  // What happened while the store wrote (an e-stop, a stale robot, the
+  // console stopping) decides.
   std::string why;
-  if (!next_phase(phase_, Event::arm)) why = std::string("ARM in state ") + phase_name(phase_);
+  if (stopping_) why = "ARM refused: the console is stopping";
+  else if (!next_phase(phase_, Event::arm)) why = std::string("ARM in state ") + phase_name(phase_);
   else if (std::string stale = robot_stale_reason(now); !stale.empty()) why = "ARM refused: " + stale;
   if (!why.empty()) {
     const int64_t t = wall_us();
@@ -980,6 +988,7 @@ void Console::publish_status(int64_t now) {
 
 void Console::shutdown(const std::string& reason) {
   const int64_t now = comm::Bus::monotonic_us();
+  stopping_ = true;  // an ARM still in flight is refused (its round stored aborted), opens no log
   safe_stop_ = true;
   send_command(now);
   if (method_ && is_live(phase_)) abort_round(reason, now);

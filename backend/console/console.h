@@ -237,6 +237,7 @@ class Console {
   bool log_failure_seen_ = false;
   LineThrottle stderr_throttle_{10, 1'000'000};
   bool arm_pending_ = false;  // an ARM waits for the store
+  bool stopping_ = false;     // shutdown() or the destructor has begun
   static constexpr size_t kMaxDeferred = 16;
   std::deque<s2c_lcm::operator_cmd_t> deferred_;
   // Last member: destroyed first, so the work it still holds runs while

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <chrono>
 #include <fstream>
+#include <thread>
 
 #include "backend/comm/log.h"
 #include "backend/trial/human_metrics.h"
@@ -329,6 +330,38 @@ TEST(ConsoleFaults, AStoreLockedByAnotherProcessNeverPausesRobotCommands) {
   ASSERT_TRUE(last);
   EXPECT_EQ(last->state, trial::RoundState::aborted) << "the refused ARM's round is left live in the store";
   sqlite3_close(other);
+}
+
+// Stopping the console while an ARM waits for a locked store: the ARM is
+// refused, its round is stored aborted, and no round log is opened for it.
+TEST(ConsoleFaults, StoppingWhileAnArmWaitsForTheStoreRefusesTheArm) {
+  auto c = quick_config();
+  Live live(c);
+  auto& ui = *live.ui;
+  ASSERT_TRUE(ui.wait_status());
+  ASSERT_TRUE(wait_until([&] { return live.twin->stats().tracker_poses > 20; }));
+  sqlite3* other = nullptr;
+  ASSERT_EQ(sqlite3_open(live.store_path.c_str(), &other), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(other, "BEGIN EXCLUSIVE", nullptr, nullptr, nullptr), SQLITE_OK);
+  const int64_t before = live.store->last_round_id();
+  ui.arm("attacker", "goal");
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  std::thread unlock([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    sqlite3_exec(other, "COMMIT", nullptr, nullptr, nullptr);
+  });
+  live.shutdown();  // the loop's shutdown() waits for the store, then refuses the ARM
+  unlock.join();
+  sqlite3_close(other);
+  EXPECT_NE(live.console->counters().last_rejection.find("stopping"), std::string::npos)
+      << live.console->counters().last_rejection;
+  EXPECT_FALSE(ui.event(round_event_t::ARMED));
+  const int64_t id = live.store->last_round_id();
+  ASSERT_GT(id, before) << "the ARM's round never reached the store";
+  auto row = live.store->round(id);
+  ASSERT_TRUE(row);
+  EXPECT_EQ(row->state, trial::RoundState::aborted);
+  EXPECT_TRUE(row->log_path.empty()) << "a log was opened for a refused ARM: " << row->log_path;
 }
 
 TEST(ConsoleFaults, AFutureDatedTrackerSampleIsRefusedAndTheVelocityStaysLive) {
