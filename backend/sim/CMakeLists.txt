@@ -1,6 +1,6 @@
 # MuJoCo worlds from assets/, robot models, observations, vectorized environments.
 add_library(s2c_sim STATIC
-  world.cpp observation.cpp env.cpp vec_env.cpp scripted.cpp controllers.cpp trajectory.cpp
+  world.cpp observation.cpp env.cpp snapshot.cpp vec_env.cpp scripted.cpp controllers.cpp trajectory.cpp
   robots/registry.cpp robots/planar_body.cpp
   robots/go2/go2.cpp robots/go2/gait.cpp robots/go2walk/walker.cpp robots/go2walk/go2walk.cpp
   robots/planar/planar.cpp robots/human/human.cpp)

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "backend/sim/observation.h"
+#include "backend/sim/snapshot.h"
 
 namespace s2c::sim {
 
@@ -185,15 +186,6 @@ namespace {
 constexpr uint64_t kSnapshotV1 = 0x53324345'4E560001ull;  // "S2CENV" v1
 // v2: the report's fault EMAs (ema_before) follow its closing speeds.
 constexpr uint64_t kSnapshotV2 = 0x53324345'4E560002ull;
-void put_measurement(BlobWriter& w, const Measurement& m) {
-  w.put(m.planar);
-  w.put_array(m.quat, 4);
-  w.put_array(m.lin_vel_body, 3);
-  w.put_array(m.ang_vel_body, 3);
-  w.put_vector(m.q);
-  w.put_vector(m.dq);
-  w.put_array(m.foot_contact, 4);
-}
 // Field by field (no struct padding in the bytes: equal states, equal blobs).
 void put_verdict(BlobWriter& w, const game::Verdict& v) {
   w.put<uint8_t>(v.terminal);
@@ -237,44 +229,13 @@ EpisodeSummary get_summary(BlobReader& r) {
   }
   return s;
 }
-void put_draws(BlobWriter& w, const RobotRandomization& d) {
-  w.put(d.friction_scale);
-  w.put(d.mass_scale);
-  w.put(d.kp_scale);
-  w.put(d.kd_scale);
-  w.put<int32_t>(d.latency_substeps);
-}
-RobotRandomization get_draws(BlobReader& r) {
-  RobotRandomization d;
-  d.friction_scale = r.get<double>();
-  d.mass_scale = r.get<double>();
-  d.kp_scale = r.get<double>();
-  d.kd_scale = r.get<double>();
-  d.latency_substeps = r.get<int32_t>();
-  return d;
-}
-void get_measurement(BlobReader& r, Measurement& m) {
-  m.planar = r.get<game::PlayerState>();
-  r.get_array(m.quat, 4);
-  r.get_array(m.lin_vel_body, 3);
-  r.get_array(m.ang_vel_body, 3);
-  r.get_vector(m.q);
-  r.get_vector(m.dq);
-  r.get_array(m.foot_contact, 4);
-}
 }  // namespace
 
 std::string Env::snapshot() const {
   BlobWriter w;
   const mjModel* m = model_;
   w.put<uint64_t>(kSnapshotV2);
-  w.put(data_->time);
-  w.put_array(data_->qpos, size_t(m->nq));
-  w.put_array(data_->qvel, size_t(m->nv));
-  w.put_array(data_->act, size_t(m->na));
-  w.put_array(data_->qacc_warmstart, size_t(m->nv));
-  w.put_array(data_->ctrl, size_t(m->nu));
-  w.put_array(data_->xfrc_applied, size_t(6 * m->nbody));
+  put_mj_state(w, m, data_);
   for (int p = 0; p < 2; ++p) {
     put_draws(w, draws_[p]);
     robots_[p]->save_state(w);
@@ -301,13 +262,7 @@ void Env::restore(const std::string& blob) {
   if (version != kSnapshotV1 && version != kSnapshotV2)
     throw std::runtime_error("snapshot: not an environment snapshot");
   const mjModel* m = model_;
-  data_->time = r.get<double>();
-  r.get_array(data_->qpos, size_t(m->nq));
-  r.get_array(data_->qvel, size_t(m->nv));
-  r.get_array(data_->act, size_t(m->na));
-  r.get_array(data_->qacc_warmstart, size_t(m->nv));
-  r.get_array(data_->ctrl, size_t(m->nu));
-  r.get_array(data_->xfrc_applied, size_t(6 * m->nbody));
+  get_mj_state(r, m, data_);
   std::vector<double> qpos(data_->qpos, data_->qpos + m->nq), qvel(data_->qvel, data_->qvel + m->nv);
   for (int p = 0; p < 2; ++p) {
     draws_[p] = get_draws(r);

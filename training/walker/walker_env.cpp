@@ -5,28 +5,13 @@
 
 #include "backend/base/blob.h"
 #include "backend/base/error.h"
+#include "backend/sim/snapshot.h"
 
 namespace s2c::walker {
 
 namespace {
 constexpr uint64_t kSnapshotV1 = 0x53324357'4B450001ull;  // "S2CWKE" v1
 
-void put_draws(BlobWriter& w, const sim::RobotRandomization& d) {
-  w.put(d.friction_scale);
-  w.put(d.mass_scale);
-  w.put(d.kp_scale);
-  w.put(d.kd_scale);
-  w.put<int32_t>(d.latency_substeps);
-}
-sim::RobotRandomization get_draws(BlobReader& r) {
-  sim::RobotRandomization d;
-  d.friction_scale = r.get<double>();
-  d.mass_scale = r.get<double>();
-  d.kp_scale = r.get<double>();
-  d.kd_scale = r.get<double>();
-  d.latency_substeps = r.get<int32_t>();
-  return d;
-}
 double draw(Rng& rng, const std::vector<double>& range) {
   return rng.uniform(range.front(), range.back());
 }
@@ -194,24 +179,12 @@ std::string WalkerEnv::snapshot() const {
   BlobWriter w;
   const mjModel* m = model_;
   w.put<uint64_t>(kSnapshotV1);
-  w.put(data_->time);
-  w.put_array(data_->qpos, size_t(m->nq));
-  w.put_array(data_->qvel, size_t(m->nv));
-  w.put_array(data_->act, size_t(m->na));
-  w.put_array(data_->qacc_warmstart, size_t(m->nv));
-  w.put_array(data_->ctrl, size_t(m->nu));
-  w.put_array(data_->xfrc_applied, size_t(6 * m->nbody));
-  put_draws(w, draw_);
+  sim::put_mj_state(w, m, data_);
+  sim::put_draws(w, draw_);
   body_->save(w);
   walker_->save(w);
   human_->save_state(w);
-  w.put(meas_.planar);
-  w.put_array(meas_.quat, 4);
-  w.put_array(meas_.lin_vel_body, 3);
-  w.put_array(meas_.ang_vel_body, 3);
-  w.put_vector(meas_.q);
-  w.put_vector(meas_.dq);
-  w.put_array(meas_.foot_contact, 4);
+  sim::put_measurement(w, meas_);
   w.put(obs_);
   w.put(final_obs_);
   w.put(prev_r_);
@@ -227,15 +200,9 @@ void WalkerEnv::restore(const std::string& blob) {
   BlobReader r(blob);
   if (r.get<uint64_t>() != kSnapshotV1) throw std::runtime_error("walker snapshot: not a walker environment");
   const mjModel* m = model_;
-  data_->time = r.get<double>();
-  r.get_array(data_->qpos, size_t(m->nq));
-  r.get_array(data_->qvel, size_t(m->nv));
-  r.get_array(data_->act, size_t(m->na));
-  r.get_array(data_->qacc_warmstart, size_t(m->nv));
-  r.get_array(data_->ctrl, size_t(m->nu));
-  r.get_array(data_->xfrc_applied, size_t(6 * m->nbody));
+  sim::get_mj_state(r, m, data_);
   std::vector<double> qpos(data_->qpos, data_->qpos + m->nq), qvel(data_->qvel, data_->qvel + m->nv);
-  draw_ = get_draws(r);
+  draw_ = sim::get_draws(r);
   // Re-applies the episode's model randomization (it re-places the robot too;
   // the saved positions are written back below).
   body_->reset(model_, world_->model(), data_, game::Pose2{}, draw_);
@@ -244,13 +211,7 @@ void WalkerEnv::restore(const std::string& blob) {
   human_->load_state(r);
   std::copy(qpos.begin(), qpos.end(), data_->qpos);
   std::copy(qvel.begin(), qvel.end(), data_->qvel);
-  meas_.planar = r.get<game::PlayerState>();
-  r.get_array(meas_.quat, 4);
-  r.get_array(meas_.lin_vel_body, 3);
-  r.get_array(meas_.ang_vel_body, 3);
-  r.get_vector(meas_.q);
-  r.get_vector(meas_.dq);
-  r.get_array(meas_.foot_contact, 4);
+  sim::get_measurement(r, meas_);
   obs_ = r.get<decltype(obs_)>();
   final_obs_ = r.get<decltype(final_obs_)>();
   prev_r_ = r.get<decltype(prev_r_)>();
