@@ -109,9 +109,10 @@ std::vector<double> method_sr(const GameEvaluation& e) {
   for (const auto& m : e.agg.methods) v.push_back(m.all.safe_rate.mean);
   return v;
 }
+// The split-sample estimate (the one the report leads with).
 std::vector<double> method_expl(const GameEvaluation& e) {
   std::vector<double> v;
-  for (const auto& m : e.expl.method) v.push_back(m.mean);
+  for (const auto& m : e.split.method) v.push_back(m.mean);
   return v;
 }
 
@@ -211,8 +212,215 @@ GameEvaluation evaluate(const GameResults& r, const ReportOptions& o) {
   e.agg = aggregate(e.table, int64_t(r.games.size()), o.aggregate);
   e.elo = rate_pool(e.table, o.elo, o.bootstrap);
   e.expl = exploitability(e.table);
+  e.split = split_exploitability(e.table, r.games, o.bootstrap);
+  e.seeds = seed_bootstrap(e.table, o.elo, o.aggregate, o.bootstrap);
+  e.level = o.bootstrap.level;
   e.curves = curve_bands(r.curves, o.curve_points);
   return e;
+}
+
+// --- seed-level claims -----------------------------------------------------------
+
+int min_seeds(const GameEvaluation& e) {
+  int k = 1 << 30;
+  for (const auto& m : e.agg.methods) k = std::min(k, m.seeds);
+  return e.agg.methods.empty() ? 0 : k;
+}
+
+namespace {
+
+std::vector<double> player_values(const GameEvaluation& e, const char* what) {
+  std::vector<double> v;
+  for (int i = 0; i < e.table.size(); ++i) {
+    const std::string w = what;
+    if (w == "elo") v.push_back(e.elo.player_rating[size_t(i)]);
+    else if (w == "wr") v.push_back(e.agg.players[size_t(i)].all.win_rate);
+    else if (w == "sr") v.push_back(e.agg.players[size_t(i)].all.safe_rate);
+    else v.push_back(e.split.player[size_t(i)].value);
+  }
+  return v;
+}
+
+// The best method other than `skip` by key (highest, or lowest), -1 none.
+int best_other(const std::vector<double>& key, int skip, bool highest) {
+  int best = -1;
+  for (size_t m = 0; m < key.size(); ++m) {
+    if (int(m) == skip || !std::isfinite(key[m])) continue;
+    if (best < 0 || (highest ? key[m] > key[size_t(best)] : key[m] < key[size_t(best)])) best = int(m);
+  }
+  return best;
+}
+
+std::string signed_num(double x, int digits) {
+  if (!std::isfinite(x)) return kDash;
+  std::string f = fixed(x, digits);
+  return (f[0] == '-' ? "" : "+") + f;
+}
+// A difference in Elo points or in percentage points (fractions x 100).
+std::string diff_text(double x, bool elo) { return elo ? signed_num(x, 0) : signed_num(100 * x, 1) + " pp"; }
+std::string diff_ci(const Interval& ci, bool elo) {
+  if (!std::isfinite(ci.lo)) return "no interval";
+  return "[" + diff_text(ci.lo, elo) + ", " + diff_text(ci.hi, elo) + "]";
+}
+std::string p_text(double p) {
+  if (!std::isfinite(p)) return kDash;
+  char b[32];
+  std::snprintf(b, sizeof b, p < 0.001 ? "%.1e" : "%.3f", p);
+  return b;
+}
+
+Verdict combine(const std::vector<Verdict>& vs) {
+  if (vs.empty()) return Verdict::untested;
+  bool all = true;
+  for (Verdict v : vs) {
+    if (v == Verdict::fails) return Verdict::fails;
+    all = all && v == Verdict::holds;
+  }
+  return all ? Verdict::holds : Verdict::undecided;
+}
+
+}  // namespace
+
+std::vector<Claim> headline_claims(const GameEvaluation& e) {
+  std::vector<Claim> out;
+  const auto& M = e.table.methods;
+  const int s = method_index(e, "s2c");
+  const double L = e.level;
+  const BootstrapOptions& bo = e.seeds.bootstrap;
+  auto D = [&](int m) { return method_display(M[size_t(m)]); };
+  auto seeds_of = [&](int m) { return m >= 0 && size_t(m) < e.seeds.seeds.size() ? e.seeds.seeds[size_t(m)] : 0; };
+  auto untested = [&](const std::string& id, const std::string& statement) {
+    Claim c;
+    c.id = id;
+    c.statement = statement;
+    c.detail = s < 0 ? "S2C is not in this pool." : "There is no other method to compare with.";
+    out.push_back(c);
+  };
+  const std::string pct_level = fixed(100 * L, 0) + " %";
+
+  // S2C above the best other method by a key with seed-level replicates.
+  auto first_by = [&](const std::string& id, const std::string& what, const std::vector<double>& key,
+                      const std::vector<std::vector<double>>& reps, const char* per_player, bool elo) {
+    const int r = best_other(key, s, true);
+    if (s < 0 || r < 0) return untested(id, "S2C first by " + what);
+    Claim c;
+    c.id = id;
+    c.versus = M[size_t(r)];
+    c.statement = "S2C first by " + what + ", clear of the runner-up " + D(r);
+    c.estimate = key[size_t(s)] - key[size_t(r)];
+    c.ci = difference_interval(reps, s, r, L);
+    auto pc = paired_by_seed(e.table, player_values(e, per_player), "s2c", M[size_t(r)], bo);
+    c.p = pc.p;
+    c.seeds = std::min({seeds_of(s), seeds_of(r), int(pc.seeds.size())});
+    c.verdict = decide_above(c.ci, c.p, L, c.seeds);
+    c.detail = "S2C − " + D(r) + " = " + diff_text(c.estimate, elo) + (elo ? " Elo" : "") + ", seed-level " +
+               pct_level + " interval " + diff_ci(c.ci, elo) + "; paired by seed, sign-flip p = " + p_text(c.p) +
+               " over " + std::to_string(pc.seeds.size()) + " seed" + (pc.seeds.size() == 1 ? "" : "s") + ".";
+    out.push_back(c);
+  };
+  first_by("elo_first", "Elo", e.elo.method_rating, e.seeds.elo_reps, "elo", true);
+  first_by("wr_first", "win rate", method_wr(e), e.seeds.wr_reps, "wr", false);
+
+  {
+    std::vector<double> key;
+    for (const auto& m : e.split.method) key.push_back(m.mean);
+    const int l = best_other(key, s, false);
+    if (s < 0 || l < 0) {
+      untested("lowest_expl", "S2C the lowest exploitability");
+    } else {
+      Claim c;
+      c.id = "lowest_expl";
+      c.versus = M[size_t(l)];
+      c.statement = "S2C the lowest exploitability (split sample), below " + D(l);
+      c.estimate = key[size_t(l)] - key[size_t(s)];
+      c.ci = difference_interval(e.split.method_reps, l, s, L);
+      auto pc = paired_by_seed(e.table, player_values(e, "split"), M[size_t(l)], "s2c", bo);
+      c.p = pc.p;
+      c.seeds = std::min({seeds_of(s), seeds_of(l), int(pc.seeds.size())});
+      c.verdict = decide_above(c.ci, c.p, L, c.seeds);
+      c.detail = "S2C " + fixed(key[size_t(s)], 2) + ", " + D(l) + " " + fixed(key[size_t(l)], 2) + "; " + D(l) +
+                 " − S2C = " + signed_num(c.estimate, 2) + ", " + pct_level + " interval (" +
+                 (c.seeds < 2 ? "games only: one seed" : "games, then seeds") + ") [" +
+                 signed_num(c.ci.lo, 2) + ", " + signed_num(c.ci.hi, 2) + "]; paired by seed, sign-flip p = " +
+                 p_text(c.p) + ".";
+      out.push_back(c);
+    }
+  }
+
+  {
+    std::vector<Verdict> all;
+    std::string detail;
+    std::vector<Claim> parts;
+    const double bound = paper::kMaxFilteredWrChangePp / 100;
+    for (auto [b, f] : ablation_pairs(e)) {
+      const std::string arrow = D(b) + " → " + D(f);
+      auto sr = paired_by_seed(e.table, player_values(e, "sr"), M[size_t(f)], M[size_t(b)], bo);
+      auto wr = paired_by_seed(e.table, player_values(e, "wr"), M[size_t(f)], M[size_t(b)], bo);
+      Claim cs;
+      cs.id = "filtered_sr:" + M[size_t(b)];
+      cs.versus = M[size_t(b)];
+      cs.statement = arrow + ": safe rate up";
+      cs.estimate = sr.mean;
+      cs.ci = sr.ci;
+      cs.p = sr.p;
+      cs.seeds = int(sr.seeds.size());
+      cs.verdict = decide_above(cs.ci, cs.p, L, cs.seeds);
+      cs.detail = "ΔSR " + diff_text(sr.mean, false) + " " + diff_ci(sr.ci, false) + ", p = " + p_text(sr.p);
+      Claim cw;
+      cw.id = "filtered_wr:" + M[size_t(b)];
+      cw.versus = M[size_t(b)];
+      cw.statement = arrow + ": win rate not up by more than " + fixed(paper::kMaxFilteredWrChangePp, 1) + " pp";
+      cw.estimate = wr.mean;
+      cw.ci = wr.ci;
+      cw.seeds = int(wr.seeds.size());
+      cw.verdict = decide_below(cw.ci, bound, cw.seeds);
+      cw.detail = "ΔWR " + diff_text(wr.mean, false) + " " + diff_ci(wr.ci, false);
+      detail += (detail.empty() ? "" : "; ") + arrow + ": " + cs.detail + " (" + verdict_name(cs.verdict) + "), " +
+                cw.detail + " (" + verdict_name(cw.verdict) + ")";
+      all.push_back(cs.verdict);
+      all.push_back(cw.verdict);
+      parts.push_back(cs);
+      parts.push_back(cw);
+    }
+    Claim c;
+    c.id = "filtered";
+    c.statement = "Filtered baselines gain safety (SR up) but not win rate (ΔWR below the paper's largest change, " +
+                  fixed(paper::kMaxFilteredWrChangePp, 1) + " pp)";
+    c.verdict = combine(all);
+    c.seeds = 1 << 30;
+    for (const auto& p : parts) c.seeds = std::min(c.seeds, p.seeds);
+    if (parts.empty()) c.seeds = 0;
+    c.detail = parts.empty() ? "No baseline has its † variant in this pool."
+                             : detail + ". Intervals: bootstrap over seeds of the per-seed differences.";
+    out.push_back(c);
+    out.insert(out.end(), parts.begin(), parts.end());
+  }
+  return out;
+}
+
+std::string headline(const std::vector<GameEvaluation>& evals) {
+  std::ostringstream s;
+  for (const auto* e : in_table_order(evals)) {
+    const int k = min_seeds(*e);
+    s << "**" << game_title(e->game) << ": the paper's claims at " << fixed(100 * e->level, 0)
+      << " % confidence, seeds as the unit.**";
+    if (k < 2) {
+      s << " With one training seed per method, seed-level claims cannot be decided: every claim below is "
+           "undecided whatever its numbers, which describe these particular checkpoints only.";
+    } else if (std::pow(0.5, k) >= 1 - e->level) {
+      s << " With " << k << " seeds the paired sign-flip test's smallest possible p is 2^-" << k << " = "
+        << p_text(std::pow(0.5, k)) << ", not below " << p_text(1 - e->level)
+        << ", so no \"above\" claim can hold; at least " << int(std::ceil(std::log2(1 / (1 - e->level)) + 1e-9))
+        << " seeds are needed.";
+    }
+    s << "\n\n";
+    for (const auto& c : headline_claims(*e)) {
+      if (c.id.rfind("filtered_", 0) == 0) continue;  // in the filtered line's detail
+      s << "- " << c.statement << ": **" << verdict_name(c.verdict) << "**. " << c.detail << "\n";
+    }
+    s << "\n";
+  }
+  return s.str();
 }
 
 // --- CSV files -----------------------------------------------------------------
@@ -302,6 +510,72 @@ std::string players_csv(const GameEvaluation& e) {
                      x.by >= 0 ? e.table.players[x.by].method : "",
                      x.by >= 0 ? std::to_string(e.table.players[x.by].seed) : "", std::to_string(x.games)});
   }
+  return out;
+}
+
+std::string exploit_csv(const std::vector<GameEvaluation>& evals) {
+  std::string out = csv_line({"game", "level", "method", "seed", "seeds", "split", "split_std", "split_lo", "split_hi",
+                              "selected_by_method", "selected_by_seed", "selected_net", "scored_games", "full_max",
+                              "full_max_std", "full_max_by_method", "full_max_by_seed"});
+  for (const auto* e : in_table_order(evals)) {
+    const auto& t = e->table;
+    for (size_t m = 0; m < t.methods.size(); ++m) {
+      const auto& x = e->split.method[m];
+      out += csv_line({e->game, "method", t.methods[m], "", std::to_string(x.n), cnum(x.mean), cnum(x.std),
+                       cnum(e->split.method_ci[m].lo), cnum(e->split.method_ci[m].hi), "", "", "", "",
+                       cnum(e->expl.method[m].mean), cnum(e->expl.method[m].std), "", ""});
+    }
+    for (int i : players_in_order(t)) {
+      const auto& x = e->split.player[size_t(i)];
+      const auto& f = e->expl.player[size_t(i)];
+      out += csv_line({e->game, "player", t.players[size_t(i)].method, std::to_string(t.players[size_t(i)].seed), "1",
+                       cnum(x.value), "", cnum(x.ci.lo), cnum(x.ci.hi),
+                       x.by >= 0 ? t.players[size_t(x.by)].method : "",
+                       x.by >= 0 ? std::to_string(t.players[size_t(x.by)].seed) : "", cnum(x.selected_net),
+                       std::to_string(x.scored_games), cnum(f.value), "",
+                       f.by >= 0 ? t.players[size_t(f.by)].method : "",
+                       f.by >= 0 ? std::to_string(t.players[size_t(f.by)].seed) : ""});
+    }
+  }
+  return out;
+}
+
+std::string cells_csv(const std::vector<GameEvaluation>& evals) {
+  std::string out = csv_line({"game", "cells", "one_sided", "one_sided_share", "all_draws"});
+  for (const auto* e : in_table_order(evals)) {
+    const auto& c = e->split.cells;
+    out += csv_line({e->game, std::to_string(c.cells), std::to_string(c.one_sided), cnum(c.share()),
+                     std::to_string(c.all_draws)});
+  }
+  return out;
+}
+
+std::string seedstats_csv(const std::vector<GameEvaluation>& evals) {
+  std::string out = csv_line({"game", "method", "seeds", "replicates", "elo", "elo_games_lo", "elo_games_hi",
+                              "elo_seeds_lo", "elo_seeds_hi", "wr", "wr_seeds_lo", "wr_seeds_hi", "sr", "sr_seeds_lo",
+                              "sr_seeds_hi"});
+  for (const auto* e : in_table_order(evals))
+    for (size_t m = 0; m < e->table.methods.size(); ++m) {
+      const auto& a = e->agg.methods[m].all;
+      const auto& st = e->seeds;
+      out += csv_line({e->game, e->table.methods[m], std::to_string(e->agg.methods[m].seeds),
+                       std::to_string(st.replicates), cnum(e->elo.method_rating[m]), cnum(e->elo.method_ci[m].lo),
+                       cnum(e->elo.method_ci[m].hi), cnum(st.elo[m].lo), cnum(st.elo[m].hi), cnum(a.win_rate.mean),
+                       cnum(st.wr[m].lo), cnum(st.wr[m].hi), cnum(a.safe_rate.mean), cnum(st.sr[m].lo),
+                       cnum(st.sr[m].hi)});
+    }
+  return out;
+}
+
+std::string claims_csv(const std::vector<GameEvaluation>& evals) {
+  std::string out = csv_line({"game", "claim", "verdict", "versus", "estimate", "lo", "hi", "p", "seeds"});
+  for (const auto* e : in_table_order(evals))
+    for (const auto& c : headline_claims(*e)) {
+      std::string v = verdict_name(c.verdict);
+      std::replace(v.begin(), v.end(), ' ', '_');
+      out += csv_line({e->game, c.id, v, c.versus, cnum(c.estimate), cnum(c.ci.lo), cnum(c.ci.hi), cnum(c.p),
+                       std::to_string(c.seeds)});
+    }
   return out;
 }
 
@@ -409,8 +683,9 @@ std::string findings(const std::vector<GameEvaluation>& evals) {
         << " %), by safe rate " << D(sr_order[0]) << " (" << pct(e->agg.methods[sr_order[0]].all.safe_rate)
         << " %). ";
     if (!ex_order.empty() && std::isfinite(method_expl(*e)[ex_order[0]]))
-      s << D(ex_order[0]) << " is the hardest to exploit (strongest pool opponent's net win rate "
-        << plain(e->expl.method[ex_order[0]], 2) << "). ";
+      s << D(ex_order[0]) << " is the hardest to exploit (strongest pool opponent's net win rate, split sample, "
+        << plain(e->split.method[ex_order[0]], 2) << "; full-sample max " << plain(e->expl.method[ex_order[0]], 2)
+        << "). ";
     const int s2c = method_index(*e, "s2c");
     if (s2c >= 0 && M.size() >= 2) {
       const int re = rank_of(elo_order, s2c), rw = rank_of(wr_order, s2c), rs = rank_of(sr_order, s2c),
@@ -457,8 +732,9 @@ std::string findings(const std::vector<GameEvaluation>& evals) {
       s << "With as few as " << ps.min << " games per pair of players, every rate above is uncertain by several "
            "points. ";
     if (e->elo.replicates > 0)
-      s << "The Elo intervals resample games with the policies held fixed: they show how tightly these games pin "
-           "the ratings, not how much the ratings vary over training seeds (that is the seeds' std column). ";
+      s << "The Elo intervals of the Elo table resample games with the policies held fixed: they show how tightly "
+           "these games pin the ratings, not how much the ratings vary over training seeds (that is what the "
+           "seed-level intervals and the headline use). ";
     if (!e->elo.converged || e->elo.unconverged_replicates > 0)
       s << "Note: the Elo fit" << (!e->elo.converged ? " did not converge" : "") << (!e->elo.converged && e->elo.unconverged_replicates ? " and" : "")
         << (e->elo.unconverged_replicates ? " " + std::to_string(e->elo.unconverged_replicates) + " bootstrap refits did not converge" : "")
@@ -475,6 +751,16 @@ std::string report_markdown(const ReportInput& in, const std::vector<GameEvaluat
   auto methods = all_methods(games);
   std::ostringstream s;
   s << "# " << in.title << "\n\n";
+  {
+    int fewest = 1 << 30;
+    for (const auto* e : games) fewest = std::min(fewest, min_seeds(*e));
+    if (!games.empty() && fewest < 2)
+      s << "> **What a one-seed run can and cannot show.** Each method here was trained with a single seed, so this "
+           "run shows how these particular checkpoints play each other: win and safe rates, Elo and exploitability, "
+           "with intervals over games. It cannot show whether one *method* is better than another, which needs the "
+           "spread over training seeds: the headline's seed-level claims are undecided. A config with several seeds "
+           "per method (e.g. `assets/experiments/symmetric-planar.yaml`) can decide them.\n\n";
+  }
   s << "Round-robin evaluation of the pool: every (method, seed) checkpoint against every other, in both seats. "
        "Methods marked † are the baseline deployed behind the S2C safety filter. Rates are in %; "
        "\"mean ± std\" is over training seeds (sample std).\n\n";
@@ -515,10 +801,18 @@ std::string report_markdown(const ReportInput& in, const std::vector<GameEvaluat
       << (o.elo.anchor == EloAnchor::min ? "the lowest method is at 0" : "the mean method is at 0") << ". "
       << "Bootstrap: " << o.bootstrap.replicates << " replicates (seed " << o.bootstrap.seed << "), games resampled "
       << "within every (player pair, seat) cell, " << fixed(100 * o.bootstrap.level, 0)
-      << " % percentile intervals.\n\n";
+      << " % percentile intervals; the seed-level statistics resample each method's training seeds instead, the "
+         "split-sample exploitability the games of each (opponent, seat, half).\n\n";
   }
 
   s << "## Results (Table I analogue)\n\n";
+  s << "### Headline\n\n"
+    << "Each claim of the paper is checked with the training seed as the unit (cluster bootstrap over seeds, "
+       "paired sign-flip test; docs/EVALUATION.md): **holds** when the interval of the difference clears 0 and "
+       "the paired p is below 1 − confidence, **does not hold** when the interval lies on the other side, "
+       "**undecided** otherwise.\n\n"
+    << headline(evals);
+  s << "### Table I analogue\n\n";
   s << "Ours beside the paper's Table I (5 seeds, 31200 games per row). WR: the mean, over opponent methods, of the "
        "share of games won against that method, draws counting one half; SR: the share of the method's games "
        "without a safety violation (g_tot < 0) by it. Best mean per column in bold.\n\n";
@@ -564,8 +858,8 @@ std::string report_markdown(const ReportInput& in, const std::vector<GameEvaluat
 
     s << "### Elo\n\n";
     s << "Fitted jointly from all " << e->agg.games << " games over the " << e->table.size()
-      << " (method, seed) players; 95 % bootstrap interval in brackets; the seeds' std is the spread of the "
-         "method's per-seed ratings."
+      << " (method, seed) players; 95 % bootstrap interval over games in brackets (the seed-level interval is under "
+         "\"Seed-level statistics\"); the seeds' std is the spread of the method's per-seed ratings."
       << (e->game == "asymmetric" ? " (The paper reports Elo and exploitability for the symmetric game only.)" : "")
       << "\n\n";
     {
@@ -591,20 +885,78 @@ std::string report_markdown(const ReportInput& in, const std::vector<GameEvaluat
       s << "\n\n";
     }
 
+    s << "### Seed-level statistics\n\n";
+    s << "Intervals with the training seed as the unit: a cluster bootstrap (" << e->seeds.replicates
+      << " replicates) resamples each method's seeds with replacement, every resampled seed bringing all of its "
+         "games, and recomputes Elo, WR and SR on the resampled pool. Unlike the game-level Elo interval, which "
+         "holds the policies fixed, these include seed-to-seed variation.";
+    if (min_seeds(*e) < 2)
+      s << " **With one seed per method every replicate is the original pool, so these intervals have width 0 "
+           "and say nothing about other seeds.**";
+    s << "\n\n";
+    {
+      std::vector<std::vector<std::string>> rows;
+      auto iv = [](const Interval& ci, int digits, double k) {
+        return std::isfinite(ci.lo) ? "[" + fixed(k * ci.lo, digits) + ", " + fixed(k * ci.hi, digits) + "]"
+                                    : std::string(kDash);
+      };
+      for (int m : rank_by(e->elo.method_rating)) {
+        const auto& a = e->agg.methods[size_t(m)];
+        rows.push_back({method_display(M[size_t(m)]), std::to_string(a.seeds), fixed(e->elo.method_rating[size_t(m)], 0),
+                        iv(e->elo.method_ci[size_t(m)], 0, 1), iv(e->seeds.elo[size_t(m)], 0, 1),
+                        pct(a.all.win_rate.mean), iv(e->seeds.wr[size_t(m)], 1, 100), pct(a.all.safe_rate.mean),
+                        iv(e->seeds.sr[size_t(m)], 1, 100)});
+      }
+      s << md_table({"Method", "Seeds", "Elo", "Elo CI, games", "Elo CI, seeds", "WR (%)", "WR CI, seeds",
+                     "SR (%)", "SR CI, seeds"},
+                    rows)
+        << "\n";
+      // Paired tests of S2C against the runner-up by Elo and by WR.
+      std::vector<std::vector<std::string>> prow;
+      for (const auto& c : headline_claims(*e)) {
+        if (c.id != "elo_first" && c.id != "wr_first") continue;
+        if (c.versus.empty()) continue;
+        const bool elo = c.id == "elo_first";
+        auto pc = paired_by_seed(e->table, player_values(*e, elo ? "elo" : "wr"), "s2c", c.versus,
+                                 e->seeds.bootstrap);
+        prow.push_back({elo ? "Elo" : "WR", "S2C − " + method_display(c.versus), std::to_string(pc.seeds.size()),
+                        diff_text(pc.mean, elo), diff_ci(pc.ci, elo), p_text(pc.p),
+                        pc.seeds.empty() ? kDash : p_text(std::pow(0.5, double(pc.seeds.size())))});
+      }
+      if (!prow.empty()) {
+        s << "Paired by seed: the per-seed difference d_s = x(S2C, s) − x(runner-up, s), its mean, a bootstrap "
+             "interval over seeds, and the one-sided sign-flip permutation p-value of mean d > 0 (exact over all "
+             "2^n sign assignments; the smallest p that n seeds allow is 2^-n).\n\n";
+        s << md_table({"By", "Difference", "Seeds", "Mean d", "Interval", "p", "Smallest possible p"}, prow) << "\n";
+      }
+    }
+
     s << "### Empirical exploitability\n\n";
-    s << "For each (method, seed): the largest net win rate (n_win(π′) − n_win(π)) / n of any other pool member π′ "
-         "against it, both seats pooled; then mean ± std over seeds (lower is better; a lower bound on the true "
-         "exploitability). The strongest opponent of each seed is listed.\n\n";
+    s << "Two pool estimates of each (method, seed)'s exploitability, both seats pooled, lower is better. **Split "
+         "sample** (the one to read): the strongest opponent π′ is chosen on the even-numbered games of every cell "
+         "and its net win rate (n_win(π′) − n_win(π)) / n is scored on the odd-numbered games, so the noise that "
+         "picked π′ does not also raise its score; a method's value is the mean over its seeds, with a "
+         << fixed(100 * e->level, 0) << " % interval from a bootstrap over games and then seeds ("
+         << e->split.replicates << " replicates). **Full-sample max** (the biased upper estimate): the largest net "
+         "win rate over all games, a max over noisy cells that is biased up and saturates at 1 when cells are "
+         "one-sided. Both are lower bounds on the true exploitability (a trained best response could only do "
+         "better).\n\n";
     {
       std::vector<std::vector<std::string>> rows;
       for (size_t m = 0; m < M.size(); ++m) {
         std::string by;
-        for (int i = 0; i < e->table.size(); ++i) {
-          if (e->table.method_of[i] != int(m)) continue;
-          const auto& x = e->expl.player[i];
-          if (!by.empty()) by += ", ";
-          by += "s" + std::to_string(e->table.players[i].seed) + ": " +
-                (x.by >= 0 ? player_label(e->table.players[x.by]) + " (" + fixed(x.value, 2) + ")" : kDash);
+        for (int i : players_in_order(e->table)) {
+          if (e->table.method_of[size_t(i)] != int(m)) continue;
+          const auto& x = e->split.player[size_t(i)];
+          const auto& f = e->expl.player[size_t(i)];
+          if (!by.empty()) by += "; ";
+          by += "s" + std::to_string(e->table.players[size_t(i)].seed) + ": " +
+                (x.by >= 0 ? player_label(e->table.players[size_t(x.by)]) + " " + fixed(x.selected_net, 2) + " → " +
+                                 fixed(x.value, 2)
+                           : std::string(kDash)) +
+                " (max " + (f.by >= 0 ? fixed(f.value, 2) + " by " + player_label(e->table.players[size_t(f.by)])
+                                      : std::string(kDash)) +
+                ")";
         }
         std::string paper_x = kDash;
         if (e->game == "symmetric") {
@@ -613,10 +965,28 @@ std::string report_markdown(const ReportInput& in, const std::vector<GameEvaluat
             paper_x = "in " + fixed(paper::kBaselineExploitabilityLo, 2) + "–" +
                       fixed(paper::kBaselineExploitabilityHi, 2);
         }
-        rows.push_back({method_display(M[m]), plain(e->expl.method[m], 2), paper_x, by});
+        const auto& ci = e->split.method_ci[m];
+        std::string split = fixed(e->split.method[m].mean, 2);
+        if (std::isfinite(ci.lo)) split += " [" + fixed(ci.lo, 2) + ", " + fixed(ci.hi, 2) + "]";
+        rows.push_back({method_display(M[m]), split, plain(e->expl.method[m], 2), paper_x, by});
       }
-      s << md_table({"Method", "Exploitability", "Paper", "Strongest opponent per seed (its net win rate)"}, rows)
+      s << md_table({"Method", "Split sample [" + fixed(100 * e->level, 0) + " % CI]",
+                     "Full-sample max (biased up), mean ± std", "Paper",
+                     "Per seed: opponent chosen on even games, its even → odd net win rate (full-sample max)"},
+                    rows)
         << "\n";
+      const auto& c = e->split.cells;
+      s << "**One-sided cells:** " << c.one_sided << " of the " << c.cells
+        << " (pair, seat) cells with at least two games (" << pct(c.share(), 0)
+        << " %) had one winner in every game";
+      if (c.all_draws) s << "; " << c.all_draws << " were draws in every game";
+      s << ".";
+      if (c.cells && c.share() > 0.5)
+        s << " Most cells repeat one outcome: deterministic (mean) actions from nearly fixed starts replay nearly the "
+             "same game, so a cell's games are not independent draws and every estimate here is less certain than "
+             "its game count suggests (`experiment.tournament_actions: sampled` and `experiment.start_jitter` "
+             "make the games of a cell differ).";
+      s << "\n\n";
     }
 
     auto pairs = ablation_pairs(*e);
@@ -738,7 +1108,12 @@ std::string report_markdown(const ReportInput& in, const std::vector<GameEvaluat
   s << "## Files\n\n"
     << "- `table.csv`: one row per (game, method): WR, SR (fractions), Elo and interval, exploitability, the "
        "paper's values.\n"
-    << "- `table.tex`: the Table I analogue (booktabs).\n";
+    << "- `table.tex`: the Table I analogue (booktabs).\n"
+    << "- `exploit.csv`: split-sample exploitability (interval, chosen opponent, its selection-half score) beside "
+       "the full-sample max, per method and per seed.\n"
+    << "- `cells.csv`: one-sided (pair, seat) cells per game.\n"
+    << "- `seedstats.csv`: Elo with game-level and seed-level intervals, WR and SR with seed-level intervals.\n"
+    << "- `claims.csv`: the headline's claims: verdict, estimate, interval, paired p, seeds.\n";
   for (const auto* e : games)
     s << "- `matrix_" << e->game << ".csv`, `methods_" << e->game << ".csv`, `players_" << e->game
       << ".csv`: the win-rate matrix, every per-method and per-seed number of the " << e->game << " game.\n";
@@ -764,9 +1139,9 @@ std::vector<Figure> report_figures(const std::vector<GameEvaluation>& evals) {
     std::vector<ScatterPoint> pts;
     for (size_t m = 0; m < M.size(); ++m) {
       elo.push_back({M[m], e->elo.method_rating[m], e->elo.method_ci[m].lo, e->elo.method_ci[m].hi});
-      const auto& x = e->expl.method[m];
-      const double sd = std::isfinite(x.std) ? x.std : 0;
-      ex.push_back({M[m], x.mean, x.mean - sd, x.mean + sd});
+      const auto& x = e->split.method[m];
+      const auto& ci = e->split.method_ci[m];
+      ex.push_back({M[m], x.mean, std::isfinite(ci.lo) ? ci.lo : x.mean, std::isfinite(ci.hi) ? ci.hi : x.mean});
       const auto& a = e->agg.methods[m].all;
       pts.push_back({M[m], 100 * a.win_rate.mean, 100 * a.safe_rate.mean, 100 * a.win_rate.std,
                      100 * a.safe_rate.std});
@@ -775,8 +1150,9 @@ std::vector<Figure> report_figures(const std::vector<GameEvaluation>& evals) {
                               std::string("Elo (") +
                                   (e->elo.options.anchor == EloAnchor::min ? "lowest method = 0" : "mean = 0") + ")",
                               elo, e->elo.replicates > 0 ? "95% bootstrap interval" : "no interval", 0));
-    figs.push_back(bar_figure("exploitability_" + g, G + ": empirical exploitability (lower is better)",
-                              "strongest opponent's net win rate", ex, "±1 std over seeds", 2));
+    figs.push_back(bar_figure("exploitability_" + g, G + ": split-sample exploitability (lower is better)",
+                              "strongest opponent's net win rate (chosen on even games, scored on odd)", ex,
+                              e->split.replicates > 0 ? "95% interval (games, then seeds)" : "no interval", 2));
     figs.push_back(scatter_figure("pareto_" + g, G + ": safe rate vs win rate (±1 std over seeds)",
                                   "win rate (%)", "safe rate (%)", pts));
     if (!e->curves.empty())
@@ -817,6 +1193,10 @@ ReportOutput write_report(const ReportInput& in, const ReportOptions& o, const s
   put("report.md", report_markdown(in, ev, o));
   put("table.csv", table_csv(ev));
   put("table.tex", table_tex(ev));
+  put("exploit.csv", exploit_csv(ev));
+  put("cells.csv", cells_csv(ev));
+  put("seedstats.csv", seedstats_csv(ev));
+  put("claims.csv", claims_csv(ev));
   for (const auto* e : in_table_order(ev)) {
     put("matrix_" + e->game + ".csv", matrix_csv(*e));
     put("methods_" + e->game + ".csv", methods_csv(*e));

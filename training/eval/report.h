@@ -7,6 +7,11 @@
 //                      paragraph generated from the numbers
 //   table.csv          one row per (game, method): WR, SR, Elo, exploitability
 //                      (rates as fractions) and the paper's values
+//   exploit.csv        split-sample exploitability with intervals, per player and
+//                      per method, beside the full-sample max
+//   cells.csv          one-sided (pair, seat) cells per game
+//   seedstats.csv      seed-level (cluster bootstrap) intervals of Elo, WR, SR
+//   claims.csv         the headline's claims: verdict, estimate, interval, p
 //   table.tex          the Table I analogue (booktabs)
 //   matrix_GAME.csv, methods_GAME.csv, players_GAME.csv   the full numbers
 //   figures/*.png      win-rate heat map, Elo bars, exploitability bars, safe
@@ -24,6 +29,7 @@
 #include "training/eval/elo.h"
 #include "training/eval/exploitability.h"
 #include "training/eval/games.h"
+#include "training/eval/seedstats.h"
 
 namespace s2c::eval {
 
@@ -68,9 +74,39 @@ struct GameEvaluation {
   PairTable table;
   Aggregate agg;
   EloResult elo;
-  ExploitResult expl;
+  ExploitResult expl;          // full-sample max (the biased upper estimate)
+  SplitResult split;           // split-sample exploitability with intervals
+  SeedStats seeds;             // cluster bootstrap over training seeds
+  double level = 0.95;         // confidence of the intervals and claims
   std::vector<CurveBand> curves;
 };
+
+// One claim of the paper checked on one game (the report's headline).
+//   elo_first    S2C first by Elo, the seed-level interval of S2C − runner-up
+//                above 0 and the paired sign-flip p < 1 − level
+//   wr_first     the same with the win rate
+//   lowest_expl  S2C the lowest split-sample exploitability (interval of
+//                lowest other − S2C above 0, paired p < 1 − level)
+//   filtered_sr:B / filtered_wr:B   per baseline B: SR of B† above B (paired
+//                by seed); WR of B† − B below the paper's largest change
+//                (7.4 pp), i.e. no real gain in win rate
+//   filtered     all the filtered_* claims together
+// With fewer than two seeds a claim is undecided whatever the numbers.
+struct Claim {
+  std::string id;         // as above
+  std::string statement;  // Markdown, e.g. "S2C first by Elo, clear of the runner-up Nom†"
+  Verdict verdict = Verdict::untested;
+  std::string versus;     // the method compared with (runner-up, lowest other, the baseline)
+  double estimate = kNaN; // the point difference (Elo points, or a fraction)
+  Interval ci;            // its interval
+  double p = kNaN;        // paired sign-flip p (NaN where none)
+  int seeds = 0;          // seeds the decision rests on (the smaller count)
+  std::string detail;     // Markdown: the numbers behind the verdict
+};
+std::vector<Claim> headline_claims(const GameEvaluation& e);
+// The headline (Markdown bullets per game) and the one-seed caveat.
+std::string headline(const std::vector<GameEvaluation>& evals);
+int min_seeds(const GameEvaluation& e);  // fewest seeds of any method
 
 bool valid_game_name(const std::string& game);  // symmetric | asymmetric
 // Seat labels: attacker/defender in the asymmetric game, seat 0/seat 1 otherwise.
@@ -86,6 +122,10 @@ std::string table_tex(const std::vector<GameEvaluation>& evals);
 std::string matrix_csv(const GameEvaluation& e);
 std::string methods_csv(const GameEvaluation& e);
 std::string players_csv(const GameEvaluation& e);
+std::string exploit_csv(const std::vector<GameEvaluation>& evals);
+std::string cells_csv(const std::vector<GameEvaluation>& evals);
+std::string seedstats_csv(const std::vector<GameEvaluation>& evals);
+std::string claims_csv(const std::vector<GameEvaluation>& evals);
 // The paragraph "Reading the numbers" (Markdown), generated from the numbers.
 std::string findings(const std::vector<GameEvaluation>& evals);
 
