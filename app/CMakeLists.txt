@@ -16,3 +16,4 @@ add_custom_target(s2c_revision BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/revision.c
 target_sources(s2c PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/revision.cpp)
 add_dependencies(s2c s2c_revision)
 target_sources(s2c PRIVATE cmd_walker.cpp)  # s2c walker train/eval (training/walker)
+target_sources(s2c PRIVATE cmd_exploit.cpp)  # s2c exploit: a trained best response (training/exploit)

@@ -31,6 +31,7 @@ void add_ckpt_command(CLI::App& app);        // app/cmd_ckpt.cpp
 void add_completion_command(CLI::App& app);  // app/cmd_completion.cpp
 void add_lcm_command(CLI::App& app);         // app/cmd_lcm.cpp
 void add_walker_command(CLI::App& app);      // app/cmd_walker.cpp
+void add_exploit_command(CLI::App& app);     // app/cmd_exploit.cpp
 
 void add_all_commands(CLI::App& app) {
   add_bench_command(app);
@@ -39,6 +40,7 @@ void add_all_commands(CLI::App& app) {
   add_filter_eval_command(app);
   add_experiment_command(app);
   add_train_command(app);
+  add_exploit_command(app);
   add_config_command(app);
   add_report_command(app);
   add_go2_bridge_command(app);

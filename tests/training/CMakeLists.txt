@@ -10,3 +10,7 @@ s2c_add_test(test_fidelity_runs SOURCES test_fidelity_select.cpp test_fidelity_s
 s2c_add_test(test_walker_train SOURCES test_walker_train.cpp LIBS s2c_training TIMEOUT 300)
 target_compile_definitions(test_walker_train PRIVATE S2C_EXE="$<TARGET_FILE:s2c>")
 add_dependencies(test_walker_train s2c)
+# s2c exploit: a trained best response (learning, resume, the frozen seat's filter, bad input); seconds each.
+s2c_add_test(test_exploit SOURCES test_exploit.cpp LIBS s2c_training TIMEOUT 300)
+target_compile_definitions(test_exploit PRIVATE S2C_EXE="$<TARGET_FILE:s2c>")
+add_dependencies(test_exploit s2c)

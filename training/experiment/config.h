@@ -27,6 +27,11 @@ struct ExperimentConfig {
   // e.g. go2walk for planar-trained ones; [] none.
   std::vector<std::string> transfer;
   int transfer_games = 16;        // games per (player, seat, body)
+  // A trained best response per (method, seed) of the pool (training/exploit,
+  // docs/EVALUATION.md "Trained best response"): 0 off.
+  int64_t exploit_budget = 0;     // training iterations per exploiter seat
+  int exploit_games = 64;         // evaluation games per exploiter seat
+  std::string exploit_method = "nom";  // the exploiter's training method
   void visit(config::Visitor& v) {
     v.value("title", title, {}, "report title");
     v.value("variants", variants, {"symmetric", "asymmetric"}, "games to run (the game section's layouts)");
@@ -45,6 +50,11 @@ struct ExperimentConfig {
             "robot models the trained policies are also evaluated on, against scripted opponents (each must run "
             "what sim.player0 trains, e.g. go2walk for planar); [] none");
     v.value("transfer_games", transfer_games, 1, 1 << 20, "transfer games per (player, seat, body)");
+    v.value("exploit_budget", exploit_budget, int64_t(0), int64_t(1) << 40,
+            "training iterations of a best response per (method, seed) and seat, after the tournament; 0 off");
+    v.value("exploit_games", exploit_games, 1, 1 << 20, "evaluation games per best response and seat");
+    v.value("exploit_method", exploit_method, {"s2c", "et", "nom", "cpo", "lag"},
+            "the best responses' training method (nom: plain PPO on the game)");
   }
 };
 

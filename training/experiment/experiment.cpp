@@ -32,6 +32,7 @@
 #include "training/eval/games.h"
 #include "training/eval/report.h"
 #include "training/eval/transfer.h"
+#include "training/exploit/exploit.h"
 #include "training/ppo/trainer.h"
 #include "training/safe/method.h"
 #include "training/synthesis/synthesizer.h"
@@ -189,6 +190,7 @@ class Experiment {
       stage2(v);
       results.push_back(tournament(v));
       if (!e_.transfer.empty()) transfer(v);
+      if (e_.exploit_budget > 0) best_responses(v);
       if (e_.deploy) deploy(v);
       if (e_.render) record_game(v);
     }
@@ -838,6 +840,105 @@ class Experiment {
                                "transfer/" + v + "/games.csv"});
   }
 
+  // A trained best response (training/exploit) against every pool member,
+  // both seats, behind the member's filter when it is deployed with one.
+  // Each (member, seed) is a stage of its own (DIR/exploit/GAME/NAME/seedK,
+  // keyed by its inputs: resumed when interrupted). Rank 0 runs them all.
+  void best_responses(const std::string& v) {
+    auto t0 = Clock::now();
+    const game::Rules rules = rules_for(v);
+    bool all_cached = true;
+    struct Row {
+      std::string name;
+      int seed = 0;
+      exploit::ExploitResult r;
+    };
+    std::vector<Row> rows;
+    for (const Entry& p : pool(v)) {
+      exploit::ExploitSetup es;
+      es.rules = rules;
+      es.sim = s_.sim;
+      es.train = s_.train;
+      es.train.method = e_.exploit_method;
+      es.train.seed = p.id.seed;
+      es.train.filter.clear();
+      es.filter = s_.filter;
+      es.against = p.checkpoint;
+      es.against_filter = p.filtered ? filter_dir_ : std::string();
+      es.budget = e_.exploit_budget;
+      es.games = e_.exploit_games;
+      es.eval_seed = derive_seed(uint64_t(e_.tournament_seed), 1313);
+      es.parallel = e_.parallel_games;
+      std::string inputs = "exploit\n" + model_assets_hash() + yaml(rules) +
+                           sim_inputs(s_.sim, {s_.sim.player0, s_.sim.player1}) + yaml(es.train) + "against " +
+                           file_sha(p.checkpoint) + "\nbudget " + std::to_string(es.budget) + " games " +
+                           std::to_string(es.games) + " seed " + std::to_string(es.eval_seed) + "\n";
+      if (p.filtered || e_.exploit_method == "s2c") inputs += "filter " + filter_hash_ + "\n" + yaml(s_.filter);
+      if (p.filtered) inputs += "frozen behind the filter\n";
+      if (e_.exploit_method == "s2c") es.train.filter = filter_dir_;
+      es.out_dir = dir_ + "/exploit/" + v + "/" + p.id.method + "/seed" + std::to_string(p.id.seed);
+      es.config_yaml = inputs;
+      const std::string hash = sha256_hex(inputs);
+      Row row{p.id.method, p.id.seed, {}};
+      if (!(stage_matches(es.out_dir, hash) && exploit::read_result(es.out_dir, row.r))) {
+        prepare_stage(es.out_dir, hash);
+        es.resume = true;
+        std::fprintf(stderr, "experiment: best response, %s game, against %s\n", v.c_str(),
+                     eval::player_label(p.id).c_str());
+        row.r = exploit::run_exploit(es);
+        all_cached = false;
+      }
+      rows.push_back(std::move(row));
+    }
+    res_.stages.push_back({"best responses: " + v, since(t0), all_cached});
+    // Per pool name: mean over seeds and the seed range; per seed J and its interval.
+    auto f3 = [](double x) {
+      char b[16];
+      std::snprintf(b, sizeof b, "%+.2f", x);
+      return std::string(b);
+    };
+    std::ostringstream md, csv;
+    md << "A fresh " << safe::display_name(e_.exploit_method) << " policy trained for " << e_.exploit_budget
+       << " iterations per seat against each pool member held fixed (behind its filter when it is deployed with "
+          "one), then "
+       << e_.exploit_games << " games per seat from fixed start states: the exploiter's net win rate J = (wins - "
+          "losses) / games, both seats pooled, with a 95 % bootstrap interval over games; \"untrained\" is the same "
+          "exploiter before training, on the same start states. J estimates the member's exploitability by "
+          "training (compare the pool estimate above, a max over the other pool members); the paper reports S2C "
+          "0.11, the baselines 0.54-0.75.\n\n";
+    md << "| method | seeds | J trained (mean) | seed range | J untrained (mean) | per seed: J [95 % CI] |\n"
+          "|---|---|---|---|---|---|\n";
+    csv << "method,seed,games,wins,losses,draws,j,lo,hi,untrained_j,untrained_lo,untrained_hi,gain_j,gain_lo,gain_hi\n";
+    std::vector<std::string> names;
+    for (const auto& r : rows)
+      if (std::find(names.begin(), names.end(), r.name) == names.end()) names.push_back(r.name);
+    for (const auto& n : names) {
+      double sum = 0, usum = 0, lo = 1e9, hi = -1e9;
+      int k = 0;
+      std::string per;
+      for (const auto& r : rows) {
+        if (r.name != n) continue;
+        const auto& t = r.r.trained;
+        sum += t.j;
+        usum += r.r.untrained.j;
+        lo = std::min(lo, t.j);
+        hi = std::max(hi, t.j);
+        ++k;
+        per += (per.empty() ? "" : "; ") + std::to_string(r.seed) + ": " + f3(t.j) + " [" + f3(t.lo) + ", " +
+               f3(t.hi) + "]";
+        csv << n << "," << r.seed << "," << t.games << "," << t.wins << "," << t.losses << "," << t.draws << ","
+            << t.j << "," << t.lo << "," << t.hi << "," << r.r.untrained.j << "," << r.r.untrained.lo << ","
+            << r.r.untrained.hi << "," << r.r.gain.j << "," << r.r.gain.lo << "," << r.r.gain.hi << "\n";
+      }
+      md << "| " << safe::display_name(n) << " | " << k << " | " << f3(sum / k) << " | " << f3(lo) << " .. "
+         << f3(hi) << " | " << f3(usum / k) << " | " << per << " |\n";
+    }
+    exploit_sections_.push_back({"Exploitability by a trained best response: " + v + " game", md.str()});
+    transfer_files_.push_back({"exploit_" + v + ".csv", csv.str(),
+                               "the trained best responses of the " + v + " game, one row per (method, seed); "
+                               "their games are in exploit/" + v + "/NAME/seedK/games.csv"});
+  }
+
   void deploy(const std::string& v) {
     const std::string dir = dir_ + "/deploy/" + v, tmp = dir + ".tmp";
     fs::remove_all(tmp);
@@ -923,6 +1024,7 @@ class Experiment {
     in.setup = st.str();
     in.results = results;
     for (const auto& sec : transfer_sections_) in.sections.push_back({sec.first, sec.second});
+    for (const auto& sec : exploit_sections_) in.sections.push_back({sec.first, sec.second});
     in.files = transfer_files_;
     eval::ReportOptions ro;
     ro.bootstrap.replicates = e_.bootstrap;
@@ -945,6 +1047,7 @@ class Experiment {
   std::map<std::string, double> spread_seconds_;  // stage-2 runs done by the ranks: seconds each
   std::vector<std::pair<std::string, std::string>> transfer_sections_;  // (heading, Markdown) per game
   std::vector<eval::ReportInput::File> transfer_files_;
+  std::vector<std::pair<std::string, std::string>> exploit_sections_;  // (heading, Markdown) per game
 };
 
 }  // namespace

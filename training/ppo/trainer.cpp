@@ -72,7 +72,11 @@ class Trainer {
                                  "expected two: [learn|STRATEGY, learn|STRATEGY]"));
     for (int p = 0; p < 2; ++p) {
       learner_[p] = tc_.players[p] == "learn";
-      if (!learner_[p]) sim::make_strategy(tc_.players[p]);  // validates the name
+      frozen_seat_[p] = tc_.players[p] == "frozen";
+      if (frozen_seat_[p] && s.frozen[size_t(p)].checkpoint.empty())
+        throw InputError(bad_value("config", "train.players", "frozen",
+                                   "a frozen seat needs a policy checkpoint (s2c exploit --against)"));
+      if (!learner_[p] && !frozen_seat_[p]) sim::make_strategy(tc_.players[p]);  // validates the name
     }
     for (const auto& name : tc_.select.scripted)
       if (name != "default") {
@@ -94,13 +98,15 @@ class Trainer {
     N_ = ve_->num_envs();
     T_ = pc_.rollout_steps;
     if (method_[0]->filtered()) load_filters();
+    for (int p = 0; p < 2; ++p)
+      if (frozen_seat_[p]) load_frozen(p);
     Rng init(derive_seed(seed, 1));
     for (int p = 0; p < 2; ++p) {
       D_[p] = ve_->policy_obs_dim(p);
       A_[p] = ve_->action_dim(p);
       if (learner_[p])
         agent_[p] = Agent(D_[p], A_[p], pc_, method_[p]->uses_cost_critic(), init);
-      else
+      else if (!frozen_seat_[p])
         scripted_[p] = sim::make_controller(tc_.players[p], N_, derive_seed(seed, 7, p));
       rng_act_[p] = Rng(derive_seed(seed, 2, p));
       rng_update_[p] = Rng(derive_seed(seed, 5, p));
@@ -168,6 +174,48 @@ class Trainer {
     }
   }
 
+  // A frozen seat: its policy (the tournament's loader) and, when given, its
+  // filter (the deployment's loader) in place of the method's filter.
+  void load_frozen(int p) {
+    const FrozenSeat& fs = s_.frozen[size_t(p)];
+    const std::string seat = "seat" + std::to_string(p);
+    auto ck = nn::Checkpoint::load(fs.checkpoint);
+    if (!ck.has(seat + "/dims"))
+      throw InputError(bad_value(fs.checkpoint, "entry", seat, "a task policy for seat " + std::to_string(p)));
+    auto pol = std::make_shared<const policy::TaskPolicy>(policy::TaskPolicy::load(ck, seat));
+    policy::PolicyMeta want;
+    want.robot = s_.sim.player(p);
+    want.variant = s_.rules.variant;
+    want.player = p;
+    want.obs_dim = ve_->policy_obs_dim(p);
+    want.act_dim = ve_->action_dim(p);
+    pol->check_compatible(want, fs.checkpoint);
+    arena::Player& fp = frozen_[size_t(p)];
+    fp.label = "frozen seat" + std::to_string(p);
+    fp.policy = pol;
+    fp.deterministic = fs.deterministic;
+    fp.filter = nullptr;
+    hook_[p].reset();
+    if (!fs.filter.empty()) {
+      filter::FilterMeta fw;
+      fw.robot = s_.sim.player(p);
+      fw.obs_dim = ve_->filter_obs_dim(p);
+      fw.act_dim = ve_->action_dim(p);
+      fp.filter = filter::load_filter(fs.filter, s_.filter, fw);
+      hook_[p] = std::make_unique<FilterHook>(fp.filter, N_, tpool_.size());
+    }
+    filter_[p] = fp.filter;
+  }
+
+  void act_frozen(int p) {
+    const arena::Player& fp = frozen_[size_t(p)];
+    const int D = D_[p], A = A_[p];
+    MatrixXf a;
+    fp.policy->act(Map<const MatrixXf>(ve_->policy_obs(p), D, N_), fp.deterministic, &rng_act_[p], a, ws_);
+    for (int i = 0; i < N_; ++i)
+      for (int k = 0; k < A; ++k) act_[p][size_t(i) * A + k] = a(k, i);
+  }
+
   void alloc_buffers(int p) {
     const size_t TN = size_t(T_) * N_;
     Buf& b = buf_[p];
@@ -185,6 +233,12 @@ class Trainer {
     for (const char* f : {"/log.csv", "/checkpoints/index.csv", "/train.json"})
       if (file_exists(dir_ + f)) fs::remove(dir_ + f);
     for (int i = 0; i < N_; ++i) new_mode(i);
+    if (s_.save_initial) {
+      nn::Checkpoint ck;
+      for (int p = 0; p < 2; ++p)
+        if (learner_[p]) agent_[p].policy(meta(p, 0)).save(ck, "seat" + std::to_string(p));
+      ck.save(dir_ + "/initial.ckpt");
+    }
     if (pc_.stagger_starts) {
       Rng r(derive_seed(uint64_t(tc_.seed), 8));
       const int steps = s_.rules.episode_steps();
@@ -276,6 +330,7 @@ class Trainer {
     for (int t = 0; t < T_; ++t) {
       for (int p = 0; p < 2; ++p) {
         if (learner_[p]) act_learner(p, t);
+        else if (frozen_seat_[p]) act_frozen(p);
         else scripted_[p]->act(*ve_, p, act_[p].data());
         if (use_pool_) act_pool(p);
       }
@@ -620,7 +675,9 @@ class Trainer {
         r.scripted = name;
         refs.push_back(r);
       };
-      if (!learner_[q]) {
+      if (frozen_seat_[q]) {
+        refs.push_back(frozen_[size_t(q)]);
+      } else if (!learner_[q]) {
         scripted_ref(tc_.players[q]);
       } else {
         const auto& cq = cand[size_t(q)];
@@ -805,7 +862,8 @@ class Trainer {
   std::shared_ptr<const sim::World> world_;
   std::unique_ptr<sim::VecEnv> ve_;
   int N_ = 0, T_ = 0;
-  std::array<bool, 2> learner_{};
+  std::array<bool, 2> learner_{}, frozen_seat_{};
+  std::array<arena::Player, 2> frozen_;
   std::array<int, 2> D_{}, A_{};
   std::array<std::unique_ptr<safe::SafeMethod>, 2> method_;
   std::array<Agent, 2> agent_;

@@ -14,6 +14,7 @@
 // Policies in .ckpt files live under "seat0" / "seat1" (policy::TaskPolicy).
 #pragma once
 
+#include <array>
 #include <string>
 
 #include "backend/filter/filter.h"
@@ -22,6 +23,17 @@
 #include "training/ppo/config.h"
 
 namespace s2c::ppo {
+
+// A seat that plays a frozen task policy (train.players entry "frozen"), e.g.
+// the opponent `s2c exploit` trains a best response against: the policy of
+// that seat in `checkpoint` (policy::TaskPolicy under "seatK"), behind the
+// stage-1 filter folder `filter` when not empty (applied with the setup's
+// filter section, as the tournament applies it), its mean action or a sample.
+struct FrozenSeat {
+  std::string checkpoint;
+  std::string filter;
+  bool deterministic = true;
+};
 
 struct TrainSetup {
   game::Rules rules;
@@ -34,6 +46,8 @@ struct TrainSetup {
   // Stop after this many iterations with the resume state saved, as an
   // interruption would (tests, schedulers that run in slices); -1: run to the end.
   int64_t stop_after = -1;
+  std::array<FrozenSeat, 2> frozen;  // for the seats whose train.players entry is "frozen"
+  bool save_initial = false;         // also write DIR/initial.ckpt: the learners before any update
 };
 
 struct TrainSummary {
