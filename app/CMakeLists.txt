@@ -4,7 +4,7 @@ target_sources(s2c PRIVATE cmd_go2_bridge.cpp cmd_go2_sim_port.cpp)  # Go2 drive
 # `s2c bench`: Google Benchmark suites, one app/bench_NAME.cpp each (listed here and in cmd_bench.cpp).
 find_package(benchmark REQUIRED)
 target_sources(s2c PRIVATE cmd_bench.cpp bench_nn.cpp)
-target_sources(s2c PRIVATE bench_env.cpp bench_filter.cpp)  # s2c bench env / filter
+target_sources(s2c PRIVATE bench_env.cpp bench_raw.cpp bench_filter.cpp bench_walker.cpp)  # s2c bench env / filter / walker
 target_link_libraries(s2c PRIVATE benchmark::benchmark)
 target_sources(s2c PRIVATE cmd_ui.cpp cmd_ctl.cpp cmd_render.cpp bench_render.cpp)  # operator UI: s2c ui / ctl / render, bench render (ui/)
 target_sources(s2c PRIVATE cmd_console.cpp cmd_twin.cpp cmd_deploy.cpp bench_console.cpp)  # console (backend/console, hardware/twin)

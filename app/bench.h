@@ -50,5 +50,6 @@ BenchSuite bench_render();
 BenchSuite bench_console();
 BenchSuite bench_env();
 BenchSuite bench_filter();
+BenchSuite bench_walker();
 
 }  // namespace s2c::app

@@ -22,6 +22,7 @@ const std::vector<BenchSuite (*)()> kSuites = {
     bench_console,
     bench_env,
     bench_filter,
+    bench_walker,
 };
 
 struct BenchFlags {

@@ -5,6 +5,7 @@
 
 #include "backend/base/blob.h"
 #include "backend/base/error.h"
+#include "backend/sim/robots/go2walk/go2walk.h"
 #include "backend/sim/snapshot.h"
 
 namespace s2c::walker {
@@ -125,13 +126,8 @@ StepInfo WalkerEnv::step(const float* r_in) {
     push_in_ = std::max(1, int(draw(rng_, pu.every_s) / sc.control_dt()));
   }
   for (int s = 0; s < sc.substeps; ++s) {
-    const sim::Go2Joints t = walker_->substep_targets();
-    sim::Go2Joints t_dot{};
-    if (have_last_)
-      for (int i = 0; i < 12; ++i) t_dot[size_t(i)] = (t[size_t(i)] - last_[size_t(i)]) / model_->opt.timestep;
-    last_ = t;
-    have_last_ = true;
-    body_->pd_to(data_, t, &t_dot);
+    sim::walker_pd_substep(*walker_, *body_, data_, model_->opt.timestep, last_, have_last_);
+    if (ctrl_log_) ctrl_log_->insert(ctrl_log_->end(), data_->ctrl, data_->ctrl + model_->nu);
     mj_step(model_, data_);
   }
   body_->measure(model_, data_, meas_);

@@ -21,6 +21,7 @@
 #include <array>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "backend/base/rng.h"
 #include "backend/sim/robots/go2/go2_body.h"
@@ -58,6 +59,13 @@ class WalkerEnv {
   const float* final_obs() const { return final_obs_.data(); }
   // Moves the episode clock (staggered starts).
   void set_episode_step(int k) { step_ = k; }
+  // This environment's model (the episode's randomized copy) and data, for
+  // benchmarks that replay its physics (`s2c bench walker`).
+  const mjModel* model() const { return model_; }
+  const mjData* data() const { return data_; }
+  // While set, each physics substep appends the ctrl it stepped with
+  // (model()->nu values) to *out; nullptr stops it.
+  void record_ctrl(std::vector<double>* out) { ctrl_log_ = out; }
   // Exact state (resume bit for bit).
   std::string snapshot() const;
   void restore(const std::string& blob);
@@ -75,6 +83,7 @@ class WalkerEnv {
   std::unique_ptr<sim::Walker> walker_;
   std::unique_ptr<sim::Robot> human_;
   Rng rng_;
+  std::vector<double>* ctrl_log_ = nullptr;
   sim::RobotRandomization draw_;
   sim::Measurement meas_;
   std::array<float, sim::kWalkerObsDim> obs_{}, final_obs_{};

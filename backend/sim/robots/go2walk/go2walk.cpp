@@ -48,13 +48,7 @@ class Go2WalkRobot final : public Robot {
       control_step(m, d);
       pending_ = overdue_ = false;
     }
-    const Go2Joints t = walker_.substep_targets();
-    Go2Joints t_dot{};
-    for (int i = 0; i < 12; ++i) t_dot[size_t(i)] = (t[size_t(i)] - last_[size_t(i)]) / m->opt.timestep;
-    if (!have_last_) t_dot = {};
-    last_ = t;
-    have_last_ = true;
-    body_.pd_to(d, t, &t_dot);
+    walker_pd_substep(walker_, body_, d, m->opt.timestep, last_, have_last_);
   }
 
   void measure(const mjModel* m, const mjData* d, Measurement& out) const override {
@@ -122,6 +116,16 @@ class Go2WalkModel final : public PlanarLikeModel {
 };
 
 }  // namespace
+
+void walker_pd_substep(Walker& walker, Go2Body& body, mjData* d, double dt, Go2Joints& last, bool& have_last) {
+  const Go2Joints t = walker.substep_targets();
+  Go2Joints t_dot{};
+  if (have_last)
+    for (int i = 0; i < 12; ++i) t_dot[size_t(i)] = (t[size_t(i)] - last[size_t(i)]) / dt;
+  last = t;
+  have_last = true;
+  body.pd_to(d, t, &t_dot);
+}
 
 PlanarParams go2walk_limits(const Go2WalkParams& w) {
   PlanarParams p;

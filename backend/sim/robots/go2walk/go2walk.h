@@ -22,4 +22,12 @@ std::unique_ptr<RobotModel> make_go2walk_model(const Go2Params& body, const Go2W
 // The command limits a normalized go2walk action is scaled by (as planar's).
 PlanarParams go2walk_limits(const Go2WalkParams& walk);
 
+class Go2Body;
+// One physics substep of the walker under the go2's PD law: the walker's
+// targets for the substep, with their velocity feed-forward (the change from
+// the previous substep's targets over dt; zero on the first substep after a
+// reset). `last` and `have_last` carry that state; they belong to the
+// caller's snapshot.
+void walker_pd_substep(Walker& walker, Go2Body& body, mjData* d, double dt, Go2Joints& last, bool& have_last);
+
 }  // namespace s2c::sim
