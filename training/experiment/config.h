@@ -31,7 +31,7 @@ struct ExperimentConfig {
   // docs/EVALUATION.md "Trained best response"): 0 off.
   int64_t exploit_budget = 0;     // training iterations per exploiter seat
   int exploit_games = 64;         // evaluation games per exploiter seat
-  std::string exploit_method = "nom";  // the exploiter's training method
+  std::string exploit_method = "et";  // the exploiter's training method
   void visit(config::Visitor& v) {
     v.value("title", title, {}, "report title");
     v.value("variants", variants, {"symmetric", "asymmetric"}, "games to run (the game section's layouts)");
