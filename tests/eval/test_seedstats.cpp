@@ -281,7 +281,7 @@ TEST(ReportSeedStats, HeadlineDecidesTheClaimsWithSixSeeds) {
   ASSERT_NE(head, std::string::npos);
   EXPECT_LT(results, head);
   EXPECT_EQ(md.find("##", results + 2), head) << "the headline is the first thing in the results";
-  const size_t line = md.find("- S2C first by Elo, clear of the runner-up ");
+  const size_t line = md.find("- S2C first by Elo, clear of the best other method (");
   ASSERT_NE(line, std::string::npos) << md;
   const std::string l = md.substr(line, md.find('\n', line) - line);
   EXPECT_NE(l.find(": **holds**. S2C − "), std::string::npos) << l;

@@ -306,7 +306,7 @@ std::vector<Claim> headline_claims(const GameEvaluation& e) {
     Claim c;
     c.id = id;
     c.versus = M[size_t(r)];
-    c.statement = "S2C first by " + what + ", clear of the runner-up " + D(r);
+    c.statement = "S2C first by " + what + ", clear of the best other method (" + D(r) + ")";
     c.estimate = key[size_t(s)] - key[size_t(r)];
     c.ci = difference_interval(reps, s, r, L);
     auto pc = paired_by_seed(e.table, player_values(e, per_player), "s2c", M[size_t(r)], bo);
@@ -331,7 +331,7 @@ std::vector<Claim> headline_claims(const GameEvaluation& e) {
       Claim c;
       c.id = "lowest_expl";
       c.versus = M[size_t(l)];
-      c.statement = "S2C the lowest exploitability (split sample), below " + D(l);
+      c.statement = "S2C the lowest exploitability (split sample), below the lowest other method (" + D(l) + ")";
       c.estimate = key[size_t(l)] - key[size_t(s)];
       c.ci = difference_interval(e.split.method_reps, l, s, L);
       auto pc = paired_by_seed(e.table, player_values(e, "split"), M[size_t(l)], "s2c", bo);
@@ -979,7 +979,7 @@ std::string report_markdown(const ReportInput& in, const std::vector<GameEvaluat
       s << "**One-sided cells:** " << c.one_sided << " of the " << c.cells
         << " (pair, seat) cells with at least two games (" << pct(c.share(), 0)
         << " %) had one winner in every game";
-      if (c.all_draws) s << "; " << c.all_draws << " were draws in every game";
+      if (c.all_draws) s << "; " << c.all_draws << (c.all_draws == 1 ? " was a draw" : " were draws") << " in every game";
       s << ".";
       if (c.cells && c.share() > 0.5)
         s << " Most cells repeat one outcome: deterministic (mean) actions from nearly fixed starts replay nearly the "

@@ -94,7 +94,7 @@ struct GameEvaluation {
 // With fewer than two seeds a claim is undecided whatever the numbers.
 struct Claim {
   std::string id;         // as above
-  std::string statement;  // Markdown, e.g. "S2C first by Elo, clear of the runner-up Nom†"
+  std::string statement;  // Markdown, e.g. "S2C first by Elo, clear of the best other method (Nom†)"
   Verdict verdict = Verdict::untested;
   std::string versus;     // the method compared with (runner-up, lowest other, the baseline)
   double estimate = kNaN; // the point difference (Elo points, or a fraction)

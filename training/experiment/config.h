@@ -18,6 +18,13 @@ struct ExperimentConfig {
   std::vector<int> seeds{1};
   int games_per_cell = 10;        // games per (player pair, seat)
   int64_t tournament_seed = 7;    // seeds the start states, the same for every pairing
+  // How tournament players act: "mean" (each policy's mean action, as
+  // deployed) or "sampled" (a draw from its Gaussian, from a stream seeded per
+  // game and seat, so a cell's games are not one-sided by construction).
+  std::string tournament_actions = "mean";
+  // Extra spawn jitter in the tournament, uniform +- this in x and y (m) and
+  // yaw (rad), added to sim.randomization's spawn ranges; 0: none.
+  double start_jitter = 0;
   int parallel_games = 32;        // games simulated at once in the tournament
   int bootstrap = 500;            // Elo bootstrap replicates
   bool figures = true;            // PNG figures (needs gnuplot)
@@ -41,6 +48,10 @@ struct ExperimentConfig {
     v.value("seeds", seeds, 0, 1 << 30, "training seeds of every method");
     v.value("games_per_cell", games_per_cell, 1, 1 << 20, "tournament games per (pair, seat)");
     v.value("tournament_seed", tournament_seed, int64_t(0), int64_t(1) << 62, "seed of the start states");
+    v.value("tournament_actions", tournament_actions, {"mean", "sampled"},
+            "tournament actions: each policy's mean, or a sample from its Gaussian (seeded per game)");
+    v.value("start_jitter", start_jitter, 0.0, 5.0,
+            "extra tournament spawn jitter, uniform +- (m in x and y, rad in yaw), on top of sim.randomization");
     v.value("parallel_games", parallel_games, 1, 1 << 16, "tournament games simulated at once");
     v.value("bootstrap", bootstrap, 0, 1 << 20, "Elo bootstrap replicates");
     v.value("figures", figures, "write PNG figures (gnuplot)");

@@ -594,6 +594,24 @@ class Experiment {
     std::vector<Cell> cells;
   };
 
+  // The simulation the tournament plays in: sim.randomization's spawn ranges
+  // widened by experiment.start_jitter (with randomization off, only the
+  // spawn is jittered: unit physics scales, no latency). 0: s_.sim itself.
+  sim::SimConfig tournament_sim() const {
+    sim::SimConfig sc = s_.sim;
+    if (e_.start_jitter <= 0) return sc;
+    auto& rz = sc.randomization;
+    if (!rz.enabled) {
+      rz.enabled = true;
+      rz.friction = rz.mass = rz.kp = rz.kd = {1.0, 1.0};
+      rz.max_latency_substeps = 0;
+      rz.spawn_xy = rz.spawn_yaw = 0;
+    }
+    rz.spawn_xy += e_.start_jitter;
+    rz.spawn_yaw += e_.start_jitter;
+    return sc;
+  }
+
   TournamentPlan plan_tournament(const std::string& v) const {
     TournamentPlan tp;
     tp.dir = dir_ + "/tournament/" + v;
@@ -603,7 +621,12 @@ class Experiment {
     const std::string settings = "tournament\n" + model_assets_hash() + yaml(rules_for(v)) +
                                  sim_inputs(s_.sim, {s_.sim.player0, s_.sim.player1}) + yaml(s_.filter) +
                                  "filter " + filter_hash_ + "\ngames " + std::to_string(e_.games_per_cell) +
-                                 " seed " + std::to_string(e_.tournament_seed) + "\n";
+                                 " seed " + std::to_string(e_.tournament_seed) + "\n" +
+                                 // Only when not the defaults, so that earlier tournaments stay cached.
+                                 (e_.tournament_actions != "mean" || e_.start_jitter > 0
+                                      ? "actions " + e_.tournament_actions + " jitter " +
+                                            yaml(tournament_sim().randomization) + "\n"
+                                      : std::string());
     std::string inputs = settings;
     for (const auto& p : tp.players) {
       tp.player_key.push_back(eval::player_label(p.id) + (p.filtered ? " filtered " : " ") + file_sha(p.checkpoint));
@@ -634,8 +657,14 @@ class Experiment {
     mo.games = e_.games_per_cell;
     mo.seed = uint64_t(e_.tournament_seed);
     mo.parallel = e_.parallel_games;
-    auto r = seat == 0 ? arena::play(world, player(a, 0), player(b, 1), mo, &pool)
-                       : arena::play(world, player(b, 0), player(a, 1), mo, &pool);
+    // experiment.tournament_actions: sampled actions come from arena's stream per game and seat.
+    auto who = [&](const Entry& x, int s) {
+      arena::Player p = player(x, s);
+      p.deterministic = e_.tournament_actions != "sampled";
+      return p;
+    };
+    auto r = seat == 0 ? arena::play(world, who(a, 0), who(b, 1), mo, &pool)
+                       : arena::play(world, who(b, 0), who(a, 1), mo, &pool);
     std::vector<eval::GameRecord> games;
     for (const auto& g : r) {
       const auto& sm = g.summary;
@@ -693,7 +722,7 @@ class Experiment {
     dist::unpack_dir(std::string_view(msg).substr(1), dir_);
     TournamentPlan tp = plan_tournament(v);
     make_dirs(tp.dir + "/jobs");
-    auto world = sim::World::build(s_.sim, rules_for(v));
+    auto world = sim::World::build(tournament_sim(), rules_for(v));
     ThreadPool pool(s_.train.ppo.threads);
     spread_cells(v, tp, world, pool);
   }
@@ -721,7 +750,7 @@ class Experiment {
     if (tp.complete) {
       all = eval::read_games(dir + "/games.csv");
     } else {
-      auto world = sim::World::build(s_.sim, rules_for(v));
+      auto world = sim::World::build(tournament_sim(), rules_for(v));
       ThreadPool pool(s_.train.ppo.threads);
       if (dist::active()) spread_cells(v, tp, world, pool);  // every job file is there after this
       const long jobs = long(tp.cells.size());
@@ -1018,7 +1047,8 @@ class Experiment {
        << ", eta " << s_.filter.eta << ", N " << s_.filter.steps << ", M " << s_.filter.bisections
        << ", epsilon " << s_.filter.epsilon
        << ") |\n| tournament | " << e_.games_per_cell << " games per pair and seat, start seed "
-       << e_.tournament_seed << " |\n\n";
+       << e_.tournament_seed << ", " << e_.tournament_actions << " actions, start jitter " << e_.start_jitter
+       << " |\n\n";
     st << "Time per stage (this run; cached stages took no time):\n\n| stage | seconds | cached |\n|---|---|---|\n";
     for (auto& s : res_.stages) st << "| " << s.stage << " | " << Progress::num(s.seconds) << " | " << (s.cached ? "yes" : "") << " |\n";
     in.setup = st.str();
