@@ -202,6 +202,8 @@ experiment:
   seeds: [1]                              # training seeds of every method
   games_per_cell: 8                       # tournament games per (pair, seat) [1, 1048576]
   tournament_seed: 7                      # seed of the start states [0, 4611686018427387904]
+  tournament_actions: mean                # tournament actions: each policy's mean, or a sample from its Gaussian (seeded per game) (mean | sampled)
+  start_jitter: 0                         # extra tournament spawn jitter, uniform +- (m in x and y, rad in yaw), on top of sim.randomization [0, 5]
   parallel_games: 32                      # tournament games simulated at once [1, 65536]
   bootstrap: 300                          # Elo bootstrap replicates [0, 1048576]
   figures: true                           # write PNG figures (gnuplot)
@@ -209,6 +211,8 @@ experiment:
   deploy: true                            # write a console deploy folder per game
   transfer: [go2walk]                     # robot models the trained policies are also evaluated on, against scripted opponents (each must run what sim.player0 trains, e.g. go2walk for planar); [] none (go2 | go2walk | planar | human)
   transfer_games: 8                       # transfer games per (player, seat, body) [1, 1048576]
+  unseen: [rush, feint, zigzag, ram, herd]  # scripted strategies every trained policy also plays, each seat, outside the Elo pool (the unseen-opponent table; the opponent's robot model must follow velocities: planar or human); [] none
+  unseen_games: 4                         # unseen-opponent games per (player, seat, strategy) [1, 1048576]
   exploit_budget: 0                       # training iterations of a best response per (method, seed) and seat, after the tournament; 0 off [0, 1099511627776] (a paper run: about a quarter of train.ppo.iterations, e.g. 250-500)
   exploit_games: 64                       # evaluation games per best response and seat [1, 1048576] (a paper run: 200)
   exploit_method: et                      # the best responses' training method (et: plain PPO on the game itself) (s2c | et | nom | cpo | lag)
