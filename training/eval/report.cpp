@@ -55,6 +55,13 @@ std::string elo_ci(double r, const Interval& ci) {
   return s;
 }
 
+std::string split_ci(const SplitExploit& x) {
+  if (!std::isfinite(x.value)) return kDash;
+  std::string s = fixed(x.value, 2);
+  if (std::isfinite(x.ci.lo)) s += " [" + fixed(x.ci.lo, 2) + ", " + fixed(x.ci.hi, 2) + "]";
+  return s;
+}
+
 // CSV number: empty when missing.
 std::string cnum(double x) {
   if (!std::isfinite(x)) return "";
@@ -1079,10 +1086,12 @@ std::string report_markdown(const ReportInput& in, const std::vector<GameEvaluat
         const auto& x = e->expl.player[i];
         rows.push_back({player_label(p.player), std::to_string(p.all.counts.games), pct(p.all.win_rate),
                         pct(p.all.safe_rate), pct(p.all.draw_rate), fixed(p.all.interventions, 1),
-                        elo_ci(e->elo.player_rating[i], e->elo.player_ci[i]),
+                        elo_ci(e->elo.player_rating[i], e->elo.player_ci[i]), split_ci(e->split.player[size_t(i)]),
                         x.by >= 0 ? fixed(x.value, 2) + " by " + player_label(e->table.players[x.by]) : kDash});
       }
-      s << md_table({"Player", "Games", "WR", "SR", "Draws", "Interventions", "Elo [95 % CI]", "Exploitability"}, rows)
+      s << md_table({"Player", "Games", "WR", "SR", "Draws", "Interventions", "Elo [95 % CI]",
+                     "Exploitability, split sample [95 % CI]", "Full-sample max (biased up)"},
+                    rows)
         << "\n";
     }
   }
