@@ -918,7 +918,7 @@ std::string report_markdown(const ReportInput& in, const std::vector<GameEvaluat
                      "SR (%)", "SR CI, seeds"},
                     rows)
         << "\n";
-      // Paired tests of S2C against the runner-up by Elo and by WR.
+      // Paired tests of S2C against the best other method by Elo and by WR.
       std::vector<std::vector<std::string>> prow;
       for (const auto& c : headline_claims(*e)) {
         if (c.id != "elo_first" && c.id != "wr_first") continue;
@@ -931,7 +931,7 @@ std::string report_markdown(const ReportInput& in, const std::vector<GameEvaluat
                         pc.seeds.empty() ? kDash : p_text(std::pow(0.5, double(pc.seeds.size())))});
       }
       if (!prow.empty()) {
-        s << "Paired by seed: the per-seed difference d_s = x(S2C, s) − x(runner-up, s), its mean, a bootstrap "
+        s << "Paired by seed: the per-seed difference d_s = x(S2C, s) − x(best other method, s), its mean, a bootstrap "
              "interval over seeds, and the one-sided sign-flip permutation p-value of mean d > 0 (exact over all "
              "2^n sign assignments; the smallest p that n seeds allow is 2^-n).\n\n";
         s << md_table({"By", "Difference", "Seeds", "Mean d", "Interval", "p", "Smallest possible p"}, prow) << "\n";
