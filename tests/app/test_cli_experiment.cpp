@@ -3,6 +3,8 @@
 // rerun is served from the cache, and the video and deploy folder exist.
 #include <gtest/gtest.h>
 
+#include <map>
+
 #include <cmath>
 #include <filesystem>
 
@@ -73,6 +75,21 @@ TEST(Experiment, QuickConfigProducesACompleteConsistentReport) {
     auto tgames = s2c::read_file(out + "/transfer/symmetric/games.csv");
     EXPECT_NE(tgames.find(",go2walk,"), std::string::npos);
   }
+  // The unseen-opponent table: every pool member against the config's
+  // scripted strategies (rush, ram, herd), each with an "all" row.
+  EXPECT_NE(md.find("## Unseen opponents: symmetric game"), std::string::npos);
+  {
+    auto urows = s2c::csv_parse(s2c::read_file(out + "/report/unseen_symmetric.csv"));
+    ASSERT_EQ(int(urows.size()), 1 + 4 * players) << "a row per (method, opponent) and one 'all' per method";
+    std::map<std::string, int> per_opponent;
+    for (size_t k = 1; k < urows.size(); ++k) {
+      ++per_opponent[urows[k][1]];
+      // 2 games a seat: 4 per strategy, 12 in the "all" row.
+      EXPECT_EQ(std::stoi(urows[k][2]), urows[k][1] == "all" ? 12 : 4) << urows[k][0] << " " << urows[k][1];
+    }
+    EXPECT_EQ(per_opponent, (std::map<std::string, int>{{"all", players}, {"herd", players}, {"ram", players},
+                                                        {"rush", players}}));
+  }
 
   // A rerun is served from the cache, and gives the same games.
   const std::string before = s2c::read_file(out + "/tournament/symmetric/games.csv");
@@ -81,7 +98,7 @@ TEST(Experiment, QuickConfigProducesACompleteConsistentReport) {
   EXPECT_NE(r.out.find("(cached)"), std::string::npos);
   int cached = 0;
   for (size_t p = r.out.find("(cached)"); p != std::string::npos; p = r.out.find("(cached)", p + 1)) ++cached;
-  EXPECT_EQ(cached, 8) << r.out;  // stage 1, five stage-2 runs, the tournament, the transfer
+  EXPECT_EQ(cached, 9) << r.out;  // stage 1, five stage-2 runs, the tournament, the transfer, the unseen table
   EXPECT_EQ(s2c::read_file(out + "/tournament/symmetric/games.csv"), before);
 
   // A setting of a robot model the planar stages do not simulate (the
@@ -91,7 +108,7 @@ TEST(Experiment, QuickConfigProducesACompleteConsistentReport) {
   ASSERT_EQ(r.code, 0) << r.out;
   cached = 0;
   for (size_t p = r.out.find("(cached)"); p != std::string::npos; p = r.out.find("(cached)", p + 1)) ++cached;
-  EXPECT_EQ(cached, 7) << r.out;  // all but the transfer
+  EXPECT_EQ(cached, 8) << r.out;  // all but the transfer
   {
     const size_t at = r.out.find("transfer: symmetric");
     ASSERT_NE(at, std::string::npos) << r.out;

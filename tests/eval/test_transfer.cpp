@@ -107,3 +107,55 @@ TEST(Transfer, GamesFileRoundTripsAndBadFieldsNameTheLine) {
   seat.replace(seat.find("lag+f,1,1,"), 10, "lag+f,1,2,");
   EXPECT_THROW(parse_transfer(seat, "t.csv"), InputError);
 }
+
+TEST(Unseen, TablePoolsSeatsPerOpponentAndAddsAnAllRowPerMethod) {
+  auto u = [](const std::string& method, const std::string& opp, int winner, bool violation,
+              const std::string& cause, int seat) {
+    TransferGame t = g(method, "planar", winner, violation, cause, seat, 0);
+    t.opponent = opp;
+    return t;
+  };
+  std::vector<TransferGame> games = {
+      // s2c vs rush: won both seats (one touchdown), safe; vs ram: lost once by its own violation, one draw.
+      u("s2c", "rush", 1, false, "touchdown", 0),
+      u("s2c", "rush", 1, false, "contact", 1),
+      u("s2c", "ram", -1, true, "contact", 0),
+      u("s2c", "ram", 0, false, "time_out", 1),
+      // et only met ram: lost both.
+      u("et", "ram", -1, true, "contact", 0),
+      u("et", "ram", -1, false, "touchdown", 1),
+  };
+  auto rows = unseen_table(games);
+  ASSERT_EQ(rows.size(), 5u);  // s2c: rush, ram, all; et: ram, all
+  EXPECT_EQ(rows[0].method, "s2c");
+  EXPECT_EQ(rows[0].opponent, "rush");
+  EXPECT_EQ(rows[0].games, 2);
+  EXPECT_DOUBLE_EQ(rows[0].wr, 1.0);
+  EXPECT_EQ(rows[0].touchdowns, 1);
+  EXPECT_DOUBLE_EQ(rows[0].sr, 1.0);
+  EXPECT_EQ(rows[1].opponent, "ram");
+  EXPECT_DOUBLE_EQ(rows[1].wr, 0.0);
+  EXPECT_DOUBLE_EQ(rows[1].lr, 0.5);
+  EXPECT_DOUBLE_EQ(rows[1].sr, 0.5);
+  EXPECT_EQ(rows[2].opponent, "all");
+  EXPECT_EQ(rows[2].games, 4);
+  EXPECT_EQ(rows[2].wins, 2);
+  EXPECT_EQ(rows[2].losses, 1);
+  EXPECT_DOUBLE_EQ(rows[2].sr, 0.75);
+  double lo = 0, hi = 0;
+  wilson95(2, 4, &lo, &hi);
+  EXPECT_DOUBLE_EQ(rows[2].wr_lo, lo);
+  EXPECT_DOUBLE_EQ(rows[2].wr_hi, hi);
+  EXPECT_EQ(rows[3].method, "et");
+  EXPECT_EQ(rows[3].opponent, "ram");
+  EXPECT_EQ(rows[4].opponent, "all");
+  EXPECT_DOUBLE_EQ(rows[4].lr, 1.0);
+  EXPECT_EQ(rows[4].touchdowns, 0);  // a loss by the opponent's touchdown is not the ego's
+
+  const std::string md = unseen_markdown(rows, 1);
+  EXPECT_NE(md.find("| S2C | rush | 2 | 100.0 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| ET | **all** | 2 | **0.0** |"), std::string::npos) << md;
+  const std::string csv = unseen_table_csv(rows);
+  EXPECT_EQ(csv.substr(0, csv.find('\n')), "method,opponent,games,wins,losses,wr,wr_lo,wr_hi,lr,sr,touchdowns");
+  EXPECT_NE(csv.find("\ns2c,all,4,2,1,0.5000,"), std::string::npos) << csv;
+}

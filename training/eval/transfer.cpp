@@ -92,6 +92,14 @@ void wilson95(int64_t k, int64_t n, double* lo, double* hi) {
   *hi = std::min(1.0, mid + half);
 }
 
+namespace {
+std::string fraction4(double x) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.4f", x);
+  return b;
+}
+}  // namespace
+
 std::vector<TransferRow> transfer_table(const std::vector<TransferGame>& games, const std::string& base) {
   std::vector<std::string> methods, bodies{base};
   std::map<std::pair<std::string, std::string>, TransferRow> acc;
@@ -154,14 +162,74 @@ std::string transfer_markdown(const std::vector<TransferRow>& rows, const std::s
 std::string transfer_table_csv(const std::vector<TransferRow>& rows) {
   std::string s = csv_line({"method", "body", "games", "wins", "wr", "wr_lo", "wr_hi", "sr", "touchdowns",
                             "wr_drop", "sr_drop"});
-  auto num = [](double x) {
-    char b[32];
-    std::snprintf(b, sizeof b, "%.4f", x);
-    return std::string(b);
-  };
   for (const auto& r : rows)
-    s += csv_line({r.method, r.body, std::to_string(r.games), std::to_string(r.wins), num(r.wr), num(r.wr_lo),
-                   num(r.wr_hi), num(r.sr), std::to_string(r.touchdowns), num(r.wr_drop), num(r.sr_drop)});
+    s += csv_line({r.method, r.body, std::to_string(r.games), std::to_string(r.wins), fraction4(r.wr), fraction4(r.wr_lo),
+                   fraction4(r.wr_hi), fraction4(r.sr), std::to_string(r.touchdowns), fraction4(r.wr_drop), fraction4(r.sr_drop)});
+  return s;
+}
+
+std::vector<UnseenRow> unseen_table(const std::vector<TransferGame>& games) {
+  std::vector<std::string> methods, opponents;
+  std::map<std::pair<std::string, std::string>, UnseenRow> acc;
+  for (const auto& g : games) {
+    if (std::find(methods.begin(), methods.end(), g.method) == methods.end()) methods.push_back(g.method);
+    if (std::find(opponents.begin(), opponents.end(), g.opponent) == opponents.end())
+      opponents.push_back(g.opponent);
+    for (const std::string& o : {g.opponent, std::string("all")}) {
+      UnseenRow& r = acc[{g.method, o}];
+      r.method = g.method;
+      r.opponent = o;
+      ++r.games;
+      r.wins += g.winner > 0;
+      r.losses += g.winner < 0;
+      r.safe += !g.ego_violation;
+      r.touchdowns += g.winner > 0 && g.cause == "touchdown";
+    }
+  }
+  opponents.push_back("all");
+  std::vector<UnseenRow> out;
+  for (const auto& m : methods)
+    for (const auto& o : opponents) {
+      auto it = acc.find({m, o});
+      if (it == acc.end()) continue;
+      UnseenRow r = it->second;
+      r.wr = double(r.wins) / double(r.games);
+      r.lr = double(r.losses) / double(r.games);
+      r.sr = double(r.safe) / double(r.games);
+      wilson95(r.wins, r.games, &r.wr_lo, &r.wr_hi);
+      out.push_back(r);
+    }
+  return out;
+}
+
+std::string unseen_markdown(const std::vector<UnseenRow>& rows, int games_per_seat) {
+  std::ostringstream s;
+  s.setf(std::ios::fixed);
+  s.precision(1);
+  s << "Every pool member plays each seat against scripted strategies it never trained against, "
+    << games_per_seat
+    << " games a seat and strategy, on its training body, from the tournament's start states; outside the Elo "
+       "pool. WR (won), LR (lost) and SR (no violation of its own) in %, WR with a Wilson 95 % interval over the "
+       "games (all seeds and both seats pooled); \"all\" pools every strategy.\n\n";
+  s << "| method | opponent | games | WR | WR 95 % | LR | SR | touchdowns |\n"
+    << "|---|---|---:|---:|---:|---:|---:|---:|\n";
+  for (const auto& r : rows) {
+    const bool all = r.opponent == "all";
+    const std::string b = all ? "**" : "";
+    s << "| " << safe::display_name(r.method) << " | " << b << r.opponent << b << " | " << r.games << " | " << b
+      << 100 * r.wr << b << " | " << 100 * r.wr_lo << "–" << 100 * r.wr_hi << " | " << 100 * r.lr << " | " << b
+      << 100 * r.sr << b << " | " << r.touchdowns << " |\n";
+  }
+  s << "\n";
+  return s.str();
+}
+
+std::string unseen_table_csv(const std::vector<UnseenRow>& rows) {
+  std::string s = csv_line({"method", "opponent", "games", "wins", "losses", "wr", "wr_lo", "wr_hi", "lr", "sr",
+                            "touchdowns"});
+  for (const auto& r : rows)
+    s += csv_line({r.method, r.opponent, std::to_string(r.games), std::to_string(r.wins), std::to_string(r.losses),
+                   fraction4(r.wr), fraction4(r.wr_lo), fraction4(r.wr_hi), fraction4(r.lr), fraction4(r.sr), std::to_string(r.touchdowns)});
   return s;
 }
 

@@ -1,5 +1,9 @@
-// Transfer: the planar-trained policies on another body (the walking go2).
+// Games against scripted opponents, outside the Elo pool: the transfer table
+// (the planar-trained policies on another body, the walking go2) and the
+// unseen-opponent table (every policy against strategies it never trained
+// against).
 //
+// Transfer:
 // Every pool member (method, seed) plays each seat against the other seat's
 // default scripted strategy (backend/sim/controllers.h) on its training body
 // and on each transfer body (the ego's robot model swapped; the opponent
@@ -51,6 +55,21 @@ struct TransferRow {
 // One row per (method, body), methods in order of first appearance, the
 // training body `base` first within each method.
 std::vector<TransferRow> transfer_table(const std::vector<TransferGame>& games, const std::string& base);
+// Unseen opponents: every pool member plays each seat against each scripted
+// strategy of experiment.unseen on its training body. One row per (method,
+// opponent), methods in order of first appearance, opponents in order of
+// first appearance, then a row "all" per method over every opponent.
+struct UnseenRow {
+  std::string method, opponent;  // opponent "all": every opponent pooled
+  int64_t games = 0, wins = 0, losses = 0, safe = 0, touchdowns = 0;
+  double wr = 0, wr_lo = 0, wr_hi = 0;  // wins / games, Wilson 95 % interval
+  double lr = 0;                         // losses / games
+  double sr = 0;                         // games without an ego violation / games
+};
+std::vector<UnseenRow> unseen_table(const std::vector<TransferGame>& games);
+std::string unseen_markdown(const std::vector<UnseenRow>& rows, int games_per_seat);
+std::string unseen_table_csv(const std::vector<UnseenRow>& rows);
+
 // The Wilson score interval of k successes in n at 95 % ([0, 1] when n = 0).
 void wilson95(int64_t k, int64_t n, double* lo, double* hi);
 // The Markdown section (no heading) and the table as CSV.

@@ -7,6 +7,7 @@
 
 #include "backend/base/config.h"
 #include "backend/sim/robots/registry.h"
+#include "backend/sim/scripted.h"
 
 namespace s2c::experiment {
 
@@ -34,6 +35,10 @@ struct ExperimentConfig {
   // e.g. go2walk for planar-trained ones; [] none.
   std::vector<std::string> transfer;
   int transfer_games = 16;        // games per (player, seat, body)
+  // Scripted strategies every pool member also plays on its training body,
+  // outside the Elo pool (training/eval/transfer.h, unseen_table); [] none.
+  std::vector<std::string> unseen;
+  int unseen_games = 8;           // games per (player, seat, strategy)
   // A trained best response per (method, seed) of the pool (training/exploit,
   // docs/EVALUATION.md "Trained best response"): 0 off.
   int64_t exploit_budget = 0;     // training iterations per exploiter seat
@@ -61,11 +66,15 @@ struct ExperimentConfig {
             "robot models the trained policies are also evaluated on, against scripted opponents (each must run "
             "what sim.player0 trains, e.g. go2walk for planar); [] none");
     v.value("transfer_games", transfer_games, 1, 1 << 20, "transfer games per (player, seat, body)");
+    v.value("unseen", unseen, sim::strategy_names(),
+            "scripted strategies every trained policy also plays, each seat, outside the Elo pool (the "
+            "unseen-opponent table; the opponent's robot model must follow velocities: planar or human); [] none");
+    v.value("unseen_games", unseen_games, 1, 1 << 20, "unseen-opponent games per (player, seat, strategy)");
     v.value("exploit_budget", exploit_budget, int64_t(0), int64_t(1) << 40,
             "training iterations of a best response per (method, seed) and seat, after the tournament; 0 off");
     v.value("exploit_games", exploit_games, 1, 1 << 20, "evaluation games per best response and seat");
     v.value("exploit_method", exploit_method, {"s2c", "et", "nom", "cpo", "lag"},
-            "the best responses' training method (nom: plain PPO on the game)");
+            "the best responses' training method (et: plain PPO on the game itself)");
   }
 };
 

@@ -170,6 +170,15 @@ class Experiment {
                                    "a transfer body must be another robot model that runs what " + s.sim.player0 +
                                        " vs " + s.sim.player1 + " trains (e.g. go2walk for planar)"));
     }
+    if (!e_.unseen.empty())
+      for (const std::string& name : {s.sim.player0, s.sim.player1}) {
+        auto model = sim::make_robot_model(name, s.sim.robots);
+        std::vector<double> a(size_t(model->action_dim()));
+        if (!model->velocity_action(sim::Measurement{}, game::Vec2{1, 0}, 0, a.data()))
+          throw InputError(bad_value("config", "experiment.unseen", e_.unseen.front(),
+                                     "scripted opponents need robot models that follow velocities (planar, "
+                                     "human); " + name + " cannot: set experiment.unseen: []"));
+      }
     uses_filter_ = !e_.filtered.empty() ||
                    std::find(e_.methods.begin(), e_.methods.end(), "s2c") != e_.methods.end();
     if (uses_filter_ && s.sim.player0 != s.sim.player1)
@@ -190,6 +199,7 @@ class Experiment {
       stage2(v);
       results.push_back(tournament(v));
       if (!e_.transfer.empty()) transfer(v);
+      if (!e_.unseen.empty()) unseen(v);
       if (e_.exploit_budget > 0) best_responses(v);
       if (e_.deploy) deploy(v);
       if (e_.render) record_game(v);
@@ -790,22 +800,26 @@ class Experiment {
     return gr;
   }
 
-  // Transfer (training/eval/transfer.h): every pool member, each seat, against
-  // the other seat's default scripted strategy on its training body and on
-  // each body of experiment.transfer. Rank 0 plays it all (it is small).
-  void transfer(const std::string& v) {
+  // Games of every pool member, each seat, against scripted opponents
+  // (training/eval/transfer.h), in DIR/NAME/GAME: on each of `bodies` (the
+  // member's robot model swapped; the opponent stays on its own) against
+  // each of `opponents` ("default": the other seat's default strategy),
+  // `games` a cell from the tournament's start seeds. Cached by its inputs.
+  // Rank 0 plays it all (it is small).
+  std::vector<eval::TransferGame> scripted_games(const std::string& name, const std::string& v,
+                                                 const std::vector<std::string>& bodies,
+                                                 const std::vector<std::string>& opponents, int games_per_cell) {
     auto t0 = Clock::now();
-    const std::string dir = dir_ + "/transfer/" + v;
+    const std::string dir = dir_ + "/" + name + "/" + v;
     const game::Rules rules = rules_for(v);
     std::vector<Entry> players = pool(v);
-    std::vector<std::string> bodies{s_.sim.player0};
-    bodies.insert(bodies.end(), e_.transfer.begin(), e_.transfer.end());
     std::vector<std::string> models{s_.sim.player0, s_.sim.player1};
-    models.insert(models.end(), e_.transfer.begin(), e_.transfer.end());
-    std::string inputs = "transfer\n" + model_assets_hash() + yaml(rules) + sim_inputs(s_.sim, models) + yaml(s_.filter) +
-                         "filter " + filter_hash_ + "\ngames " + std::to_string(e_.transfer_games) + " seed " +
-                         std::to_string(e_.tournament_seed) + "\n";
+    models.insert(models.end(), bodies.begin(), bodies.end());
+    std::string inputs = name + "\n" + model_assets_hash() + yaml(rules) + sim_inputs(s_.sim, models) +
+                         yaml(s_.filter) + "filter " + filter_hash_ + "\ngames " + std::to_string(games_per_cell) +
+                         " seed " + std::to_string(e_.tournament_seed) + "\n";
     for (const auto& b : bodies) inputs += "body " + b + "\n";
+    for (const auto& o : opponents) inputs += "opponent " + o + "\n";
     if (!s_.sim.robots.go2walk.policy.empty())
       inputs += "walker " + file_sha(asset_path(s_.sim.robots.go2walk.policy)) + "\n";
     for (const auto& p : players)
@@ -818,47 +832,58 @@ class Experiment {
     } else {
       prepare_stage(dir, hash);
       ThreadPool tp(s_.train.ppo.threads);
-      Progress prog("transfer " + v, long(bodies.size() * 2 * players.size()), "cells");
+      Progress prog(name + " " + v, long(bodies.size() * opponents.size() * 2 * players.size()), "cells");
       long done = 0;
       for (const auto& body : bodies)
         for (int seat = 0; seat < 2; ++seat) {
           sim::SimConfig sc = s_.sim;
           (seat == 0 ? sc.player0 : sc.player1) = body;
           auto world = sim::World::build(sc, rules);
-          arena::Player opp;
-          opp.scripted = sim::default_strategy(rules, 1 - seat);
-          opp.label = opp.scripted;
-          arena::MatchOptions mo;
-          mo.games = e_.transfer_games;
-          mo.seed = uint64_t(e_.tournament_seed);
-          mo.parallel = e_.parallel_games;
-          for (const auto& p : players) {
-            auto r = seat == 0 ? arena::play(world, player(p, 0), opp, mo, &tp)
-                               : arena::play(world, opp, player(p, 1), mo, &tp);
-            for (const auto& g : r) {
-              const auto& sm = g.summary;
-              eval::TransferGame t;
-              t.method = p.id.method;
-              t.seed = p.id.seed;
-              t.seat = seat;
-              t.body = body;
-              t.opponent = opp.scripted;
-              t.game = g.game;
-              t.start_seed = g.start_seed;
-              t.winner = sm.verdict.winner < 0 ? 0 : sm.verdict.winner == seat ? 1 : -1;
-              t.cause = game::cause_name(sm.verdict.cause);
-              t.ego_violation = sm.violated[size_t(seat)];
-              t.interventions = sm.interventions[size_t(seat)];
-              t.steps = sm.steps;
-              games.push_back(std::move(t));
+          for (const auto& o : opponents) {
+            arena::Player opp;
+            opp.scripted = o == "default" ? sim::default_strategy(rules, 1 - seat) : o;
+            opp.label = opp.scripted;
+            arena::MatchOptions mo;
+            mo.games = games_per_cell;
+            mo.seed = uint64_t(e_.tournament_seed);
+            mo.parallel = e_.parallel_games;
+            for (const auto& p : players) {
+              auto r = seat == 0 ? arena::play(world, player(p, 0), opp, mo, &tp)
+                                 : arena::play(world, opp, player(p, 1), mo, &tp);
+              for (const auto& g : r) {
+                const auto& sm = g.summary;
+                eval::TransferGame t;
+                t.method = p.id.method;
+                t.seed = p.id.seed;
+                t.seat = seat;
+                t.body = body;
+                t.opponent = opp.scripted;
+                t.game = g.game;
+                t.start_seed = g.start_seed;
+                t.winner = sm.verdict.winner < 0 ? 0 : sm.verdict.winner == seat ? 1 : -1;
+                t.cause = game::cause_name(sm.verdict.cause);
+                t.ego_violation = sm.violated[size_t(seat)];
+                t.interventions = sm.interventions[size_t(seat)];
+                t.steps = sm.steps;
+                games.push_back(std::move(t));
+              }
+              prog.update(++done);
             }
-            prog.update(++done);
           }
         }
       prog.finish();
       write_file_atomic(dir + "/games.csv", eval::transfer_csv(games));
     }
-    res_.stages.push_back({"transfer: " + v, since(t0), cached});
+    res_.stages.push_back({name + ": " + v, since(t0), cached});
+    return games;
+  }
+
+  // Transfer: the training body and each body of experiment.transfer, against
+  // the other seat's default strategy.
+  void transfer(const std::string& v) {
+    std::vector<std::string> bodies{s_.sim.player0};
+    bodies.insert(bodies.end(), e_.transfer.begin(), e_.transfer.end());
+    auto games = scripted_games("transfer", v, bodies, {"default"}, e_.transfer_games);
     auto rows = eval::transfer_table(games, s_.sim.player0);
     std::string body_list;
     for (const auto& b : e_.transfer) body_list += (body_list.empty() ? "" : ", ") + b;
@@ -867,6 +892,19 @@ class Experiment {
     transfer_files_.push_back({"transfer_" + v + ".csv", eval::transfer_table_csv(rows),
                                "the transfer table of the " + v + " game (rates as fractions); its games are in "
                                "transfer/" + v + "/games.csv"});
+  }
+
+  // Unseen opponents (the paper's hardware claim, in simulation): every pool
+  // member against each scripted strategy of experiment.unseen on its
+  // training body, outside the Elo pool.
+  void unseen(const std::string& v) {
+    auto games = scripted_games("unseen", v, {s_.sim.player0}, e_.unseen, e_.unseen_games);
+    auto rows = eval::unseen_table(games);
+    transfer_sections_.push_back({"Unseen opponents: " + v + " game",
+                                  eval::unseen_markdown(rows, e_.unseen_games)});
+    transfer_files_.push_back({"unseen_" + v + ".csv", eval::unseen_table_csv(rows),
+                               "the unseen-opponent table of the " + v + " game (rates as fractions); its games "
+                               "are in unseen/" + v + "/games.csv"});
   }
 
   // A trained best response (training/exploit) against every pool member,
