@@ -211,6 +211,6 @@ experiment:
   transfer_games: 4                       # transfer games per (player, seat, body) [1, 1048576]
   unseen: [rush, ram, herd]               # scripted strategies every trained policy also plays, each seat, outside the Elo pool (the unseen-opponent table; the opponent's robot model must follow velocities: planar or human); [] none
   unseen_games: 2                         # unseen-opponent games per (player, seat, strategy) [1, 1048576]
-  exploit_budget: 0                       # training iterations of a best response per (method, seed) and seat, after the tournament; 0 off [0, 1099511627776] (a paper run: about a quarter of train.ppo.iterations, e.g. 250-500)
-  exploit_games: 64                       # evaluation games per best response and seat [1, 1048576] (a paper run: 200)
+  exploit_budget: 2                       # training iterations of a best response per (method, seed) and seat, after the tournament; 0 off [0, 1099511627776] (a paper run: about a quarter of train.ppo.iterations, e.g. 250-500)
+  exploit_games: 4                        # evaluation games per best response and seat [1, 1048576] (a paper run: 200)
   exploit_method: et                      # the best responses' training method (et: plain PPO on the game itself) (s2c | et | nom | cpo | lag)

@@ -3,7 +3,9 @@
 // rerun is served from the cache, and the video and deploy folder exist.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <map>
+#include <set>
 
 #include <cmath>
 #include <filesystem>
@@ -91,6 +93,17 @@ TEST(Experiment, QuickConfigProducesACompleteConsistentReport) {
                                                         {"rush", players}}));
   }
 
+  // The trained best responses (experiment.exploit_budget 2 in the quick
+  // config): one per pool member, both seats, with its report section.
+  EXPECT_NE(md.find("## Exploitability by a trained best response: symmetric game"), std::string::npos);
+  {
+    auto erows = s2c::csv_parse(s2c::read_file(out + "/report/exploit_symmetric.csv"));
+    ASSERT_GT(erows.size(), 1u);
+    std::set<std::string> members;
+    for (size_t k = 1; k < erows.size(); ++k) members.insert(erows[k][0] + "/" + erows[k][1]);
+    EXPECT_EQ(int(members.size()), players) << "a best response per (method, seed)";
+  }
+
   // A rerun is served from the cache, and gives the same games.
   const std::string before = s2c::read_file(out + "/tournament/symmetric/games.csv");
   r = run("experiment --quiet --no-video --config " + cfg + " --out " + out);
@@ -98,7 +111,7 @@ TEST(Experiment, QuickConfigProducesACompleteConsistentReport) {
   EXPECT_NE(r.out.find("(cached)"), std::string::npos);
   int cached = 0;
   for (size_t p = r.out.find("(cached)"); p != std::string::npos; p = r.out.find("(cached)", p + 1)) ++cached;
-  EXPECT_EQ(cached, 9) << r.out;  // stage 1, five stage-2 runs, the tournament, the transfer, the unseen table
+  EXPECT_EQ(cached, 10) << r.out;  // stage 1, five stage-2 runs, tournament, transfer, unseen table, best responses
   EXPECT_EQ(s2c::read_file(out + "/tournament/symmetric/games.csv"), before);
 
   // A setting of a robot model the planar stages do not simulate (the
@@ -108,11 +121,25 @@ TEST(Experiment, QuickConfigProducesACompleteConsistentReport) {
   ASSERT_EQ(r.code, 0) << r.out;
   cached = 0;
   for (size_t p = r.out.find("(cached)"); p != std::string::npos; p = r.out.find("(cached)", p + 1)) ++cached;
-  EXPECT_EQ(cached, 8) << r.out;  // all but the transfer
+  EXPECT_EQ(cached, 9) << r.out;  // all but the transfer
   {
     const size_t at = r.out.find("transfer: symmetric");
     ASSERT_NE(at, std::string::npos) << r.out;
     const std::string line = r.out.substr(at, r.out.find('\n', at) - at);
     EXPECT_EQ(line.find("(cached)"), std::string::npos) << "the transfer was not redone: " << line;
   }
+}
+
+// Scripted opponents cannot drive a go2: a go2 config that asks for an
+// unseen-opponent table is refused before anything is written.
+TEST(Experiment, UnseenOpponentsOnAGo2ConfigAreAConfigError) {
+  const std::string cfg = std::string(S2C_SOURCE_DIR) + "/assets/experiments/asymmetric-go2.yaml";
+  const std::string out = testing::TempDir() + "/s2c_experiment_unseen_go2";
+  fs::remove_all(out);
+  auto r = run("experiment --quiet --no-video --config " + cfg + " --out " + out + " --set 'experiment.unseen=[rush]'");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("experiment.unseen = 'rush'"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("go2 cannot"), std::string::npos) << r.out;
+  EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << "one line: " << r.out;
+  EXPECT_FALSE(fs::exists(out));
 }
