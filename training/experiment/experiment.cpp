@@ -819,7 +819,8 @@ class Experiment {
                          yaml(s_.filter) + "filter " + filter_hash_ + "\ngames " + std::to_string(games_per_cell) +
                          " seed " + std::to_string(e_.tournament_seed) + "\n";
     for (const auto& b : bodies) inputs += "body " + b + "\n";
-    for (const auto& o : opponents) inputs += "opponent " + o + "\n";
+    if (opponents != std::vector<std::string>{"default"})  // (the transfer stage's hash predates the list)
+      for (const auto& o : opponents) inputs += "opponent " + o + "\n";
     if (!s_.sim.robots.go2walk.policy.empty())
       inputs += "walker " + file_sha(asset_path(s_.sim.robots.go2walk.policy)) + "\n";
     for (const auto& p : players)
