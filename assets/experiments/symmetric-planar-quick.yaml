@@ -161,6 +161,7 @@ train:
     add_every: 5                          # iterations between pool snapshots [1, 1048576]
     max_size: 32                          # pool members kept per seat [1, 1e+05]
     prior: 2                              # pseudo-games at 50% in each member's win estimate [0, 1e+06]
+    sampling: pfsp                        # how pool opponents are drawn: PFSP toward a 50% win rate, or uniformly (an ablation) (pfsp | uniform)
   # dense locomotion shaping, annealed
   shaping:
     coef: 2                               # dense reward per metre gained on the opponent toward the line [0, 100]
@@ -214,3 +215,4 @@ experiment:
   exploit_budget: 2                       # training iterations of a best response per (method, seed) and seat, after the tournament; 0 off [0, 1099511627776] (a paper run: about a quarter of train.ppo.iterations, e.g. 250-500)
   exploit_games: 4                        # evaluation games per best response and seat [1, 1048576] (a paper run: 200)
   exploit_method: et                      # the best responses' training method (et: plain PPO on the game itself) (s2c | et | nom | cpo | lag)
+  ablations: []                          # S2C ablations, each trained per seed and played against the main pool (no_pool | uniform_pool | shield | kappa=X | hull_margin); [] none (a paper run lists [no_pool, uniform_pool, shield, kappa=0.5, kappa=0.99, hull_margin])

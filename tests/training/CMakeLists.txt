@@ -14,3 +14,7 @@ add_dependencies(test_walker_train s2c)
 s2c_add_test(test_exploit SOURCES test_exploit.cpp LIBS s2c_training TIMEOUT 300)
 target_compile_definitions(test_exploit PRIVATE S2C_EXE="$<TARGET_FILE:s2c>")
 add_dependencies(test_exploit s2c)
+# S2C's ablations (issue 13): the registry, the pool's sampling key, the experiment's ablation stage; seconds each.
+s2c_add_test(test_ablations SOURCES test_ablations.cpp LIBS s2c_training TIMEOUT 300)
+target_compile_definitions(test_ablations PRIVATE S2C_EXE="$<TARGET_FILE:s2c>")
+add_dependencies(test_ablations s2c)

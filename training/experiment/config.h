@@ -44,6 +44,10 @@ struct ExperimentConfig {
   int64_t exploit_budget = 0;     // training iterations per exploiter seat
   int exploit_games = 64;         // evaluation games per exploiter seat
   std::string exploit_method = "et";  // the exploiter's training method
+  // S2C's ablations (training/experiment/ablations.h, docs/EVALUATION.md
+  // "Ablations"): registered names, each trained for every seed and played
+  // against the main pool; [] none.
+  std::vector<std::string> ablations;
   void visit(config::Visitor& v) {
     v.value("title", title, {}, "report title");
     v.value("variants", variants, {"symmetric", "asymmetric"}, "games to run (the game section's layouts)");
@@ -75,6 +79,9 @@ struct ExperimentConfig {
     v.value("exploit_games", exploit_games, 1, 1 << 20, "evaluation games per best response and seat");
     v.value("exploit_method", exploit_method, {"s2c", "et", "nom", "cpo", "lag"},
             "the best responses' training method (et: plain PPO on the game itself)");
+    v.value("ablations", ablations, {},
+            "S2C ablations, each trained per seed and played against the main pool (no_pool | uniform_pool | "
+            "shield | kappa=X | hull_margin); [] none");
   }
 };
 

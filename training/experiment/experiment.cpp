@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <map>
 #include <sstream>
+#include <tuple>
 
 #include <unistd.h>
 
@@ -32,6 +33,7 @@
 #include "training/eval/games.h"
 #include "training/eval/report.h"
 #include "training/eval/transfer.h"
+#include "training/experiment/ablations.h"
 #include "training/exploit/exploit.h"
 #include "training/ppo/trainer.h"
 #include "training/safe/method.h"
@@ -69,6 +71,21 @@ bool stage_matches(const std::string& dir, const std::string& hash) {
 }
 
 std::string file_sha(const std::string& path) { return sha256_hex(read_file(path)); }
+
+// A stage-2 training config as hashed: train.pool.sampling enters only when it
+// is not the default, so that runs cached before the key existed stay cached.
+std::string train_yaml(ppo::TrainConfig t) {
+  std::string y = yaml(t);
+  if (t.pool.sampling != "pfsp") return y;
+  std::istringstream in(y);
+  std::string out, line;
+  while (std::getline(in, line)) {
+    const size_t ind = line.find_first_not_of(' ');
+    if (ind != std::string::npos && line.compare(ind, 15, "sampling: pfsp ") == 0) continue;
+    out += line + "\n";
+  }
+  return out;
+}
 
 // The simulation settings a stage depends on: all of them, except that of
 // `sim.robots` only the sections of the models the stage simulates count (a
@@ -144,6 +161,10 @@ struct Entry {
   std::array<std::shared_ptr<const policy::TaskPolicy>, 2> seat;
   bool filtered = false;
   std::string checkpoint;  // selected.ckpt
+  // An ablation's player: its own filter (settings or stage-1 networks) and
+  // what of it enters the player's key.
+  std::shared_ptr<const filter::SafetyFilter> own_filter;
+  std::string key_extra;
 };
 
 class Experiment {
@@ -179,6 +200,11 @@ class Experiment {
                                      "scripted opponents need robot models that follow velocities (planar, "
                                      "human); " + name + " cannot: set experiment.unseen: []"));
       }
+    ablations_ = parse_ablations(e_.ablations);
+    if (!ablations_.empty() && std::find(e_.methods.begin(), e_.methods.end(), "s2c") == e_.methods.end())
+      throw InputError(bad_value("config", "experiment.ablations", e_.ablations.front(),
+                                 "ablations are compared with full S2C: add s2c to experiment.methods"));
+    for (const auto& a : ablations_) require_effect(a, ablation_base());
     uses_filter_ = !e_.filtered.empty() ||
                    std::find(e_.methods.begin(), e_.methods.end(), "s2c") != e_.methods.end();
     if (uses_filter_ && s.sim.player0 != s.sim.player1)
@@ -198,6 +224,7 @@ class Experiment {
     for (const auto& v : e_.variants) {
       stage2(v);
       results.push_back(tournament(v));
+      if (!ablations_.empty()) ablation_stage(v, results.back().games);
       if (!e_.transfer.empty()) transfer(v);
       if (!e_.unseen.empty()) unseen(v);
       if (e_.exploit_budget > 0) best_responses(v);
@@ -381,25 +408,38 @@ class Experiment {
     return r;
   }
 
+  // Stage 1, and a stage 1 of its own (DIR/stage1-ID) for each ablation that
+  // changes the synthesis section.
   void stage1() {
-    // Rank 0 synthesizes (or finds it cached); the filter folder reaches every rank.
-    std::string pack = on_root([&] {
-      stage1_root();
-      return dist::active() ? dist::pack_dir(filter_dir_) : std::string();
-    });
-    if (root()) return;
-    filter_dir_ = dir_ + "/stage1/filter";
-    dist::unpack_dir(pack, filter_dir_);
-    filter_hash_ = file_sha(filter_dir_ + "/networks.ckpt");
+    stage1_one("stage1", s_.synthesis, "", filter_dir_, filter_hash_);
+    for (const auto& a : ablations_)
+      if (a.own_filter()) {
+        auto& f = ablation_filter_[a.id];
+        stage1_one("stage1-" + a.id, ablation_target(a).synthesis, " (" + a.id + ")", f.first, f.second);
+      }
   }
 
-  void stage1_root() {
+  void stage1_one(const std::string& sub, const synthesis::SynthesisConfig& cfg, const std::string& what,
+                  std::string& fdir, std::string& fhash) {
+    // Rank 0 synthesizes (or finds it cached); the filter folder reaches every rank.
+    std::string pack = on_root([&] {
+      stage1_root(sub, cfg, what, fdir, fhash);
+      return dist::active() ? dist::pack_dir(fdir) : std::string();
+    });
+    if (root()) return;
+    fdir = dir_ + "/" + sub + "/filter";
+    dist::unpack_dir(pack, fdir);
+    fhash = file_sha(fdir + "/networks.ckpt");
+  }
+
+  void stage1_root(const std::string& sub, const synthesis::SynthesisConfig& cfg, const std::string& what,
+                   std::string& fdir, std::string& fhash) {
     auto t0 = Clock::now();
-    const std::string dir = dir_ + "/stage1";
+    const std::string dir = dir_ + "/" + sub;
     synthesis::SynthesisSetup ss;
     ss.rules = rules_for(e_.variants.front());
     ss.sim = s_.sim;
-    ss.cfg = s_.synthesis;
+    ss.cfg = cfg;
     ss.out_dir = dir;
     ss.config_yaml = "stage 1\n" + model_assets_hash() + yaml(ss.rules) +
                      sim_inputs(ss.sim, {ss.sim.player0, ss.sim.player1,
@@ -410,13 +450,24 @@ class Experiment {
     if (!cached) {
       prepare_stage(dir, hash);
       ss.resume = file_exists(dir + "/state.ckpt");
-      std::fprintf(stderr, "experiment: stage 1, synthesizing the safety filter\n");
+      std::fprintf(stderr, "experiment: stage 1, synthesizing the safety filter%s\n", what.c_str());
       synthesis::synthesize(ss);
     }
-    filter_dir_ = dir + "/filter";
-    filter_hash_ = file_sha(filter_dir_ + "/networks.ckpt");
-    res_.stages.push_back({"stage 1: filter synthesis", since(t0), cached});
+    fdir = dir + "/filter";
+    fhash = file_sha(fdir + "/networks.ckpt");
+    res_.stages.push_back({"stage 1: filter synthesis" + what, since(t0), cached});
   }
+
+  // A full S2C run's settings, and an ablation's (training/experiment/ablations.h).
+  AblationTarget ablation_base() const {
+    AblationTarget t;
+    t.train = s_.train;
+    t.train.method = "s2c";
+    t.filter = s_.filter;
+    t.synthesis = s_.synthesis;
+    return t;
+  }
+  AblationTarget ablation_target(const Ablation& a) const { return apply_ablation(a, ablation_base()); }
 
   std::string run_dir(const std::string& v, const std::string& m, int seed) const {
     return dir_ + "/stage2/" + v + "/" + m + "/seed" + std::to_string(seed);
@@ -430,15 +481,25 @@ class Experiment {
     std::string dir, hash, label;
   };
 
-  Run stage2_run(const std::string& v, const std::string& m, int seed) const {
+  // `ab`: an ablation of S2C (m is then s2c), in its own folder, with its
+  // overrides and, when it has one, its own stage-1 filter.
+  Run stage2_run(const std::string& v, const std::string& m, int seed, const Ablation* ab = nullptr) const {
     Run run;
     ppo::TrainSetup& ts = run.ts;
     ts.rules = rules_for(v);
     ts.sim = s_.sim;
     ts.train = s_.train;
+    ts.filter = s_.filter;
+    std::string fdir = filter_dir_, fhash = filter_hash_;
+    if (ab) {
+      const AblationTarget t = ablation_target(*ab);
+      ts.train = t.train;
+      ts.filter = t.filter;
+      if (ab->own_filter()) std::tie(fdir, fhash) = ablation_filter_.at(ab->id);
+    }
+    const std::string name = ab ? ab->id : m;
     ts.train.method = m;
     ts.train.seed = seed;
-    ts.filter = s_.filter;
     // Only this method's own settings enter its hash.
     ppo::TrainConfig hashed = ts.train;
     hashed.filter.clear();
@@ -447,27 +508,36 @@ class Experiment {
     if (m != "lag") hashed.methods.lag = defaults.lag;
     if (m != "cpo") hashed.methods.cpo = defaults.cpo;
     std::string inputs = "stage 2\n" + model_assets_hash() + yaml(ts.rules) +
-                         sim_inputs(ts.sim, {ts.sim.player0, ts.sim.player1}) + yaml(hashed);
+                         sim_inputs(ts.sim, {ts.sim.player0, ts.sim.player1}) + train_yaml(hashed);
     if (m == "s2c") {
-      inputs += "filter " + filter_hash_ + "\n" + yaml(s_.filter);
-      ts.train.filter = filter_dir_;
+      inputs += "filter " + fhash + "\n" + yaml(ts.filter);
+      ts.train.filter = fdir;
     }
     run.variant = v;
-    run.method = m;
+    run.method = name;
     run.seed = seed;
-    run.dir = run_dir(v, m, seed);
+    run.dir = run_dir(v, name, seed);
     run.hash = sha256_hex(inputs);
-    run.label = v + " " + m + " seed " + std::to_string(seed);
+    run.label = v + " " + name + " seed " + std::to_string(seed);
     ts.out_dir = run.dir;
     ts.config_yaml = inputs;
     return run;
   }
 
+  // The stage-2 runs of game `v`: every (method, seed), then every (ablation, seed).
+  std::vector<Run> variant_runs(const std::string& v) const {
+    std::vector<Run> out;
+    for (const auto& m : e_.methods)
+      for (int seed : e_.seeds) out.push_back(stage2_run(v, m, seed));
+    for (const auto& a : ablations_)
+      for (int seed : e_.seeds) out.push_back(stage2_run(v, "s2c", seed, &a));
+    return out;
+  }
+
   std::vector<Run> stage2_runs() const {
     std::vector<Run> out;
     for (const auto& v : e_.variants)
-      for (const auto& m : e_.methods)
-        for (int seed : e_.seeds) out.push_back(stage2_run(v, m, seed));
+      for (auto& r : variant_runs(v)) out.push_back(std::move(r));
     return out;
   }
 
@@ -482,20 +552,18 @@ class Experiment {
   }
 
   void stage2(const std::string& v) {
-    for (const auto& m : e_.methods)
-      for (int seed : e_.seeds) {
-        auto t0 = Clock::now();
-        Run r = stage2_run(v, m, seed);
-        bool cached = run_done(r);
-        double seconds = 0;
-        if (auto it = spread_seconds_.find(r.dir); it != spread_seconds_.end()) {
-          cached = false;  // done by some rank in this run
-          seconds = it->second;
-        } else if (!cached) {
-          train_run(r);
-        }
-        res_.stages.push_back({"stage 2: " + r.label, seconds + since(t0), cached});
+    for (const Run& r : variant_runs(v)) {
+      auto t0 = Clock::now();
+      bool cached = run_done(r);
+      double seconds = 0;
+      if (auto it = spread_seconds_.find(r.dir); it != spread_seconds_.end()) {
+        cached = false;  // done by some rank in this run
+        seconds = it->second;
+      } else if (!cached) {
+        train_run(r);
       }
+      res_.stages.push_back({"stage 2: " + r.label, seconds + since(t0), cached});
+    }
   }
 
   // Every stage-2 run of every game that is not cached, spread over the ranks.
@@ -579,7 +647,7 @@ class Experiment {
     arena::Player p;
     p.label = eval::player_label(e.id);
     p.policy = e.seat[size_t(seat)];
-    if (e.filtered) p.filter = the_filter();
+    if (e.filtered) p.filter = e.own_filter ? e.own_filter : the_filter();
     return p;
   }
 
@@ -622,24 +690,40 @@ class Experiment {
     return sc;
   }
 
+  // A player's key in a tournament's (pair, seat) jobs: its name, checkpoint and filter.
+  static std::string player_key(const Entry& p) {
+    return eval::player_label(p.id) + (p.filtered ? " filtered " : " ") + file_sha(p.checkpoint) + p.key_extra;
+  }
+
+  // The settings of the tournament's games (the ablation stage plays under the same).
+  std::string tournament_settings(const std::string& v) const {
+    return "tournament\n" + model_assets_hash() + yaml(rules_for(v)) +
+           sim_inputs(s_.sim, {s_.sim.player0, s_.sim.player1}) + yaml(s_.filter) + "filter " + filter_hash_ +
+           "\ngames " + std::to_string(e_.games_per_cell) + " seed " + std::to_string(e_.tournament_seed) + "\n" +
+           // Only when not the defaults, so that earlier tournaments stay cached.
+           (e_.tournament_actions != "mean" || e_.start_jitter > 0
+                ? "actions " + e_.tournament_actions + " jitter " + yaml(tournament_sim().randomization) + "\n"
+                : std::string());
+  }
+
+  // Row player i sits in `seat` against j: a cell's job file, by the two players' keys.
+  static std::string job_file(const TournamentPlan& tp, int i, int j, int seat) {
+    return tp.dir + "/jobs/" +
+           sha256_hex(tp.player_key[size_t(i)] + "\n" + tp.player_key[size_t(j)] + "\nseat " + std::to_string(seat))
+               .substr(0, 20) +
+           ".csv";
+  }
+
   TournamentPlan plan_tournament(const std::string& v) const {
     TournamentPlan tp;
     tp.dir = dir_ + "/tournament/" + v;
     tp.players = pool(v);
     // The folder is keyed by the settings; each (pair, seat) job by the two
     // players' checkpoints too, so retraining one method redoes only its games.
-    const std::string settings = "tournament\n" + model_assets_hash() + yaml(rules_for(v)) +
-                                 sim_inputs(s_.sim, {s_.sim.player0, s_.sim.player1}) + yaml(s_.filter) +
-                                 "filter " + filter_hash_ + "\ngames " + std::to_string(e_.games_per_cell) +
-                                 " seed " + std::to_string(e_.tournament_seed) + "\n" +
-                                 // Only when not the defaults, so that earlier tournaments stay cached.
-                                 (e_.tournament_actions != "mean" || e_.start_jitter > 0
-                                      ? "actions " + e_.tournament_actions + " jitter " +
-                                            yaml(tournament_sim().randomization) + "\n"
-                                      : std::string());
+    const std::string settings = tournament_settings(v);
     std::string inputs = settings;
     for (const auto& p : tp.players) {
-      tp.player_key.push_back(eval::player_label(p.id) + (p.filtered ? " filtered " : " ") + file_sha(p.checkpoint));
+      tp.player_key.push_back(player_key(p));
       inputs += tp.player_key.back() + "\n";
     }
     tp.hash = sha256_hex(inputs);
@@ -649,11 +733,7 @@ class Experiment {
     const int P = int(tp.players.size());
     for (int i = 0; i < P; ++i)
       for (int j = i + 1; j < P; ++j)
-        for (int seat = 0; seat < 2; ++seat)
-          tp.cells.push_back({i, j, seat,
-                              tp.dir + "/jobs/" +
-                                  sha256_hex(tp.player_key[size_t(i)] + "\n" + tp.player_key[size_t(j)] + "\nseat " +
-                                             std::to_string(seat)).substr(0, 20) + ".csv"});
+        for (int seat = 0; seat < 2; ++seat) tp.cells.push_back({i, j, seat, job_file(tp, i, j, seat)});
     return tp;
   }
 
@@ -800,6 +880,83 @@ class Experiment {
     return gr;
   }
 
+  // An ablation's player for seed `seed`: its selected checkpoint behind its
+  // own filter (its filter settings, and its own stage-1 networks when it has them).
+  Entry ablation_entry(const std::string& v, const Ablation& a, int seed) {
+    Entry e;
+    e.id = {a.id, seed};
+    e.filtered = true;
+    e.checkpoint = run_dir(v, a.id, seed) + "/selected.ckpt";
+    auto ck = nn::Checkpoint::load(e.checkpoint);
+    for (int p = 0; p < 2; ++p)
+      e.seat[size_t(p)] =
+          std::make_shared<policy::TaskPolicy>(policy::TaskPolicy::load(ck, "seat" + std::to_string(p)));
+    const AblationTarget t = ablation_target(a);
+    std::string fdir = filter_dir_, fhash = filter_hash_;
+    if (a.own_filter()) std::tie(fdir, fhash) = ablation_filter_.at(a.id);
+    filter::FilterMeta want;
+    want.robot = s_.sim.player0;
+    e.own_filter = filter::load_filter(fdir, t.filter, want);
+    e.key_extra = " filter " + fhash + " " + sha256_hex(yaml(t.filter));
+    return e;
+  }
+
+  // The ablation stage (DIR/ablations/GAME, rank 0): every (ablation, seed)
+  // plays every member of the main pool, both seats, under the tournament's
+  // settings; a (pair, seat) job per file, keyed like the tournament's, so a
+  // rerun plays only what is missing. Then the report's "Ablations" section.
+  void ablation_stage(const std::string& v, const std::vector<eval::GameRecord>& main_games) {
+    auto t0 = Clock::now();
+    TournamentPlan tp;
+    tp.dir = dir_ + "/ablations/" + v;
+    tp.players = pool(v);
+    const int P = int(tp.players.size());
+    for (const auto& a : ablations_)
+      for (int seed : e_.seeds) tp.players.push_back(ablation_entry(v, a, seed));
+    for (const auto& p : tp.players) tp.player_key.push_back(player_key(p));
+    for (int i = P; i < int(tp.players.size()); ++i)
+      for (int j = 0; j < P; ++j)
+        for (int seat = 0; seat < 2; ++seat) tp.cells.push_back({i, j, seat, job_file(tp, i, j, seat)});
+    prepare_stage(tp.dir, sha256_hex("ablations\n" + tournament_settings(v)));
+    make_dirs(tp.dir + "/jobs");
+    bool cached = true;
+    std::vector<eval::GameRecord> games;
+    std::shared_ptr<const sim::World> world;
+    ThreadPool pool(s_.train.ppo.threads);
+    Progress prog("ablations " + v, long(tp.cells.size()), "jobs");
+    long done = 0;
+    std::vector<std::string> used;
+    for (const auto& c : tp.cells) {
+      used.push_back(c.job);
+      std::vector<eval::GameRecord> g;
+      if (file_exists(c.job)) {
+        g = eval::read_games(c.job);
+      } else {
+        if (!world) world = sim::World::build(tournament_sim(), rules_for(v));
+        g = play_cell(tp, c, world, pool);
+        eval::write_games(c.job, g);
+        cached = false;
+      }
+      games.insert(games.end(), g.begin(), g.end());
+      prog.update(++done);
+    }
+    prog.finish();
+    for (const auto& f : fs::directory_iterator(tp.dir + "/jobs"))
+      if (std::find(used.begin(), used.end(), f.path().string()) == used.end()) fs::remove(f.path());
+    eval::write_games(tp.dir + "/games.csv", games);
+    res_.stages.push_back({"ablations: " + v, since(t0), cached});
+    eval::BootstrapOptions bo;
+    bo.replicates = e_.bootstrap;
+    bo.seed = uint64_t(e_.tournament_seed);
+    bo.threads = s_.train.ppo.threads;
+    const AblationTables t = ablation_tables(v, ablations_, main_games, games, eval::EloOptions{}, bo);
+    ablation_sections_.push_back({"Ablations: " + v + " game", t.markdown});
+    transfer_files_.push_back({"ablations_" + v + ".csv", t.csv,
+                               "the ablations of the " + v + " game against full S2C, one row per (variant, seed) "
+                               "and one per variant (seed 'all'; rates as fractions); their games are in "
+                               "ablations/" + v + "/games.csv"});
+  }
+
   // Games of every pool member, each seat, against scripted opponents
   // (training/eval/transfer.h), in DIR/NAME/GAME: on each of `bodies` (the
   // member's robot model swapped; the opponent stays on its own) against
@@ -938,7 +1095,7 @@ class Experiment {
       es.eval_seed = derive_seed(uint64_t(e_.tournament_seed), 1313);
       es.parallel = e_.parallel_games;
       std::string inputs = "exploit\n" + model_assets_hash() + yaml(rules) +
-                           sim_inputs(s_.sim, {s_.sim.player0, s_.sim.player1}) + yaml(es.train) + "against " +
+                           sim_inputs(s_.sim, {s_.sim.player0, s_.sim.player1}) + train_yaml(es.train) + "against " +
                            file_sha(p.checkpoint) + "\nbudget " + std::to_string(es.budget) + " games " +
                            std::to_string(es.games) + " seed " + std::to_string(es.eval_seed) + "\n";
       if (p.filtered || e_.exploit_method == "s2c") inputs += "filter " + filter_hash_ + "\n" + yaml(s_.filter);
@@ -1087,13 +1244,20 @@ class Experiment {
        << ", epsilon " << s_.filter.epsilon
        << ") |\n| tournament | " << e_.games_per_cell << " games per pair and seat, start seed "
        << e_.tournament_seed << ", " << e_.tournament_actions << " actions, start jitter " << e_.start_jitter
-       << " |\n\n";
+       << " |\n";
+    if (!ablations_.empty()) {
+      std::string list;
+      for (const auto& a : ablations_) list += (list.empty() ? "" : ", ") + a.display + " (" + a.entry + ")";
+      st << "| ablations | " << list << " |\n";
+    }
+    st << "\n";
     st << "Time per stage (this run; cached stages took no time):\n\n| stage | seconds | cached |\n|---|---|---|\n";
     for (auto& s : res_.stages) st << "| " << s.stage << " | " << Progress::num(s.seconds) << " | " << (s.cached ? "yes" : "") << " |\n";
     in.setup = st.str();
     in.results = results;
     for (const auto& sec : transfer_sections_) in.sections.push_back({sec.first, sec.second});
     for (const auto& sec : exploit_sections_) in.sections.push_back({sec.first, sec.second});
+    for (const auto& sec : ablation_sections_) in.sections.push_back({sec.first, sec.second});
     in.files = transfer_files_;
     eval::ReportOptions ro;
     ro.bootstrap.replicates = e_.bootstrap;
@@ -1117,6 +1281,9 @@ class Experiment {
   std::vector<std::pair<std::string, std::string>> transfer_sections_;  // (heading, Markdown) per game
   std::vector<eval::ReportInput::File> transfer_files_;
   std::vector<std::pair<std::string, std::string>> exploit_sections_;  // (heading, Markdown) per game
+  std::vector<Ablation> ablations_;                                     // experiment.ablations, resolved
+  std::map<std::string, std::pair<std::string, std::string>> ablation_filter_;  // id -> (filter folder, hash)
+  std::vector<std::pair<std::string, std::string>> ablation_sections_;  // (heading, Markdown) per game
 };
 
 }  // namespace

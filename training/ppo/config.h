@@ -70,11 +70,14 @@ struct PoolConfig {
   int add_every = 10;    // iterations between snapshots added to the pool
   int max_size = 32;     // members kept per seat (oldest dropped)
   double prior = 2.0;    // pseudo-games at 50 % in each member's win estimate
+  std::string sampling = "pfsp";  // pfsp (weight x(1 - x)) | uniform (the ablation)
   void visit(config::Visitor& v) {
     v.value("prob", prob, 0, 1, "share of games against a pool opponent");
     v.value("add_every", add_every, 1, 1 << 20, "iterations between pool snapshots");
     v.value("max_size", max_size, 1, 100000, "pool members kept per seat");
     v.value("prior", prior, 0, 1e6, "pseudo-games at 50% in each member's win estimate");
+    v.value("sampling", sampling, {"pfsp", "uniform"},
+            "how pool opponents are drawn: PFSP toward a 50% win rate, or uniformly (an ablation)");
   }
 };
 

@@ -32,6 +32,7 @@ double OpponentPool::win_probability(int seat, int64_t id) const {
 int64_t OpponentPool::sample(int seat, Rng& rng) const {
   const auto& ms = members_[seat];
   if (ms.empty()) throw std::logic_error("opponent pool: no member to sample");
+  if (uniform_) return ms[std::min(ms.size() - 1, size_t(rng.uniform() * double(ms.size())))].id;
   std::vector<double> w;
   double total = 0;
   for (const auto& m : ms) {

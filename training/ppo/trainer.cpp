@@ -66,7 +66,7 @@ class Trainer {
  public:
   explicit Trainer(const TrainSetup& s)
       : s_(s), tc_(s.train), pc_(s.train.ppo), dir_(s.out_dir), tpool_(pc_.threads),
-        pool_(s.train.pool.prior) {
+        pool_(s.train.pool.prior, s.train.pool.sampling == "uniform") {
     if (tc_.players.size() != 2)
       throw InputError(bad_value("config", "train.players", std::to_string(tc_.players.size()) + " entries",
                                  "expected two: [learn|STRATEGY, learn|STRATEGY]"));
