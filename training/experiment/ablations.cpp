@@ -37,6 +37,8 @@ std::string num(double x, int digits = 1) {
 std::string pct(double x) { return std::isfinite(x) ? num(100 * x, 1) : "–"; }
 std::string signed_num(double x) {
   if (!std::isfinite(x)) return "–";
+  x = std::round(x);
+  if (x == 0) x = 0;  // no "-0"
   char b[32];
   std::snprintf(b, sizeof b, "%+.0f", x);
   return b;
