@@ -34,6 +34,11 @@ struct PpoConfig {
   bool norm_reward = true;       // scale rewards by the running std of the discounted return
   bool stagger_starts = true;    // first episodes start at random points of the clock
   int threads = 0;               // worker threads (0: one per core)
+  // Data-parallel shards (docs/CLUSTER.md, "Run level"): the games are split
+  // into this many shards, each with its own random streams, and `mpirun -np K
+  // s2c train` gives each rank shards/K of them. The run depends on shards, not
+  // on K. 1: the single-process trainer.
+  int shards = 1;
   void visit(config::Visitor& v) {
     v.value("num_envs", num_envs, 1, 1 << 20, "parallel games");
     v.value("rollout_steps", rollout_steps, 1, 100000, "control steps per game per iteration");
@@ -62,6 +67,8 @@ struct PpoConfig {
     v.value("stagger_starts", stagger_starts,
             "start each game's first episode at a random time, so games do not stay in lockstep");
     v.value("threads", threads, 0, 1024, "worker threads (0: one per core)");
+    v.value("shards", shards, 1, 1 << 16,
+            "data-parallel shards of the games (mpirun -np K s2c train: K must divide it); 1: one process");
   }
 };
 

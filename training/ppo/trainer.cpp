@@ -17,6 +17,7 @@
 #include "backend/base/fileio.h"
 #include "backend/base/progress.h"
 #include "backend/base/thread_pool.h"
+#include "backend/dist/dist.h"
 #include "backend/filter/learned.h"
 #include "backend/nn/distributions.h"
 #include "backend/nn/parallel.h"
@@ -62,11 +63,119 @@ std::string iter_name(int64_t it) {
 
 std::string fmt(double x) { return Progress::num(x, 4); }
 
+// The random streams of shard j: shard 0 uses the run's own (so shards = 1 is
+// the single-process trainer), shard j > 0 streams derived from them and j.
+uint64_t shard_seed(uint64_t seed, int j) { return j == 0 ? seed : derive_seed(seed, 0x5348415244ull, uint64_t(j)); }
+
+// The statistics a RunningNormalizer::update of `batch` merges, computed the
+// same way (so merging them gives the same bits as update()).
+void put_moments(BlobWriter& w, const Eigen::Ref<const MatrixXf>& batch) {
+  const Eigen::Index D = batch.rows();
+  w.put<double>(double(batch.cols()));
+  Eigen::VectorXd mb = Eigen::VectorXd::Zero(D), vb = Eigen::VectorXd::Zero(D);
+  if (batch.cols() > 0) {
+    const Eigen::MatrixXd x = batch.cast<double>();
+    const double nb = double(x.cols());
+    mb = x.rowwise().sum() / nb;
+    vb = (x.colwise() - mb).array().square().rowwise().sum() / nb;
+  }
+  w.put_array(mb.data(), size_t(D));
+  w.put_array(vb.data(), size_t(D));
+}
+void merge_moments(BlobReader& r, nn::RunningNormalizer& norm) {
+  const double nb = r.get<double>();
+  Eigen::VectorXd mb(norm.dim()), vb(norm.dim());
+  r.get_array(mb.data(), size_t(mb.size()));
+  r.get_array(vb.data(), size_t(vb.size()));
+  norm.merge(nb, mb, vb);
+}
+
+// The processes of one data-parallel run (TrainSetup::data_parallel): rank r
+// of K holds the shards [r S / K, (r + 1) S / K). Without MPI, one process
+// holds every shard.
+class Group {
+ public:
+  Group(bool data_parallel, int shards) : shards_(shards) {
+    if (data_parallel && dist::active()) {
+      rank_ = dist::rank();
+      size_ = dist::size();
+    }
+    if (shards % size_ != 0)
+      throw InputError(bad_value("config", "train.ppo.shards", std::to_string(shards),
+                                 "must be a multiple of the number of MPI ranks (" + std::to_string(size_) +
+                                     "): every rank holds shards / ranks of them"));
+  }
+  int rank() const { return rank_; }
+  int size() const { return size_; }
+  bool root() const { return rank_ == 0; }
+  int first_shard() const { return rank_ * (shards_ / size_); }
+  int local_shards() const { return shards_ / size_; }
+  double exchange_seconds() const { return seconds_; }
+  int64_t exchanges() const { return count_; }
+
+  // Every shard's bytes, in shard order, on every rank (`mine`: this rank's
+  // shards', in order). Each rank broadcasts its part in turn.
+  std::vector<std::string> gather(std::vector<std::string> mine) {
+    if (size_ == 1) return mine;
+    const auto t0 = std::chrono::steady_clock::now();
+    BlobWriter w;
+    for (const std::string& m : mine) w.put_array(m.data(), m.size());
+    const std::string own = w.take();
+    std::vector<std::string> all;
+    all.reserve(size_t(shards_));
+    for (int r = 0; r < size_; ++r) {
+      std::string b = r == rank_ ? own : std::string();
+      dist::broadcast(b, r);
+      BlobReader rd(b);
+      for (int k = 0; k < local_shards(); ++k) {
+        std::vector<char> v;
+        rd.get_vector(v);
+        all.emplace_back(v.begin(), v.end());
+      }
+    }
+    seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    ++count_;
+    return all;
+  }
+  // Rank 0's bytes on every rank.
+  void broadcast(std::string& bytes) {
+    if (size_ > 1) dist::broadcast(bytes, 0);
+  }
+
+ private:
+  int shards_ = 1, rank_ = 0, size_ = 1;
+  double seconds_ = 0;
+  int64_t count_ = 0;
+};
+
+// One shard's rollout buffers (T x n samples of one seat).
+struct Buf {
+  std::vector<float> obs, raw, act, logp, val, cval, rew, cost, done, mask;
+};
+
+// One shard of the games with everything that is per game or per shard:
+// its VecEnv, scripted and filter state, random streams and rollout buffers.
+struct Shard {
+  int id = 0;      // j in 0 .. S-1
+  int first = 0;   // the run's index of its first game
+  int n = 0;       // games
+  std::unique_ptr<sim::VecEnv> ve;
+  std::array<std::unique_ptr<sim::Controller>, 2> scripted;
+  std::array<std::unique_ptr<FilterHook>, 2> hook;
+  std::array<Buf, 2> buf;
+  std::array<std::vector<float>, 2> act, ret_batch, boot;
+  std::array<std::vector<double>, 2> ep_ret, disc_ret;
+  std::array<Rng, 2> rng_act, rng_update;
+  Rng rng_pool;
+  std::vector<Rng> rng_mode;
+  std::vector<EnvMode> mode;
+};
+
 class Trainer {
  public:
   explicit Trainer(const TrainSetup& s)
       : s_(s), tc_(s.train), pc_(s.train.ppo), dir_(s.out_dir), tpool_(pc_.threads),
-        pool_(s.train.pool.prior) {
+        pool_(s.train.pool.prior), group_(s.data_parallel, s.train.ppo.shards) {
     if (tc_.players.size() != 2)
       throw InputError(bad_value("config", "train.players", std::to_string(tc_.players.size()) + " entries",
                                  "expected two: [learn|STRATEGY, learn|STRATEGY]"));
@@ -89,43 +198,71 @@ class Trainer {
       }
     if (!learner_[0] && !learner_[1])
       throw InputError("config: train.players: at least one seat must be 'learn'");
+    S_ = pc_.shards;
+    if (pc_.num_envs % S_ != 0)
+      throw InputError(bad_value("config", "train.ppo.shards", std::to_string(S_),
+                                 "must divide train.ppo.num_envs (" + std::to_string(pc_.num_envs) +
+                                     "): every shard plays num_envs / shards games"));
     nn::set_threads(pc_.threads);
     world_ = sim::World::build(s.sim, s.rules);
     for (int p = 0; p < 2; ++p) method_[p] = safe::make_method(tc_.method, tc_.methods);
+    if (S_ > 1 && method_[0]->own_actor_step())
+      throw InputError(bad_value("config", "train.ppo.shards", std::to_string(S_),
+                                 "method " + tc_.method +
+                                     " takes its own actor step over the whole batch and is not sharded; use 1"));
     const uint64_t seed = uint64_t(tc_.seed);
-    ve_ = std::make_unique<sim::VecEnv>(world_, pc_.num_envs, derive_seed(seed, 6), &tpool_,
-                                        method_[0]->env_options());
-    N_ = ve_->num_envs();
+    const int per = pc_.num_envs / S_;
+    for (int k = 0; k < group_.local_shards(); ++k) {
+      auto sh = std::make_unique<Shard>();
+      sh->id = group_.first_shard() + k;
+      sh->first = sh->id * per;
+      sh->ve = std::make_unique<sim::VecEnv>(world_, per, shard_seed(derive_seed(seed, 6), sh->id), &tpool_,
+                                             method_[0]->env_options());
+      sh->n = sh->ve->num_envs();
+      shards_.push_back(std::move(sh));
+    }
+    N_ = pc_.num_envs;
     T_ = pc_.rollout_steps;
     if (method_[0]->filtered()) load_filters();
     for (int p = 0; p < 2; ++p)
       if (frozen_seat_[p]) load_frozen(p);
     Rng init(derive_seed(seed, 1));
+    const sim::VecEnv& ve0 = *shards_[0]->ve;
     for (int p = 0; p < 2; ++p) {
-      D_[p] = ve_->policy_obs_dim(p);
-      A_[p] = ve_->action_dim(p);
-      if (learner_[p])
-        agent_[p] = Agent(D_[p], A_[p], pc_, method_[p]->uses_cost_critic(), init);
-      else if (!frozen_seat_[p])
-        scripted_[p] = sim::make_controller(tc_.players[p], N_, derive_seed(seed, 7, p));
-      rng_act_[p] = Rng(derive_seed(seed, 2, p));
-      rng_update_[p] = Rng(derive_seed(seed, 5, p));
-      act_[p].assign(size_t(N_) * A_[p], 0.f);
-      ep_ret_[p].assign(size_t(N_), 0.0);
-      disc_ret_[p].assign(size_t(N_), 0.0);
-      alloc_buffers(p);
+      D_[p] = ve0.policy_obs_dim(p);
+      A_[p] = ve0.action_dim(p);
+      if (learner_[p]) agent_[p] = Agent(D_[p], A_[p], pc_, method_[p]->uses_cost_critic(), init);
     }
-    rng_pool_ = Rng(derive_seed(seed, 3));
-    ret_batch_.assign(size_t(N_), 0.f);
-    boot_.assign(size_t(N_), 0.f);
-    for (int i = 0; i < N_; ++i) rng_mode_.emplace_back(derive_seed(seed, 4, i));
-    mode_.assign(size_t(N_), EnvMode{});
+    for (auto& shp : shards_) {
+      Shard& sh = *shp;
+      for (int p = 0; p < 2; ++p) {
+        if (!learner_[p] && !frozen_seat_[p])
+          sh.scripted[p] = sim::make_controller(tc_.players[p], sh.n, shard_seed(derive_seed(seed, 7, p), sh.id));
+        sh.rng_act[p] = Rng(shard_seed(derive_seed(seed, 2, p), sh.id));
+        sh.rng_update[p] = Rng(shard_seed(derive_seed(seed, 5, p), sh.id));
+        sh.act[p].assign(size_t(sh.n) * A_[p], 0.f);
+        sh.ep_ret[p].assign(size_t(sh.n), 0.0);
+        sh.disc_ret[p].assign(size_t(sh.n), 0.0);
+        sh.ret_batch[p].assign(size_t(sh.n), 0.f);
+        sh.boot[p].assign(size_t(sh.n), 0.f);
+        alloc_buffers(sh, p);
+      }
+      sh.rng_pool = Rng(shard_seed(derive_seed(seed, 3), sh.id));
+      for (int i = 0; i < sh.n; ++i) sh.rng_mode.emplace_back(derive_seed(seed, 4, uint64_t(sh.first + i)));
+      sh.mode.assign(size_t(sh.n), EnvMode{});
+    }
     use_pool_ = learner_[0] && learner_[1] && s.train.pool.prob > 0;
   }
 
   TrainSummary run() {
-    make_dirs(dir_ + "/checkpoints");
-    if (s_.resume && file_exists(dir_ + "/state.ckpt")) resume();
+    // Rank 0 owns the run folder: it reads the resume state and sends it on.
+    std::string state;
+    if (group_.root()) {
+      make_dirs(dir_ + "/checkpoints");
+      if (s_.resume && file_exists(dir_ + "/state.ckpt")) state = "1" + read_file(dir_ + "/state.ckpt");
+    }
+    group_.broadcast(state);
+    if (!state.empty()) resume(std::string_view(state).substr(1));
     else fresh_start();
     const int64_t total = pc_.iterations;
     Progress prog("train " + tc_.method + " seed " + std::to_string(tc_.seed), long(total), "it");
@@ -134,7 +271,7 @@ class Trainer {
     for (; it_ < total; ++it_) {
       iteration();
       elapsed_ = elapsed0 + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      log_row();
+      if (group_.root()) log_row();
       const bool stop = s_.stop_after > 0 && it_ + 1 == s_.stop_after && it_ + 1 < total;
       if ((it_ + 1) % tc_.checkpoint_every == 0 || it_ + 1 == total) snapshot(it_ + 1);
       else if (stop)
@@ -147,6 +284,7 @@ class Trainer {
         partial.iterations = it_;
         partial.env_steps = env_steps_;
         partial.seconds = elapsed_;
+        fill_dist(partial);
         return partial;
       }
     }
@@ -155,21 +293,28 @@ class Trainer {
   }
 
  private:
+  void fill_dist(TrainSummary& s) const {
+    s.ranks = group_.size();
+    s.shards = S_;
+    s.exchange_seconds = group_.exchange_seconds();
+  }
+
   // ------------------------------------------------------------ setup
   void load_filters() {
     std::string dir = tc_.filter;
     if (dir.empty())
       throw InputError("config: train.filter is empty: method s2c trains inside a stage-1 filter "
                        "(run `s2c synthesize` first and pass --filter DIR)");
+    const sim::VecEnv& ve0 = *shards_[0]->ve;
     for (int p = 0; p < 2; ++p) {
       // The filter must be the ego's (robot, observation layout); its adversary
       // may model the opponent with another motion model (synthesis.opponent_model).
       filter::FilterMeta want;
       want.robot = s_.sim.player(p);
-      want.obs_dim = ve_->filter_obs_dim(p);
-      want.act_dim = ve_->action_dim(p);
+      want.obs_dim = ve0.filter_obs_dim(p);
+      want.act_dim = ve0.action_dim(p);
       std::shared_ptr<const filter::SafetyFilter> f = filter::load_filter(dir, s_.filter, want);
-      hook_[p] = std::make_unique<FilterHook>(f, N_, tpool_.size());
+      for (auto& sh : shards_) sh->hook[p] = std::make_unique<FilterHook>(f, sh->n, tpool_.size());
       filter_[p] = f;
     }
   }
@@ -179,6 +324,7 @@ class Trainer {
   void load_frozen(int p) {
     const FrozenSeat& fs = s_.frozen[size_t(p)];
     const std::string seat = "seat" + std::to_string(p);
+    const sim::VecEnv& ve0 = *shards_[0]->ve;
     auto ck = nn::Checkpoint::load(fs.checkpoint);
     if (!ck.has(seat + "/dims"))
       throw InputError(bad_value(fs.checkpoint, "entry", seat, "a task policy for seat " + std::to_string(p)));
@@ -187,38 +333,38 @@ class Trainer {
     want.robot = s_.sim.player(p);
     want.variant = s_.rules.variant;
     want.player = p;
-    want.obs_dim = ve_->policy_obs_dim(p);
-    want.act_dim = ve_->action_dim(p);
+    want.obs_dim = ve0.policy_obs_dim(p);
+    want.act_dim = ve0.action_dim(p);
     pol->check_compatible(want, fs.checkpoint);
     arena::Player& fp = frozen_[size_t(p)];
     fp.label = "frozen seat" + std::to_string(p);
     fp.policy = pol;
     fp.deterministic = fs.deterministic;
     fp.filter = nullptr;
-    hook_[p].reset();
+    for (auto& sh : shards_) sh->hook[p].reset();
     if (!fs.filter.empty()) {
       filter::FilterMeta fw;
       fw.robot = s_.sim.player(p);
-      fw.obs_dim = ve_->filter_obs_dim(p);
-      fw.act_dim = ve_->action_dim(p);
+      fw.obs_dim = ve0.filter_obs_dim(p);
+      fw.act_dim = ve0.action_dim(p);
       fp.filter = filter::load_filter(fs.filter, s_.filter, fw);
-      hook_[p] = std::make_unique<FilterHook>(fp.filter, N_, tpool_.size());
+      for (auto& sh : shards_) sh->hook[p] = std::make_unique<FilterHook>(fp.filter, sh->n, tpool_.size());
     }
     filter_[p] = fp.filter;
   }
 
-  void act_frozen(int p) {
+  void act_frozen(Shard& sh, int p) {
     const arena::Player& fp = frozen_[size_t(p)];
-    const int D = D_[p], A = A_[p];
+    const int D = D_[p], A = A_[p], n = sh.n;
     MatrixXf a;
-    fp.policy->act(Map<const MatrixXf>(ve_->policy_obs(p), D, N_), fp.deterministic, &rng_act_[p], a, ws_);
-    for (int i = 0; i < N_; ++i)
-      for (int k = 0; k < A; ++k) act_[p][size_t(i) * A + k] = a(k, i);
+    fp.policy->act(Map<const MatrixXf>(sh.ve->policy_obs(p), D, n), fp.deterministic, &sh.rng_act[p], a, ws_);
+    for (int i = 0; i < n; ++i)
+      for (int k = 0; k < A; ++k) sh.act[p][size_t(i) * A + k] = a(k, i);
   }
 
-  void alloc_buffers(int p) {
-    const size_t TN = size_t(T_) * N_;
-    Buf& b = buf_[p];
+  void alloc_buffers(Shard& sh, int p) {
+    const size_t TN = size_t(T_) * sh.n;
+    Buf& b = sh.buf[p];
     b.obs.assign(TN * D_[p], 0.f);
     b.raw.assign(TN * D_[p], 0.f);
     b.act.assign(TN * A_[p], 0.f);
@@ -229,88 +375,118 @@ class Trainer {
     it_ = 0;
     env_steps_ = 0;
     elapsed_ = 0;
-    write_file_atomic(dir_ + "/config.yaml", s_.config_yaml);
-    for (const char* f : {"/log.csv", "/checkpoints/index.csv", "/train.json"})
-      if (file_exists(dir_ + f)) fs::remove(dir_ + f);
-    for (int i = 0; i < N_; ++i) new_mode(i);
-    if (s_.save_initial) {
+    if (group_.root()) {
+      write_file_atomic(dir_ + "/config.yaml", s_.config_yaml);
+      for (const char* f : {"/log.csv", "/checkpoints/index.csv", "/train.json"})
+        if (file_exists(dir_ + f)) fs::remove(dir_ + f);
+    }
+    for (auto& sh : shards_)
+      for (int i = 0; i < sh->n; ++i) new_mode(*sh, i);
+    if (s_.save_initial && group_.root()) {
       nn::Checkpoint ck;
       for (int p = 0; p < 2; ++p)
         if (learner_[p]) agent_[p].policy(meta(p, 0)).save(ck, "seat" + std::to_string(p));
       ck.save(dir_ + "/initial.ckpt");
     }
     if (pc_.stagger_starts) {
-      Rng r(derive_seed(uint64_t(tc_.seed), 8));
       const int steps = s_.rules.episode_steps();
-      for (int i = 0; i < N_; ++i) ve_->env(i).set_clock(int(r.below(uint64_t(steps))));
-      ve_->refresh_observations();
+      for (auto& sh : shards_) {
+        Rng r(shard_seed(derive_seed(uint64_t(tc_.seed), 8), sh->id));
+        for (int i = 0; i < sh->n; ++i) sh->ve->env(i).set_clock(int(r.below(uint64_t(steps))));
+        sh->ve->refresh_observations();
+      }
     }
     env_steps_at_start_ = 0;
   }
 
   // ------------------------------------------------------------ one iteration
-  struct Buf {
-    std::vector<float> obs, raw, act, logp, val, cval, rew, cost, done, mask;
-  };
+  bool controls(const Shard& sh, int p, int i) const { return learner_[p] && sh.mode[size_t(i)].pool_seat != p; }
 
-  bool controls(int p, int i) const { return learner_[p] && mode_[size_t(i)].pool_seat != p; }
-
-  void new_mode(int i) {
+  void new_mode(Shard& sh, int i) {
     EnvMode m;
-    if (use_pool_ && rng_mode_[size_t(i)].uniform() < tc_.pool.prob) {
-      int seat = rng_mode_[size_t(i)].uniform() < 0.5 ? 0 : 1;
+    Rng& r = sh.rng_mode[size_t(i)];
+    if (use_pool_ && r.uniform() < tc_.pool.prob) {
+      int seat = r.uniform() < 0.5 ? 0 : 1;
       if (!pool_.empty(seat)) {
         m.pool_seat = seat;
-        m.member = pool_.sample(seat, rng_mode_[size_t(i)]);
+        m.member = pool_.sample(seat, r);
       }
     }
-    mode_[size_t(i)] = m;
+    sh.mode[size_t(i)] = m;
   }
 
-  void act_learner(int p, int t) {
-    Buf& b = buf_[p];
+  // The observation normalizers follow every step (gym's NormalizeObservation,
+  // as CleanRL): each shard's controlled observations, merged in shard order.
+  void update_normalizers() {
+    if (!learner_[0] && !learner_[1]) return;
+    std::vector<std::string> mine;
+    for (auto& shp : shards_) {
+      const Shard& sh = *shp;
+      BlobWriter w;
+      for (int p = 0; p < 2; ++p) {
+        if (!learner_[p]) continue;
+        Map<const MatrixXf> raw(sh.ve->policy_obs(p), D_[p], sh.n);
+        int n = 0;
+        for (int i = 0; i < sh.n; ++i) n += controls(sh, p, i);
+        if (n == sh.n) {
+          put_moments(w, raw);
+          continue;
+        }
+        MatrixXf sel(raw.rows(), n);
+        for (int i = 0, j = 0; i < sh.n; ++i)
+          if (controls(sh, p, i)) sel.col(j++) = raw.col(i);
+        put_moments(w, sel);
+      }
+      mine.push_back(w.take());
+    }
+    for (const std::string& m : group_.gather(std::move(mine))) {
+      BlobReader r(m);
+      for (int p = 0; p < 2; ++p)
+        if (learner_[p]) merge_moments(r, agent_[p].norm);
+    }
+  }
+
+  void act_learner(Shard& sh, int p, int t) {
+    Buf& b = sh.buf[p];
     Agent& ag = agent_[p];
-    const int D = D_[p], A = A_[p];
-    const size_t off = size_t(t) * N_;
-    Map<const MatrixXf> raw(ve_->policy_obs(p), D, N_);
-    Map<MatrixXf>(b.raw.data() + off * D, D, N_) = raw;
-    Map<MatrixXf> X(b.obs.data() + off * D, D, N_);
-    // Running statistics follow every step (gym's NormalizeObservation, as
-    // CleanRL): the observations this learner acts on update them first.
-    update_normalizer(p, raw);
+    const int D = D_[p], A = A_[p], n = sh.n;
+    const size_t off = size_t(t) * n;
+    Map<const MatrixXf> raw(sh.ve->policy_obs(p), D, n);
+    Map<MatrixXf>(b.raw.data() + off * D, D, n) = raw;
+    Map<MatrixXf> X(b.obs.data() + off * D, D, n);
     ag.norm.normalize(raw, X);
     const MatrixXf& mean = ag.actor.forward(X, ws_);
-    Map<MatrixXf> a(b.act.data() + off * A, A, N_);
-    for (int i = 0; i < N_; ++i)
-      for (int k = 0; k < A; ++k) a(k, i) = mean(k, i) + std::exp(ag.log_std[k]) * float(rng_act_[p].normal());
+    Map<MatrixXf> a(b.act.data() + off * A, A, n);
+    for (int i = 0; i < n; ++i)
+      for (int k = 0; k < A; ++k) a(k, i) = mean(k, i) + std::exp(ag.log_std[k]) * float(sh.rng_act[p].normal());
     Eigen::RowVectorXf lp = nn::DiagGaussian::log_prob(mean, ag.log_std, a);
     const MatrixXf& v = ag.critic.forward(X, ws_);
-    for (int i = 0; i < N_; ++i) {
+    for (int i = 0; i < n; ++i) {
       b.logp[off + i] = lp[i];
       b.val[off + i] = v(0, i);
-      b.mask[off + i] = controls(p, i) ? 1.f : 0.f;
+      b.mask[off + i] = controls(sh, p, i) ? 1.f : 0.f;
     }
     if (ag.has_cost_critic) {
       const MatrixXf& cv = ag.cost_critic.forward(X, ws_);
-      for (int i = 0; i < N_; ++i) b.cval[off + i] = cv(0, i);
+      for (int i = 0; i < n; ++i) b.cval[off + i] = cv(0, i);
     }
-    for (int i = 0; i < N_; ++i)
-      for (int k = 0; k < A; ++k) act_[p][size_t(i) * A + k] = std::clamp(a(k, i), -1.f, 1.f);
+    for (int i = 0; i < n; ++i)
+      for (int k = 0; k < A; ++k) sh.act[p][size_t(i) * A + k] = std::clamp(a(k, i), -1.f, 1.f);
   }
 
-  void act_pool(int seat) {
+  void act_pool(Shard& sh, int seat) {
     std::map<int64_t, std::vector<int>> groups;
-    for (int i = 0; i < N_; ++i)
-      if (mode_[size_t(i)].pool_seat == seat) groups[mode_[size_t(i)].member].push_back(i);
+    for (int i = 0; i < sh.n; ++i)
+      if (sh.mode[size_t(i)].pool_seat == seat) groups[sh.mode[size_t(i)].member].push_back(i);
     const int D = D_[seat], A = A_[seat];
     for (auto& [id, envs] : groups) {
       MatrixXf obs(D, envs.size());
       for (size_t j = 0; j < envs.size(); ++j)
-        obs.col(Eigen::Index(j)) = Map<const VectorXf>(ve_->policy_obs(seat) + size_t(envs[j]) * D, D);
+        obs.col(Eigen::Index(j)) = Map<const VectorXf>(sh.ve->policy_obs(seat) + size_t(envs[j]) * D, D);
       MatrixXf a;
-      pool_.member(seat, id).policy.act(obs, false, &rng_pool_, a, ws_);
+      pool_.member(seat, id).policy.act(obs, false, &sh.rng_pool, a, ws_);
       for (size_t j = 0; j < envs.size(); ++j)
-        for (int k = 0; k < A; ++k) act_[seat][size_t(envs[j]) * A + k] = a(k, Eigen::Index(j));
+        for (int k = 0; k < A; ++k) sh.act[seat][size_t(envs[j]) * A + k] = a(k, Eigen::Index(j));
     }
   }
 
@@ -328,25 +504,44 @@ class Trainer {
     shaping_ = tc_.shaping.factor(frac);
     for (int p = 0; p < 2; ++p) iter_stats_[p].clear();
     for (int t = 0; t < T_; ++t) {
-      for (int p = 0; p < 2; ++p) {
-        if (learner_[p]) act_learner(p, t);
-        else if (frozen_seat_[p]) act_frozen(p);
-        else scripted_[p]->act(*ve_, p, act_[p].data());
-        if (use_pool_) act_pool(p);
+      update_normalizers();
+      for (auto& shp : shards_) {
+        Shard& sh = *shp;
+        for (int p = 0; p < 2; ++p) {
+          if (learner_[p]) act_learner(sh, p, t);
+          else if (frozen_seat_[p]) act_frozen(sh, p);
+          else sh.scripted[p]->act(*sh.ve, p, sh.act[p].data());
+          if (use_pool_) act_pool(sh, p);
+        }
+        std::array<sim::ActionHook*, 2> hooks = {sh.hook[0].get(), sh.hook[1].get()};
+        sh.ve->step({sh.act[0].data(), sh.act[1].data()}, hooks);
       }
-      std::array<sim::ActionHook*, 2> hooks = {hook_[0].get(), hook_[1].get()};
-      ve_->step({act_[0].data(), act_[1].data()}, hooks);
       env_steps_ += N_;
       record_step(t);
-      for (int p = 0; p < 2; ++p)
-        if (scripted_[p]) scripted_[p]->after_step(*ve_);
+      for (auto& shp : shards_)
+        for (int p = 0; p < 2; ++p)
+          if (shp->scripted[p]) shp->scripted[p]->after_step(*shp->ve);
     }
     for (int p = 0; p < 2; ++p)
       if (learner_[p]) update(p);
     if (use_pool_ && (it_ + 1) % tc_.pool.add_every == 0) {
+      // The members any game still plays (every shard's, in shard order).
+      std::vector<std::string> mine;
+      for (auto& shp : shards_) {
+        std::vector<int64_t> used;
+        for (auto& m : shp->mode)
+          if (m.pool_seat >= 0) used.push_back(m.member);
+        BlobWriter w;
+        w.put_vector(used);
+        mine.push_back(w.take());
+      }
       std::vector<int64_t> in_use;
-      for (auto& m : mode_)
-        if (m.pool_seat >= 0) in_use.push_back(m.member);
+      for (const std::string& m : group_.gather(std::move(mine))) {
+        BlobReader r(m);
+        std::vector<int64_t> used;
+        r.get_vector(used);
+        in_use.insert(in_use.end(), used.begin(), used.end());
+      }
       for (int p = 0; p < 2; ++p) {
         pool_.add(p, agent_[p].policy(meta(p, it_ + 1)), it_ + 1);
         pool_.evict(p, size_t(tc_.pool.max_size), in_use);
@@ -354,113 +549,195 @@ class Trainer {
     }
   }
 
+  // One finished episode's outcome for one seat (what the statistics and the
+  // pool's win table need), as it travels between ranks.
+  struct Outcome {
+    double score, ret, safe, cost, steps, interventions;
+    int64_t member;
+    int32_t pool_seat, pad;
+  };
+
   void record_step(int t) {
-    const size_t off = size_t(t) * N_;
     const float gamma = float(pc_.gamma);
-    for (int p = 0; p < 2; ++p) {
-      if (!learner_[p]) continue;
-      Buf& b = buf_[p];
-      const float* r = ve_->reward(p);
-      const float* c = ve_->cost(p);
-      const float* pr = ve_->progress(p);
-      const float* po = ve_->progress(1 - p);
-      for (int i = 0; i < N_; ++i) {
-        double rew = r[i] + shaping_ * (pr[i] - po[i]);
-        rew = method_[p]->reward(rew, c[i]);
-        ep_ret_[p][size_t(i)] += rew;
+    std::vector<std::string> mine;
+    for (auto& shp : shards_) {
+      Shard& sh = *shp;
+      const size_t off = size_t(t) * sh.n;
+      BlobWriter w;
+      for (int p = 0; p < 2; ++p) {
+        if (!learner_[p]) continue;
+        Buf& b = sh.buf[p];
+        const float* r = sh.ve->reward(p);
+        const float* c = sh.ve->cost(p);
+        const float* pr = sh.ve->progress(p);
+        const float* po = sh.ve->progress(1 - p);
+        for (int i = 0; i < sh.n; ++i) {
+          double rew = r[i] + shaping_ * (pr[i] - po[i]);
+          rew = method_[p]->reward(rew, c[i]);
+          sh.ep_ret[p][size_t(i)] += rew;
+          if (pc_.norm_reward) {
+            sh.disc_ret[p][size_t(i)] = sh.disc_ret[p][size_t(i)] * pc_.gamma + rew;
+            sh.ret_batch[p][size_t(i)] = float(sh.disc_ret[p][size_t(i)]);
+          }
+          double cost = c[i];
+          sh.boot[p][size_t(i)] = 0.f;
+          if (sh.ve->truncated()[i]) {
+            // A truncated episode did not end: bootstrap from its final observation
+            // (in the critic's units, added after reward scaling).
+            const float* fo = sh.ve->final_policy_obs(p) + size_t(i) * D_[p];
+            sh.boot[p][size_t(i)] = float(gamma * value_of(p, fo, false));
+            if (agent_[p].has_cost_critic) cost += gamma * value_of(p, fo, true);
+          }
+          b.rew[off + i] = float(rew);
+          b.cost[off + i] = float(cost);
+          b.done[off + i] = sh.ve->done()[i] ? 1.f : 0.f;
+        }
+        // gym's NormalizeReward: the running std of the discounted return of
+        // the games this learner controls (every shard's, merged in order).
         if (pc_.norm_reward) {
-          disc_ret_[p][size_t(i)] = disc_ret_[p][size_t(i)] * pc_.gamma + rew;
-          ret_batch_[size_t(i)] = float(disc_ret_[p][size_t(i)]);
+          int n = 0;
+          for (int i = 0; i < sh.n; ++i) n += controls(sh, p, i);
+          MatrixXf sel(1, n);
+          for (int i = 0, j = 0; i < sh.n; ++i)
+            if (controls(sh, p, i)) sel(0, j++) = sh.ret_batch[p][size_t(i)];
+          put_moments(w, sel);
         }
-        double cost = c[i];
-        boot_[size_t(i)] = 0.f;
-        if (ve_->truncated()[i]) {
-          // A truncated episode did not end: bootstrap from its final observation
-          // (in the critic's units, added after reward scaling).
-          const float* fo = ve_->final_policy_obs(p) + size_t(i) * D_[p];
-          boot_[size_t(i)] = float(gamma * value_of(p, fo, false));
-          if (agent_[p].has_cost_critic) cost += gamma * value_of(p, fo, true);
-        }
-        b.rew[off + i] = float(rew);
-        b.cost[off + i] = float(cost);
-        b.done[off + i] = ve_->done()[i] ? 1.f : 0.f;
       }
-      if (pc_.norm_reward) scale_rewards(p, off);
-      for (int i = 0; i < N_; ++i) {
-        b.rew[off + i] += boot_[size_t(i)];
-        if (ve_->done()[i]) disc_ret_[p][size_t(i)] = 0.0;
+      // The episodes that ended, in the shard's order.
+      const auto& fin = sh.ve->finished();
+      w.put<uint64_t>(fin.size());
+      for (const auto& [i, sum] : fin) {
+        const EnvMode m = sh.mode[size_t(i)];
+        w.put<int32_t>(i);
+        for (int p = 0; p < 2; ++p) {
+          const bool ctl = controls(sh, p, i);
+          w.put<uint8_t>(ctl);
+          if (!ctl) continue;
+          const auto& v = sum.verdict;
+          Outcome o{};
+          o.score = v.winner == p ? 1.0 : v.winner < 0 ? 0.5 : 0.0;
+          o.ret = sh.ep_ret[p][size_t(i)];
+          o.safe = sum.violated[p] ? 0 : 1;
+          o.cost = sum.violation_steps[p];
+          o.steps = sum.steps;
+          o.interventions = sum.interventions[p];
+          o.pool_seat = m.pool_seat;
+          o.member = m.member;
+          w.put(o);
+        }
+      }
+      mine.push_back(w.take());
+    }
+    std::vector<std::string> all = group_.gather(std::move(mine));
+    std::vector<BlobReader> rd;
+    for (const std::string& m : all) rd.emplace_back(m);
+    // Reward scales: every shard's statistics in shard order, then each local
+    // shard's rewards.
+    if (pc_.norm_reward) {
+      for (int p = 0; p < 2; ++p) {
+        if (!learner_[p]) continue;
+        for (size_t j = 0; j < all.size(); ++j) merge_moments(rd[j], ret_norm_[p]);
+        const float inv = float(1.0 / std::sqrt(ret_norm_[p].var()[0] + 1e-8));
+        for (auto& shp : shards_) {
+          const size_t off = size_t(t) * shp->n;
+          for (int i = 0; i < shp->n; ++i) shp->buf[p].rew[off + i] *= inv;
+        }
       }
     }
-    for (const auto& [i, sum] : ve_->finished()) {
-      const EnvMode m = mode_[size_t(i)];
+    for (auto& shp : shards_) {
+      Shard& sh = *shp;
+      const size_t off = size_t(t) * sh.n;
       for (int p = 0; p < 2; ++p) {
-        if (!controls(p, i)) continue;
-        const auto& v = sum.verdict;
-        double score = v.winner == p ? 1.0 : v.winner < 0 ? 0.5 : 0.0;
-        for (SeatStats* st : {&iter_stats_[p], &window_stats_[p]}) {
-          st->episodes += 1;
-          st->ret += ep_ret_[p][size_t(i)];
-          st->score += score;
-          st->safe += sum.violated[p] ? 0 : 1;
-          st->cost += sum.violation_steps[p];
-          st->steps += sum.steps;
-          st->interventions += sum.interventions[p];
-          if (m.pool_seat >= 0) {
-            st->pool_episodes += 1;
-            st->pool_score += score;
-          } else if (learner_[1 - p]) {
-            st->self_episodes += 1;
-            st->self_payoff += 2 * score - 1;
-          }
+        if (!learner_[p]) continue;
+        for (int i = 0; i < sh.n; ++i) {
+          sh.buf[p].rew[off + i] += sh.boot[p][size_t(i)];
+          if (sh.ve->done()[i]) sh.disc_ret[p][size_t(i)] = 0.0;
         }
-        if (m.pool_seat >= 0) pool_.record(m.pool_seat, m.member, score);
       }
-      for (int p = 0; p < 2; ++p) ep_ret_[p][size_t(i)] = 0;
-      new_mode(i);
+    }
+    // Finished episodes, shard by shard: statistics and the pool's win table,
+    // and the next opponent of each game (drawn after its own shard's earlier
+    // episodes and every earlier shard's are recorded).
+    for (size_t j = 0; j < all.size(); ++j) {
+      Shard* local = nullptr;
+      for (auto& shp : shards_)
+        if (size_t(shp->id) == j) local = shp.get();
+      const uint64_t nf = rd[j].get<uint64_t>();
+      for (uint64_t e = 0; e < nf; ++e) {
+        const int i = rd[j].get<int32_t>();
+        for (int p = 0; p < 2; ++p) {
+          if (!rd[j].get<uint8_t>()) continue;
+          const Outcome o = rd[j].get<Outcome>();
+          for (SeatStats* st : {&iter_stats_[p], &window_stats_[p]}) {
+            st->episodes += 1;
+            st->ret += o.ret;
+            st->score += o.score;
+            st->safe += o.safe;
+            st->cost += o.cost;
+            st->steps += o.steps;
+            st->interventions += o.interventions;
+            if (o.pool_seat >= 0) {
+              st->pool_episodes += 1;
+              st->pool_score += o.score;
+            } else if (learner_[1 - p]) {
+              st->self_episodes += 1;
+              st->self_payoff += 2 * o.score - 1;
+            }
+          }
+          if (o.pool_seat >= 0) pool_.record(o.pool_seat, o.member, o.score);
+        }
+        if (local) {
+          for (int p = 0; p < 2; ++p) local->ep_ret[p][size_t(i)] = 0;
+          new_mode(*local, i);
+        }
+      }
     }
   }
 
   void update(int p) {
-    Buf& b = buf_[p];
     Agent& ag = agent_[p];
     const int D = D_[p], A = A_[p];
-    const size_t TN = size_t(T_) * N_;
-    // Bootstrap values of the observations after the last step.
-    MatrixXf Xl(D, N_);
-    ag.norm.normalize(Map<const MatrixXf>(ve_->policy_obs(p), D, N_), Xl);
-    VectorXf last = ag.critic.forward(Xl, ws_).row(0).transpose();
-    std::vector<float> adv(TN), ret(TN), cadv(TN, 0.f), cret(TN, 0.f);
-    compute_gae(T_, N_, b.rew.data(), b.val.data(), b.done.data(), last.data(), pc_.gamma,
-                pc_.gae_lambda, adv.data(), ret.data());
-    if (ag.has_cost_critic) {
-      VectorXf clast = ag.cost_critic.forward(Xl, ws_).row(0).transpose();
-      compute_gae(T_, N_, b.cost.data(), b.cval.data(), b.done.data(), clast.data(), pc_.gamma,
-                  pc_.gae_lambda, cadv.data(), cret.data());
-    }
-    // The samples this learner controlled.
-    std::vector<size_t> idx;
-    for (size_t k = 0; k < TN; ++k)
-      if (b.mask[k] > 0) idx.push_back(k);
-    Batch batch;
-    const Eigen::Index B = Eigen::Index(idx.size());
-    batch.obs.resize(D, B);
-    batch.actions.resize(A, B);
-    MatrixXf raw(D, B);
-    for (auto* v : {&batch.logp, &batch.values, &batch.returns, &batch.adv, &batch.cost_values,
-                    &batch.cost_returns, &batch.cost_adv})
-      v->resize(B);
-    for (Eigen::Index j = 0; j < B; ++j) {
-      size_t k = idx[size_t(j)];
-      batch.obs.col(j) = Map<const VectorXf>(b.obs.data() + k * D, D);
-      raw.col(j) = Map<const VectorXf>(b.raw.data() + k * D, D);
-      batch.actions.col(j) = Map<const VectorXf>(b.act.data() + k * A, A);
-      batch.logp[j] = b.logp[k];
-      batch.values[j] = b.val[k];
-      batch.returns[j] = ret[k];
-      batch.adv[j] = adv[k];
-      batch.cost_values[j] = b.cval[k];
-      batch.cost_returns[j] = cret[k];
-      batch.cost_adv[j] = cadv[k];
+    std::vector<Batch> batches(shards_.size());
+    for (size_t s = 0; s < shards_.size(); ++s) {
+      Shard& sh = *shards_[s];
+      Buf& b = sh.buf[p];
+      const int n = sh.n;
+      const size_t TN = size_t(T_) * n;
+      // Bootstrap values of the observations after the last step.
+      MatrixXf Xl(D, n);
+      ag.norm.normalize(Map<const MatrixXf>(sh.ve->policy_obs(p), D, n), Xl);
+      VectorXf last = ag.critic.forward(Xl, ws_).row(0).transpose();
+      std::vector<float> adv(TN), ret(TN), cadv(TN, 0.f), cret(TN, 0.f);
+      compute_gae(T_, n, b.rew.data(), b.val.data(), b.done.data(), last.data(), pc_.gamma,
+                  pc_.gae_lambda, adv.data(), ret.data());
+      if (ag.has_cost_critic) {
+        VectorXf clast = ag.cost_critic.forward(Xl, ws_).row(0).transpose();
+        compute_gae(T_, n, b.cost.data(), b.cval.data(), b.done.data(), clast.data(), pc_.gamma,
+                    pc_.gae_lambda, cadv.data(), cret.data());
+      }
+      // The samples this learner controlled.
+      std::vector<size_t> idx;
+      for (size_t k = 0; k < TN; ++k)
+        if (b.mask[k] > 0) idx.push_back(k);
+      Batch& batch = batches[s];
+      const Eigen::Index B = Eigen::Index(idx.size());
+      batch.obs.resize(D, B);
+      batch.actions.resize(A, B);
+      for (auto* v : {&batch.logp, &batch.values, &batch.returns, &batch.adv, &batch.cost_values,
+                      &batch.cost_returns, &batch.cost_adv})
+        v->resize(B);
+      for (Eigen::Index j = 0; j < B; ++j) {
+        size_t k = idx[size_t(j)];
+        batch.obs.col(j) = Map<const VectorXf>(b.obs.data() + k * D, D);
+        batch.actions.col(j) = Map<const VectorXf>(b.act.data() + k * A, A);
+        batch.logp[j] = b.logp[k];
+        batch.values[j] = b.val[k];
+        batch.returns[j] = ret[k];
+        batch.adv[j] = adv[k];
+        batch.cost_values[j] = b.cval[k];
+        batch.cost_returns[j] = cret[k];
+        batch.cost_adv[j] = cadv[k];
+      }
     }
     safe::IterationCosts costs;
     const SeatStats& st = iter_stats_[p];
@@ -468,33 +745,14 @@ class Trainer {
     costs.episode_cost = st.mean(st.cost, st.episodes);
     costs.mean_episode_length = st.mean(st.steps, st.episodes, 1.0);
     method_[p]->before_update(costs);
-    upd_[p] = ppo_update(ag, batch, pc_, lr_, *method_[p], costs, rng_update_[p]);
-  }
-
-  // gym's NormalizeReward: divide by the running std of the discounted return
-  // of the games this learner controls.
-  void scale_rewards(int p, size_t off) {
-    int n = 0;
-    for (int i = 0; i < N_; ++i) n += controls(p, i);
-    MatrixXf sel(1, n);
-    for (int i = 0, j = 0; i < N_; ++i)
-      if (controls(p, i)) sel(0, j++) = ret_batch_[size_t(i)];
-    ret_norm_[p].update(sel);
-    const float inv = float(1.0 / std::sqrt(ret_norm_[p].var()[0] + 1e-8));
-    for (int i = 0; i < N_; ++i) buf_[p].rew[off + i] *= inv;
-  }
-
-  void update_normalizer(int p, const Map<const MatrixXf>& raw) {
-    int n = 0;
-    for (int i = 0; i < N_; ++i) n += controls(p, i);
-    if (n == N_) {
-      agent_[p].norm.update(raw);
+    if (S_ == 1) {
+      upd_[p] = ppo_update(ag, batches[0], pc_, lr_, *method_[p], costs, shards_[0]->rng_update[p]);
       return;
     }
-    MatrixXf sel(raw.rows(), n);
-    for (int i = 0, j = 0; i < N_; ++i)
-      if (controls(p, i)) sel.col(j++) = raw.col(i);
-    agent_[p].norm.update(sel);
+    std::vector<ShardBatch> mine;
+    for (size_t s = 0; s < shards_.size(); ++s) mine.push_back({&batches[s], &shards_[s]->rng_update[p]});
+    upd_[p] = ppo_update_sharded(ag, mine, pc_, lr_, *method_[p],
+                                 [this](std::vector<std::string> m) { return group_.gather(std::move(m)); });
   }
 
   // ------------------------------------------------------------ outputs
@@ -574,7 +832,7 @@ class Trainer {
     m.push_back({"ret", Progress::num(sm.ret)});
     m.push_back({use_pool_ ? "win vs pool" : "win", Progress::num(use_pool_ ? pool_win() : sm.win)});
     m.push_back({"safe", Progress::num(sm.safe)});
-    if (hook_[0] || hook_[1]) m.push_back({"interv", Progress::num(sm.interv)});
+    if (shards_[0]->hook[0] || shards_[0]->hook[1]) m.push_back({"interv", Progress::num(sm.interv)});
     for (int p = 0; p < 2; ++p)
       if (learner_[p])
         for (auto& [k, v] : method_[p]->metrics())
@@ -592,26 +850,37 @@ class Trainer {
   }
 
   void snapshot(int64_t iteration) {
-    nn::Checkpoint ck;
-    for (int p = 0; p < 2; ++p)
-      if (learner_[p]) agent_[p].policy(meta(p, iteration)).save(ck, "seat" + std::to_string(p));
-    ck.save(dir_ + "/checkpoints/" + iter_name(iteration));
-    CsvAppender idx(dir_ + "/checkpoints/index.csv",
-                    {"iteration", "seat", "selfplay_payoff", "win_rate", "safe_rate", "episodes", "file"});
-    for (int p = 0; p < 2; ++p) {
-      if (!learner_[p]) continue;
-      const SeatStats& s = window_stats_[p];
-      // Self-play payoff when both seats learn; otherwise the score against the fixed opponent.
-      double payoff = s.self_episodes > 0 ? s.self_payoff / s.self_episodes
-                                          : s.mean(2 * s.score - s.episodes, s.episodes);
-      idx.row({std::to_string(iteration), std::to_string(p), fmt(payoff), fmt(s.mean(s.score, s.episodes, 0.5)),
-               fmt(s.mean(s.safe, s.episodes, 1.0)), fmt(s.episodes), iter_name(iteration)});
-      window_stats_[p].clear();
+    if (group_.root()) {
+      nn::Checkpoint ck;
+      for (int p = 0; p < 2; ++p)
+        if (learner_[p]) agent_[p].policy(meta(p, iteration)).save(ck, "seat" + std::to_string(p));
+      ck.save(dir_ + "/checkpoints/" + iter_name(iteration));
+      CsvAppender idx(dir_ + "/checkpoints/index.csv",
+                      {"iteration", "seat", "selfplay_payoff", "win_rate", "safe_rate", "episodes", "file"});
+      for (int p = 0; p < 2; ++p) {
+        if (!learner_[p]) continue;
+        const SeatStats& s = window_stats_[p];
+        // Self-play payoff when both seats learn; otherwise the score against the fixed opponent.
+        double payoff = s.self_episodes > 0 ? s.self_payoff / s.self_episodes
+                                            : s.mean(2 * s.score - s.episodes, s.episodes);
+        idx.row({std::to_string(iteration), std::to_string(p), fmt(payoff), fmt(s.mean(s.score, s.episodes, 0.5)),
+                 fmt(s.mean(s.safe, s.episodes, 1.0)), fmt(s.episodes), iter_name(iteration)});
+      }
     }
+    for (int p = 0; p < 2; ++p) window_stats_[p].clear();
     save_state(iteration);
   }
 
   TrainSummary finish() {
+    TrainSummary sum;
+    sum.iterations = it_;
+    sum.env_steps = env_steps_;
+    sum.seconds = elapsed_;
+    sum.steps_per_second = double(env_steps_ - env_steps_at_start_) / std::max(1e-9, elapsed_ - elapsed_at_start_);
+    sum.selected = dir_ + "/selected.ckpt";
+    sum.complete = true;
+    fill_dist(sum);
+    if (!group_.root()) return sum;  // rank 0 writes the outputs
     // Final and selected policies.
     nn::Checkpoint fin;
     for (int p = 0; p < 2; ++p)
@@ -620,13 +889,6 @@ class Trainer {
     nn::Checkpoint sel;
     nlohmann::json selected = select_checkpoints(sel);
     sel.save(dir_ + "/selected.ckpt");
-    TrainSummary sum;
-    sum.iterations = it_;
-    sum.env_steps = env_steps_;
-    sum.seconds = elapsed_;
-    sum.steps_per_second = double(env_steps_ - env_steps_at_start_) / std::max(1e-9, elapsed_ - elapsed_at_start_);
-    sum.selected = dir_ + "/selected.ckpt";
-    sum.complete = true;
     nlohmann::json j = {{"method", tc_.method}, {"seed", tc_.seed}, {"iterations", it_},
                         {"env_steps", env_steps_}, {"seconds", elapsed_},
                         {"steps_per_second", sum.steps_per_second}, {"selected", selected}};
@@ -749,56 +1011,118 @@ class Trainer {
   }
 
   // ------------------------------------------------------------ resume
+  // One shard's state (its games, scripted opponents, random streams, returns
+  // in flight). With shards = 1 these entries sit at the top of state.ckpt,
+  // as before sharding; with S > 1 each shard's is a checkpoint of its own
+  // under "shardJ".
+  void save_shard(const Shard& sh, nn::Checkpoint& ck) const {
+    for (int p = 0; p < 2; ++p) {
+      std::string q = "seat" + std::to_string(p);
+      nn::save_rng(ck, q + "/rng_act", sh.rng_act[p]);
+      nn::save_rng(ck, q + "/rng_update", sh.rng_update[p]);
+      if (sh.scripted[p]) {
+        BlobWriter w;
+        sh.scripted[p]->save(w);
+        ck.put_text(q + "/scripted", w.bytes());
+      }
+      ck.put_f64(q + "/ep_ret", sh.ep_ret[p]);
+      ck.put_f64(q + "/disc_ret", sh.disc_ret[p]);
+    }
+    nn::save_rng(ck, "trainer/rng_pool", sh.rng_pool);
+    BlobWriter w;
+    for (int i = 0; i < sh.n; ++i) {
+      w.put<int32_t>(sh.mode[size_t(i)].pool_seat);
+      w.put<int64_t>(sh.mode[size_t(i)].member);
+      w.put(sh.rng_mode[size_t(i)].state());
+      std::string env = sh.ve->env(i).snapshot();
+      w.put<uint64_t>(env.size());
+      w.put_array(env.data(), env.size());
+    }
+    ck.put_text("trainer/envs", w.bytes());
+  }
+
+  void load_shard(Shard& sh, const nn::Checkpoint& ck, const std::string& path) {
+    for (int p = 0; p < 2; ++p) {
+      std::string q = "seat" + std::to_string(p);
+      nn::load_rng(ck, q + "/rng_act", sh.rng_act[p]);
+      nn::load_rng(ck, q + "/rng_update", sh.rng_update[p]);
+      if (sh.scripted[p]) {
+        std::string blob = ck.text(q + "/scripted");
+        BlobReader r(blob);
+        sh.scripted[p]->load(r);
+      }
+      sh.ep_ret[p] = ck.f64(q + "/ep_ret");
+      sh.disc_ret[p] = ck.f64(q + "/disc_ret");
+      if (sh.ep_ret[p].size() != size_t(sh.n) || sh.disc_ret[p].size() != size_t(sh.n))
+        throw InputError(path + ": " + q + "/ep_ret does not match the shard's games");
+    }
+    nn::load_rng(ck, "trainer/rng_pool", sh.rng_pool);
+    std::string envs = ck.text("trainer/envs");
+    BlobReader r(envs);
+    for (int i = 0; i < sh.n; ++i) {
+      sh.mode[size_t(i)].pool_seat = r.get<int32_t>();
+      sh.mode[size_t(i)].member = r.get<int64_t>();
+      sh.rng_mode[size_t(i)].set_state(r.get<Rng::State>());
+      uint64_t n = r.get<uint64_t>();
+      std::string env(n, '\0');
+      r.get_array(env.data(), n);
+      sh.ve->env(i).restore(env);
+    }
+    sh.ve->refresh_observations();
+  }
+
   // `completed`: iterations done (the resumed run starts with iteration `completed`).
+  // Every rank takes part (the shards' states travel to rank 0, which writes).
   void save_state(int64_t completed) {
     nn::Checkpoint ck;
+    std::vector<std::string> shard_states;
+    if (S_ == 1) {
+      save_shard(*shards_[0], ck);
+    } else {
+      std::vector<std::string> mine;
+      for (auto& sh : shards_) {
+        nn::Checkpoint sc;
+        save_shard(*sh, sc);
+        mine.push_back(sc.serialize());
+      }
+      shard_states = group_.gather(std::move(mine));
+    }
+    if (!group_.root()) return;
+    for (size_t j = 0; j < shard_states.size(); ++j) ck.put_text("shard" + std::to_string(j), shard_states[j]);
     std::vector<int64_t> head = {completed, env_steps_, N_, T_};
     ck.put_i64("trainer/head", head);
+    if (S_ > 1) ck.put_i64("trainer/shards", std::vector<int64_t>{S_});
     ck.put_f64("trainer/elapsed", std::vector<double>{elapsed_});
     for (int p = 0; p < 2; ++p) {
       std::string q = "seat" + std::to_string(p);
       if (learner_[p]) agent_[p].save(ck, q);
       method_[p]->save(ck, q + "/method");
-      nn::save_rng(ck, q + "/rng_act", rng_act_[p]);
-      nn::save_rng(ck, q + "/rng_update", rng_update_[p]);
-      if (scripted_[p]) {
-        BlobWriter w;
-        scripted_[p]->save(w);
-        ck.put_text(q + "/scripted", w.bytes());
-      }
       const SeatStats& ws = window_stats_[p];
       ck.put_f64(q + "/window", std::vector<double>{ws.episodes, ws.ret, ws.score, ws.pool_episodes,
                                                     ws.pool_score, ws.self_episodes, ws.self_payoff,
                                                     ws.safe, ws.cost, ws.steps, ws.interventions});
-      ck.put_f64(q + "/ep_ret", ep_ret_[p]);
-      ck.put_f64(q + "/disc_ret", disc_ret_[p]);
       nn::save_normalizer(ck, q + "/ret_norm", ret_norm_[p]);
     }
     pool_.save(ck, "pool");
-    nn::save_rng(ck, "trainer/rng_pool", rng_pool_);
-    BlobWriter w;
-    for (int i = 0; i < N_; ++i) {
-      w.put<int32_t>(mode_[size_t(i)].pool_seat);
-      w.put<int64_t>(mode_[size_t(i)].member);
-      w.put(rng_mode_[size_t(i)].state());
-      std::string env = ve_->env(i).snapshot();
-      w.put<uint64_t>(env.size());
-      w.put_array(env.data(), env.size());
-    }
-    ck.put_text("trainer/envs", w.bytes());
     ck.put_text("trainer/config_hash", config::hash_text(s_.config_yaml));
     ck.save(dir_ + "/state.ckpt");
   }
 
-  void resume() {
+  // From state.ckpt's bytes (read by rank 0, the same on every rank): every
+  // rank checks them the same way and loads the global state and its shards.
+  void resume(std::string_view bytes) {
     const std::string path = dir_ + "/state.ckpt";
-    auto ck = nn::Checkpoint::load(path);
+    auto ck = nn::Checkpoint::parse(bytes, path);
     if (ck.text("trainer/config_hash") != config::hash_text(s_.config_yaml))
       throw InputError(path + ": the run was started with another configuration (see " + dir_ +
                        "/config.yaml); resume with the same settings or use a new --out");
     auto head = ck.i64("trainer/head");
     if (head.size() != 4 || head[2] != N_ || head[3] != T_)
       throw InputError(path + ": trainer/head does not match num_envs/rollout_steps");
+    const int64_t saved_shards = ck.has("trainer/shards") ? ck.i64("trainer/shards").at(0) : 1;
+    if (saved_shards != S_)
+      throw InputError(bad_value(path, "trainer/shards", std::to_string(saved_shards),
+                                 "the run has train.ppo.shards = " + std::to_string(S_)));
     it_ = head[0];
     env_steps_ = head[1];
     elapsed_ = ck.f64("trainer/elapsed").at(0);
@@ -808,37 +1132,26 @@ class Trainer {
       std::string q = "seat" + std::to_string(p);
       if (learner_[p]) agent_[p].load(ck, q);
       method_[p]->load(ck, q + "/method");
-      nn::load_rng(ck, q + "/rng_act", rng_act_[p]);
-      nn::load_rng(ck, q + "/rng_update", rng_update_[p]);
-      if (scripted_[p]) {
-        std::string blob = ck.text(q + "/scripted");
-        BlobReader r(blob);
-        scripted_[p]->load(r);
-      }
       auto wv = ck.f64(q + "/window");
       SeatStats& ws = window_stats_[p];
       double* f[] = {&ws.episodes, &ws.ret, &ws.score, &ws.pool_episodes, &ws.pool_score,
                      &ws.self_episodes, &ws.self_payoff, &ws.safe, &ws.cost, &ws.steps,
                      &ws.interventions};
       for (size_t k = 0; k < 11; ++k) *f[k] = wv.at(k);
-      ep_ret_[p] = ck.f64(q + "/ep_ret");
-      disc_ret_[p] = ck.f64(q + "/disc_ret");
       nn::load_normalizer(ck, q + "/ret_norm", ret_norm_[p]);
     }
     pool_.load(ck, "pool");
-    nn::load_rng(ck, "trainer/rng_pool", rng_pool_);
-    std::string envs = ck.text("trainer/envs");
-    BlobReader r(envs);
-    for (int i = 0; i < N_; ++i) {
-      mode_[size_t(i)].pool_seat = r.get<int32_t>();
-      mode_[size_t(i)].member = r.get<int64_t>();
-      rng_mode_[size_t(i)].set_state(r.get<Rng::State>());
-      uint64_t n = r.get<uint64_t>();
-      std::string env(n, '\0');
-      r.get_array(env.data(), n);
-      ve_->env(i).restore(env);
+    if (S_ == 1) {
+      load_shard(*shards_[0], ck, path);
+    } else {
+      for (auto& sh : shards_) {
+        const std::string name = "shard" + std::to_string(sh->id);
+        if (!ck.has(name)) throw InputError(bad_value(path, "entry", name, "missing: every shard's state is saved"));
+        const std::string blob = ck.text(name);
+        load_shard(*sh, nn::Checkpoint::parse(blob, path + " (" + name + ")"), path);
+      }
     }
-    ve_->refresh_observations();
+    if (!group_.root()) return;
     // Keep the log and the snapshot index consistent with the state.
     trim_csv(dir_ + "/log.csv", it_);
     trim_csv(dir_ + "/checkpoints/index.csv", it_);
@@ -859,27 +1172,19 @@ class Trainer {
   const PpoConfig& pc_;
   std::string dir_;
   ThreadPool tpool_;
+  OpponentPool pool_;
+  Group group_;
+  int S_ = 1;
+  std::vector<std::unique_ptr<Shard>> shards_;  // this rank's, in shard order
   std::shared_ptr<const sim::World> world_;
-  std::unique_ptr<sim::VecEnv> ve_;
-  int N_ = 0, T_ = 0;
+  int64_t N_ = 0, T_ = 0;
   std::array<bool, 2> learner_{}, frozen_seat_{};
   std::array<arena::Player, 2> frozen_;
   std::array<int, 2> D_{}, A_{};
   std::array<std::unique_ptr<safe::SafeMethod>, 2> method_;
   std::array<Agent, 2> agent_;
-  std::array<std::unique_ptr<sim::Controller>, 2> scripted_;
-  std::array<std::unique_ptr<FilterHook>, 2> hook_;
   std::array<std::shared_ptr<const filter::SafetyFilter>, 2> filter_;
-  std::array<Buf, 2> buf_;
-  std::array<std::vector<float>, 2> act_;
-  std::array<std::vector<double>, 2> ep_ret_, disc_ret_;
   std::array<nn::RunningNormalizer, 2> ret_norm_{nn::RunningNormalizer(1), nn::RunningNormalizer(1)};
-  std::vector<float> ret_batch_, boot_;
-  std::array<Rng, 2> rng_act_, rng_update_;
-  Rng rng_pool_;
-  std::vector<Rng> rng_mode_;
-  std::vector<EnvMode> mode_;
-  OpponentPool pool_;
   bool use_pool_ = false;
   std::array<SeatStats, 2> iter_stats_, window_stats_;
   std::array<UpdateStats, 2> upd_;

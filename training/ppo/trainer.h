@@ -48,6 +48,12 @@ struct TrainSetup {
   int64_t stop_after = -1;
   std::array<FrozenSeat, 2> frozen;  // for the seats whose train.players entry is "frozen"
   bool save_initial = false;         // also write DIR/initial.ckpt: the learners before any update
+  // Train one run over the MPI ranks (`mpirun -np K s2c train`): rank r holds
+  // train.ppo.shards / K of the shards, the ranks exchange what the shards
+  // share (docs/CLUSTER.md, "Run level"), and rank 0 alone writes out_dir. K
+  // must divide the shards. false (the experiment's runs, one per rank): every
+  // shard in this process, no MPI call.
+  bool data_parallel = false;
 };
 
 struct TrainSummary {
@@ -57,6 +63,8 @@ struct TrainSummary {
   double steps_per_second = 0;
   std::string selected;         // DIR/selected.ckpt
   bool complete = false;        // false when stopped early (stop_after)
+  int ranks = 1, shards = 1;     // processes of a data-parallel run, train.ppo.shards
+  double exchange_seconds = 0;  // this rank's time in the exchanges between ranks (waiting included)
 };
 
 // Runs (or resumes) a training run. InputError for bad settings (e.g. s2c

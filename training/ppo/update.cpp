@@ -5,6 +5,7 @@
 #include <numeric>
 #include <vector>
 
+#include "backend/base/blob.h"
 #include "backend/nn/distributions.h"
 #include "backend/nn/optim.h"
 
@@ -48,6 +49,39 @@ double value_loss(const RowVectorXf& v, const VectorXf& v_old, const VectorXf& r
     dv(0, j) = float(scale * g / n);
   }
   return loss / n;
+}
+
+// value_loss for a shard of a minibatch of `total` samples: returns the sum of
+// the shard's losses; dv is the gradient of the union's mean loss.
+double value_loss_sum(const RowVectorXf& v, const VectorXf& v_old, const VectorXf& ret, double clip,
+                      bool clipped, double scale, Index total, MatrixXf& dv) {
+  const Index n = v.size();
+  dv.resize(1, n);
+  double loss = 0;
+  for (Index j = 0; j < n; ++j) {
+    double e = v[j] - ret[j];
+    double l = 0.5 * e * e, g = e;
+    if (clipped) {
+      double vc = v_old[j] + std::clamp(double(v[j] - v_old[j]), -clip, clip);
+      double ec = vc - ret[j];
+      double lc = 0.5 * ec * ec;
+      if (lc > l) {
+        l = lc;
+        g = std::fabs(v[j] - v_old[j]) < clip ? ec : 0.0;
+      }
+    }
+    loss += l;
+    dv(0, j) = float(scale * g / double(total));
+  }
+  return loss;
+}
+
+void put_vec(BlobWriter& w, const VectorXf& v) { w.put_array(v.data(), size_t(v.size())); }
+// Adds (or, for the first shard, copies) a shard's vector into the sum.
+void add_vec(BlobReader& r, VectorXf& sum, VectorXf& tmp, bool first) {
+  r.get_array(tmp.data(), size_t(tmp.size()));
+  if (first) sum = tmp;
+  else sum += tmp;
 }
 
 }  // namespace
@@ -173,6 +207,210 @@ UpdateStats ppo_update(Agent& ag, const Batch& b, const PpoConfig& c, double lr,
     st.actor_step = method.actor_step(ab);
     st.approx_kl = st.actor_step.kl;
   }
+  return st;
+}
+
+UpdateStats ppo_update_sharded(Agent& ag, const std::vector<ShardBatch>& mine, const PpoConfig& c,
+                               double lr, safe::SafeMethod& method, const ShardGather& exchange) {
+  if (method.own_actor_step())
+    throw std::logic_error("ppo_update_sharded: methods with their own actor step are not sharded");
+  UpdateStats st;
+  for (nn::Adam* o : {&ag.actor_opt, &ag.log_std_opt, &ag.critic_opt, &ag.cost_opt}) o->set_lr(lr);
+  const bool cost = method.uses_cost_critic() && ag.has_cost_critic;
+  // Every shard's sample count and cost-advantage sum (the cost advantages
+  // are centred on the mean over all shards).
+  std::vector<std::string> out;
+  for (const ShardBatch& sb : mine) {
+    BlobWriter w;
+    w.put<int64_t>(sb.batch->size());
+    double cs = 0;
+    if (cost)
+      for (Index j = 0; j < sb.batch->size(); ++j) cs += double(sb.batch->cost_adv[j]);
+    w.put<double>(cs);
+    out.push_back(w.take());
+  }
+  std::vector<std::string> all = exchange(std::move(out));
+  std::vector<Index> sizes;
+  Index B = 0;
+  double cost_sum = 0;
+  for (const std::string& m : all) {
+    BlobReader r(m);
+    sizes.push_back(Index(r.get<int64_t>()));
+    cost_sum += r.get<double>();
+    B += sizes.back();
+  }
+  if (B == 0) return st;
+  const float cost_mean = float(cost_sum / double(B));
+  const int M = c.minibatches;
+  auto part = [M](Index n, int k, Index& b0, Index& len) {
+    b0 = n * k / M;
+    len = n * (k + 1) / M - b0;
+  };
+  struct Local {
+    std::vector<Index> idx;
+    VectorXf cost_adv, adv;
+    Index b0 = 0, n = 0;
+  };
+  std::vector<Local> loc(mine.size());
+  for (size_t s = 0; s < mine.size(); ++s) {
+    loc[s].idx.resize(size_t(mine[s].batch->size()));
+    std::iota(loc[s].idx.begin(), loc[s].idx.end(), Index(0));
+    if (cost) loc[s].cost_adv = mine[s].batch->cost_adv.array() - cost_mean;
+  }
+  const Index Pa = ag.actor.num_params(), Pc = ag.critic.num_params(),
+              Pcc = cost ? ag.cost_critic.num_params() : 0;
+  VectorXf g_actor(Pa), g_ls(ag.act_dim), g_critic(Pc), g_cost(Pcc);
+  VectorXf ga(Pa), gls(ag.act_dim), gc(Pc), gcc(Pcc), tmp_a(Pa), tmp_ls(ag.act_dim), tmp_c(Pc), tmp_cc(Pcc);
+  MatrixXf X, Aa, dmean, dv;
+  VectorXf logp_old, vold, ret, cadv, cvold, cret;
+  nn::Mlp::Workspace ws_a, ws_c, ws_cc;
+  double n_mb = 0;
+  bool stop = false;
+  for (int epoch = 0; epoch < c.epochs && !stop; ++epoch) {
+    for (size_t s = 0; s < mine.size(); ++s) {
+      std::vector<Index>& idx = loc[s].idx;
+      Rng& rng = *mine[s].rng;
+      for (Index i = Index(idx.size()) - 1; i > 0; --i)
+        std::swap(idx[size_t(i)], idx[size_t(rng.below(uint64_t(i + 1)))]);
+    }
+    double epoch_kl = 0;
+    int epoch_mb = 0;
+    for (int k = 0; k < M; ++k) {
+      Index total = 0;
+      for (Index n : sizes) {
+        Index b0, len;
+        part(n, k, b0, len);
+        total += len;
+      }
+      if (total == 0) continue;
+      // The union's advantage mean and deviation.
+      out.clear();
+      for (size_t s = 0; s < mine.size(); ++s) {
+        Local& L = loc[s];
+        part(mine[s].batch->size(), k, L.b0, L.n);
+        gather(mine[s].batch->adv, L.idx, L.b0, L.n, L.adv);
+        double sum = 0, sq = 0;
+        for (Index j = 0; j < L.n; ++j) {
+          sum += double(L.adv[j]);
+          sq += double(L.adv[j]) * double(L.adv[j]);
+        }
+        BlobWriter w;
+        w.put(sum);
+        w.put(sq);
+        out.push_back(w.take());
+      }
+      all = exchange(std::move(out));
+      double sum = 0, sq = 0;
+      for (const std::string& m : all) {
+        BlobReader r(m);
+        sum += r.get<double>();
+        sq += r.get<double>();
+      }
+      const double mean_d = sum / double(total);
+      const float am = float(mean_d), asd = float(std::sqrt(std::max(0.0, sq / double(total) - mean_d * mean_d)));
+      // Each shard's part of the gradient of the union's mean loss.
+      out.clear();
+      for (size_t s = 0; s < mine.size(); ++s) {
+        const Batch& b = *mine[s].batch;
+        Local& L = loc[s];
+        ga.setZero();
+        gls.setZero();
+        gc.setZero();
+        gcc.setZero();
+        double pl = 0, kl = 0, cf = 0, vl = 0, cvl = 0;
+        if (L.n > 0) {
+          const Index n = L.n;
+          gather(b.obs, L.idx, L.b0, n, X);
+          gather(b.values, L.idx, L.b0, n, vold);
+          gather(b.returns, L.idx, L.b0, n, ret);
+          gather(b.actions, L.idx, L.b0, n, Aa);
+          gather(b.logp, L.idx, L.b0, n, logp_old);
+          VectorXf adv = (L.adv.array() - am) / (asd + 1e-8f);
+          if (cost) {
+            gather(L.cost_adv, L.idx, L.b0, n, cadv);
+            method.combine(adv, cadv);
+          }
+          const MatrixXf& mean = ag.actor.forward(X, ws_a);
+          RowVectorXf logp = nn::DiagGaussian::log_prob(mean, ag.log_std, Aa);
+          RowVectorXf w(n);
+          for (Index j = 0; j < n; ++j) {
+            double lr_ = double(logp[j]) - logp_old[j];
+            double ratio = std::exp(lr_);
+            double a = adv[j];
+            double s1 = ratio * a, s2 = std::clamp(ratio, 1 - c.clip, 1 + c.clip) * a;
+            pl += -std::min(s1, s2);
+            w[j] = (s1 <= s2) ? float(-ratio * a / double(total)) : 0.f;
+            kl += (ratio - 1) - lr_;
+            cf += std::fabs(ratio - 1) > c.clip;
+          }
+          dmean = MatrixXf::Zero(ag.act_dim, n);
+          nn::DiagGaussian::log_prob_backward(mean, ag.log_std, Aa, w, dmean, gls);
+          ag.actor.backward_into(ws_a, dmean, ga.data());
+          const MatrixXf& v = ag.critic.forward(X, ws_c);
+          vl = value_loss_sum(v.row(0), vold, ret, c.clip, c.clip_value, c.vf_coef, total, dv);
+          ag.critic.backward_into(ws_c, dv, gc.data());
+          if (cost) {
+            gather(b.cost_values, L.idx, L.b0, n, cvold);
+            gather(b.cost_returns, L.idx, L.b0, n, cret);
+            const MatrixXf& cv = ag.cost_critic.forward(X, ws_cc);
+            cvl = value_loss_sum(cv.row(0), cvold, cret, c.clip, false, c.vf_coef, total, dv);
+            ag.cost_critic.backward_into(ws_cc, dv, gcc.data());
+          }
+        }
+        BlobWriter w;
+        for (double x : {pl, kl, cf, vl, cvl}) w.put(x);
+        put_vec(w, ga);
+        put_vec(w, gls);
+        put_vec(w, gc);
+        put_vec(w, gcc);
+        out.push_back(w.take());
+      }
+      all = exchange(std::move(out));
+      double PL = 0, KL = 0, CF = 0, VL = 0, CVL = 0;
+      for (size_t j = 0; j < all.size(); ++j) {
+        BlobReader r(all[j]);
+        for (double* x : {&PL, &KL, &CF, &VL, &CVL}) *x += r.get<double>();
+        add_vec(r, g_actor, tmp_a, j == 0);
+        add_vec(r, g_ls, tmp_ls, j == 0);
+        add_vec(r, g_critic, tmp_c, j == 0);
+        add_vec(r, g_cost, tmp_cc, j == 0);
+      }
+      if (c.ent_coef > 0) nn::DiagGaussian::entropy_backward(ag.log_std, float(-c.ent_coef), g_ls);
+      double n2 = g_actor.squaredNorm() + g_ls.squaredNorm() + g_critic.squaredNorm();
+      double norm = std::sqrt(n2);
+      st.grad_norm += norm;
+      if (c.max_grad_norm > 0 && norm > c.max_grad_norm) {
+        float sc = float(c.max_grad_norm / (norm + 1e-6));
+        g_actor *= sc;
+        g_ls *= sc;
+        g_critic *= sc;
+      }
+      ag.actor_opt.step(ag.actor.params(), g_actor);
+      ag.log_std_opt.step(ag.log_std, g_ls);
+      ag.critic_opt.step(ag.critic.params(), g_critic);
+      if (cost) {
+        nn::clip_grad_norm(g_cost, float(c.max_grad_norm > 0 ? c.max_grad_norm : 1e30));
+        ag.cost_opt.step(ag.cost_critic.params(), g_cost);
+      }
+      const double T = double(total);
+      st.policy_loss += PL / T;
+      st.approx_kl += KL / T;
+      st.clipfrac += CF / T;
+      st.value_loss += VL / T;
+      st.cost_value_loss += CVL / T;
+      epoch_kl += KL / T;
+      ++n_mb;
+      ++epoch_mb;
+    }
+    ++st.epochs;
+    if (c.target_kl > 0 && epoch_mb > 0 && epoch_kl / epoch_mb > c.target_kl) stop = true;
+  }
+  if (n_mb > 0) {
+    for (double* x : {&st.policy_loss, &st.value_loss, &st.cost_value_loss, &st.approx_kl,
+                      &st.clipfrac, &st.grad_norm})
+      *x /= n_mb;
+  }
+  st.entropy = nn::DiagGaussian::entropy(ag.log_std);
   return st;
 }
 

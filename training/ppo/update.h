@@ -7,6 +7,10 @@
 
 #include "backend/nn/eigen.h"
 
+#include <functional>
+#include <string>
+#include <vector>
+
 #include "backend/base/rng.h"
 #include "training/ppo/agent.h"
 #include "training/safe/method.h"
@@ -31,5 +35,26 @@ struct UpdateStats {
 
 UpdateStats ppo_update(Agent& agent, const Batch& batch, const PpoConfig& c, double lr,
                        safe::SafeMethod& method, const safe::IterationCosts& costs, Rng& rng);
+
+// The data-parallel update (train.ppo.shards S > 1; docs/CLUSTER.md). The
+// learner's samples are split into S shards (`mine`: this process's, in shard
+// order, each with its own permutation stream). Per epoch each shard shuffles
+// its own samples and cuts them into `minibatches` parts; the k-th minibatch
+// of the update is the union of every shard's k-th part (every sample used).
+// Its advantages are normalized with the union's mean and deviation, and its
+// gradient is the sum, in shard order, of the shards' gradients of the
+// union's mean loss; then one norm clip and the Adam steps, as ppo_update.
+// `exchange` hands every shard's bytes, in shard order, to every process (the
+// argument: this process's shards' bytes, in order). Every process computes
+// the same sums in the same order, so the parameters agree bit for bit
+// whatever the number of processes. Methods with their own actor step (CPO)
+// are not supported (the caller refuses them).
+struct ShardBatch {
+  const Batch* batch = nullptr;
+  Rng* rng = nullptr;
+};
+using ShardGather = std::function<std::vector<std::string>(std::vector<std::string>)>;
+UpdateStats ppo_update_sharded(Agent& agent, const std::vector<ShardBatch>& mine, const PpoConfig& c,
+                               double lr, safe::SafeMethod& method, const ShardGather& exchange);
 
 }  // namespace s2c::ppo
