@@ -22,6 +22,16 @@ target_compile_definitions(test_mpi_experiment PRIVATE S2C_EXE="$<TARGET_FILE:s2
                            S2C_TINY_CONFIG="${CMAKE_CURRENT_SOURCE_DIR}/tiny-experiment.yaml")
 add_dependencies(test_mpi_experiment s2c)
 
+# `mpirun -np 2 s2c train` (data-parallel stage 2, train.ppo.shards): the same
+# policies and log as one process with the same shards; resume with another K;
+# bad shard settings exit 2 with one line.
+s2c_add_test(test_mpi_train SOURCES test_mpi_train.cpp LIBS s2c_base LABELS "e2e;mpi" TIMEOUT 300)
+string(REPLACE ";" " " S2C_MPIRUN_NP1_LINE "${S2C_MPIRUN} ${MPIEXEC_NUMPROC_FLAG} 1")
+target_compile_definitions(test_mpi_train PRIVATE S2C_EXE="$<TARGET_FILE:s2c>"
+                           S2C_MPIRUN_NP2="${S2C_MPIRUN_LINE}" S2C_MPIRUN_NP1="${S2C_MPIRUN_NP1_LINE}"
+                           S2C_TINY_TRAIN="${CMAKE_CURRENT_SOURCE_DIR}/tiny-train.yaml")
+add_dependencies(test_mpi_train s2c)
+
 # Communication costs (not a test; docs/BENCHMARKS.md, "MPI"):
 #   mpirun -np 2 build/tests/mpi/bench_dist
 add_executable(bench_dist bench_dist.cpp)

@@ -273,6 +273,34 @@ UpdateStats ppo_update_sharded(Agent& ag, const std::vector<ShardBatch>& mine, c
       for (Index i = Index(idx.size()) - 1; i > 0; --i)
         std::swap(idx[size_t(i)], idx[size_t(rng.below(uint64_t(i + 1)))]);
     }
+    // Every minibatch's advantage sums of this epoch (one exchange per epoch):
+    // the union's mean and deviation normalize its advantages.
+    out.clear();
+    for (size_t s = 0; s < mine.size(); ++s) {
+      BlobWriter w;
+      for (int k = 0; k < M; ++k) {
+        Local& L = loc[s];
+        part(mine[s].batch->size(), k, L.b0, L.n);
+        double sum = 0, sq = 0;
+        for (Index j = 0; j < L.n; ++j) {
+          const double a = double(mine[s].batch->adv[L.idx[size_t(L.b0 + j)]]);
+          sum += a;
+          sq += a * a;
+        }
+        w.put(sum);
+        w.put(sq);
+      }
+      out.push_back(w.take());
+    }
+    all = exchange(std::move(out));
+    std::vector<double> adv_sum(size_t(M), 0.0), adv_sq(size_t(M), 0.0);
+    for (const std::string& m : all) {
+      BlobReader r(m);
+      for (int k = 0; k < M; ++k) {
+        adv_sum[size_t(k)] += r.get<double>();
+        adv_sq[size_t(k)] += r.get<double>();
+      }
+    }
     double epoch_kl = 0;
     int epoch_mb = 0;
     for (int k = 0; k < M; ++k) {
@@ -283,31 +311,14 @@ UpdateStats ppo_update_sharded(Agent& ag, const std::vector<ShardBatch>& mine, c
         total += len;
       }
       if (total == 0) continue;
-      // The union's advantage mean and deviation.
-      out.clear();
       for (size_t s = 0; s < mine.size(); ++s) {
         Local& L = loc[s];
         part(mine[s].batch->size(), k, L.b0, L.n);
         gather(mine[s].batch->adv, L.idx, L.b0, L.n, L.adv);
-        double sum = 0, sq = 0;
-        for (Index j = 0; j < L.n; ++j) {
-          sum += double(L.adv[j]);
-          sq += double(L.adv[j]) * double(L.adv[j]);
-        }
-        BlobWriter w;
-        w.put(sum);
-        w.put(sq);
-        out.push_back(w.take());
       }
-      all = exchange(std::move(out));
-      double sum = 0, sq = 0;
-      for (const std::string& m : all) {
-        BlobReader r(m);
-        sum += r.get<double>();
-        sq += r.get<double>();
-      }
-      const double mean_d = sum / double(total);
-      const float am = float(mean_d), asd = float(std::sqrt(std::max(0.0, sq / double(total) - mean_d * mean_d)));
+      const double mean_d = adv_sum[size_t(k)] / double(total);
+      const float am = float(mean_d),
+                  asd = float(std::sqrt(std::max(0.0, adv_sq[size_t(k)] / double(total) - mean_d * mean_d)));
       // Each shard's part of the gradient of the union's mean loss.
       out.clear();
       for (size_t s = 0; s < mine.size(); ++s) {
