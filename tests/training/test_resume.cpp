@@ -3,7 +3,11 @@
 // never stopped.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
+#include "backend/base/config.h"
 #include "backend/base/error.h"
+#include "training/ppo/config.h"
 #include "tests/training/train_fixtures.h"
 
 using namespace s2c;
@@ -66,4 +70,26 @@ TEST(Resume, RefusesAnotherConfiguration) {
   s.resume = true;
   s.config_yaml += " changed";
   EXPECT_THROW(ppo::train(s), InputError);
+}
+
+// Keys added after runs existed (train.pool.sampling, train.ppo.shards) are
+// left out of a run's keys while at their default, so a run cached or
+// interrupted before they existed is still found and resumed; any other
+// value of them counts.
+TEST(Resume, KeysAddedLaterCountOnlyAwayFromTheirDefault) {
+  s2c::ppo::TrainConfig t;
+  const std::string y = s2c::config::to_yaml(t, "t");
+  ASSERT_NE(y.find("shards: 1"), std::string::npos) << y;
+  ASSERT_NE(y.find("sampling: pfsp"), std::string::npos) << y;
+  const std::string h = s2c::ppo::without_new_defaults(y);
+  EXPECT_EQ(h.find("shards:"), std::string::npos) << h;
+  EXPECT_EQ(h.find("sampling:"), std::string::npos) << h;
+  // Everything else is kept, line for line.
+  EXPECT_EQ(std::count(y.begin(), y.end(), '\n'), std::count(h.begin(), h.end(), '\n') + 2);
+  EXPECT_NE(h.find("num_envs:"), std::string::npos);
+  t.ppo.shards = 10;
+  t.pool.sampling = "uniform";
+  const std::string h2 = s2c::ppo::without_new_defaults(s2c::config::to_yaml(t, "t"));
+  EXPECT_NE(h2.find("shards: 10"), std::string::npos) << h2;
+  EXPECT_NE(h2.find("sampling: uniform"), std::string::npos) << h2;
 }

@@ -72,20 +72,9 @@ bool stage_matches(const std::string& dir, const std::string& hash) {
 
 std::string file_sha(const std::string& path) { return sha256_hex(read_file(path)); }
 
-// A stage-2 training config as hashed: train.pool.sampling enters only when it
-// is not the default, so that runs cached before the key existed stay cached.
-std::string train_yaml(ppo::TrainConfig t) {
-  std::string y = yaml(t);
-  if (t.pool.sampling != "pfsp") return y;
-  std::istringstream in(y);
-  std::string out, line;
-  while (std::getline(in, line)) {
-    const size_t ind = line.find_first_not_of(' ');
-    if (ind != std::string::npos && line.compare(ind, 15, "sampling: pfsp ") == 0) continue;
-    out += line + "\n";
-  }
-  return out;
-}
+// A stage-2 training config as hashed (ppo::without_new_defaults: keys added
+// after runs were cached count only when not at their default).
+std::string train_yaml(const ppo::TrainConfig& t) { return ppo::without_new_defaults(yaml(t)); }
 
 // The simulation settings a stage depends on: all of them, except that of
 // `sim.robots` only the sections of the models the stage simulates count (a

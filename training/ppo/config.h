@@ -3,6 +3,7 @@
 #pragma once
 
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "backend/base/config.h"
@@ -34,6 +35,11 @@ struct PpoConfig {
   bool norm_reward = true;       // scale rewards by the running std of the discounted return
   bool stagger_starts = true;    // first episodes start at random points of the clock
   int threads = 0;               // worker threads (0: one per core)
+  // Data-parallel shards (docs/CLUSTER.md, "Run level"): the games are split
+  // into this many shards, each with its own random streams, and `mpirun -np K
+  // s2c train` gives each rank shards/K of them. The run depends on shards, not
+  // on K. 1: the single-process trainer.
+  int shards = 1;
   void visit(config::Visitor& v) {
     v.value("num_envs", num_envs, 1, 1 << 20, "parallel games");
     v.value("rollout_steps", rollout_steps, 1, 100000, "control steps per game per iteration");
@@ -62,6 +68,8 @@ struct PpoConfig {
     v.value("stagger_starts", stagger_starts,
             "start each game's first episode at a random time, so games do not stay in lockstep");
     v.value("threads", threads, 0, 1024, "worker threads (0: one per core)");
+    v.value("shards", shards, 1, 1 << 16,
+            "data-parallel shards of the games (mpirun -np K s2c train: K must divide it); 1: one process");
   }
 };
 
@@ -148,5 +156,28 @@ struct TrainConfig {
     config::section(v, "methods", methods, "safe-RL baseline settings");
   }
 };
+
+// A resolved config's YAML as stage-2 runs are keyed (the experiment's stage
+// hash, the trainer's resume check): keys added after runs existed are left
+// out while at their default (train.pool.sampling: pfsp, train.ppo.shards: 1),
+// so runs cached or interrupted before those keys existed stay valid.
+inline std::string without_new_defaults(const std::string& yaml) {
+  std::string out;
+  size_t at = 0;
+  while (at < yaml.size()) {
+    size_t end = yaml.find('\n', at);
+    end = end == std::string::npos ? yaml.size() : end + 1;
+    const std::string_view line(yaml.data() + at, end - at);
+    const size_t ind = line.find_first_not_of(' ');
+    auto is = [&](std::string_view key_value) {
+      if (ind == std::string_view::npos || line.compare(ind, key_value.size(), key_value) != 0) return false;
+      const size_t after = ind + key_value.size();
+      return after == line.size() || line[after] == ' ' || line[after] == '\n' || line[after] == '#';
+    };
+    if (!is("sampling: pfsp") && !is("shards: 1")) out.append(line);
+    at = end;
+  }
+  return out;
+}
 
 }  // namespace s2c::ppo
