@@ -108,6 +108,23 @@ TEST(Transfer, GamesFileRoundTripsAndBadFieldsNameTheLine) {
   EXPECT_THROW(parse_transfer(seat, "t.csv"), InputError);
 }
 
+// Start seeds are 64-bit unsigned (the arena draws them over the whole
+// range): a cached games file with a seed above 2^63 reads back. It did not
+// before, and the rerun of a cached stage failed on its own file.
+TEST(Transfer, StartSeedsAboveTwoToTheSixtyThirdRoundTrip) {
+  std::vector<TransferGame> games = {g("s2c", "planar", 1, false, "touchdown", 0, 0)};
+  games[0].start_seed = 17852240442704769818ull;
+  const std::string text = transfer_csv(games);
+  ASSERT_NE(text.find(",17852240442704769818,"), std::string::npos) << text;
+  EXPECT_EQ(parse_transfer(text, "t.csv"), games);
+  std::string neg = text;
+  neg.replace(neg.find("17852240442704769818"), 20, "-1");
+  EXPECT_THROW(parse_transfer(neg, "t.csv"), InputError);
+  std::string big = text;
+  big.replace(big.find("17852240442704769818"), 20, "18446744073709551616");  // 2^64
+  EXPECT_THROW(parse_transfer(big, "t.csv"), InputError);
+}
+
 TEST(Unseen, TablePoolsSeatsPerOpponentAndAddsAnAllRowPerMethod) {
   auto u = [](const std::string& method, const std::string& opp, int winner, bool violation,
               const std::string& cause, int seat) {

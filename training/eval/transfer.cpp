@@ -1,5 +1,6 @@
 #include "training/eval/transfer.h"
 
+#include <charconv>
 #include <cmath>
 #include <map>
 #include <sstream>
@@ -63,7 +64,11 @@ std::vector<TransferGame> parse_transfer(const std::string& text, const std::str
     if (g.body.empty()) throw InputError(bad_value(at, "body", f[3], "expected a robot model name"));
     g.opponent = f[4];
     g.game = to_int(f[5], at, "game", 0, int64_t(1) << 40);
-    g.start_seed = uint64_t(to_int(f[6], at, "start_seed", 0, INT64_MAX));
+    {
+      const auto parsed = std::from_chars(f[6].data(), f[6].data() + f[6].size(), g.start_seed);
+      if (f[6].empty() || parsed.ec != std::errc() || parsed.ptr != f[6].data() + f[6].size())
+        throw InputError(bad_value(at, "start_seed", f[6], "expected an unsigned 64-bit integer"));
+    }
     if (f[7] == "ego") g.winner = 1;
     else if (f[7] == "opp") g.winner = -1;
     else if (f[7] == "draw") g.winner = 0;
