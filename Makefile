@@ -31,7 +31,7 @@ demo: build
 
 # Benchmarks (not part of the tests): see docs/BENCHMARKS.md.
 bench: build
-	@for b in env nn filter console render; do $(BUILD)/app/s2c bench $$b || exit 1; done
+	@for b in env walker nn filter console render; do $(BUILD)/app/s2c bench $$b || exit 1; done
 
 # ASan + UBSan build and tests in build-asan/.
 asan:
