@@ -1160,7 +1160,7 @@ std::vector<Figure> report_figures(const std::vector<GameEvaluation>& evals) {
                                   (e->elo.options.anchor == EloAnchor::min ? "lowest method = 0" : "mean = 0") + ")",
                               elo, e->elo.replicates > 0 ? "95% bootstrap interval" : "no interval", 0));
     figs.push_back(bar_figure("exploitability_" + g, G + ": split-sample exploitability (lower is better)",
-                              "strongest opponent's net win rate (chosen on even games, scored on odd)", ex,
+                              "net win rate of the strongest opponent", ex,
                               e->split.replicates > 0 ? "95% interval (games, then seeds)" : "no interval", 2));
     figs.push_back(scatter_figure("pareto_" + g, G + ": safe rate vs win rate (±1 std over seeds)",
                                   "win rate (%)", "safe rate (%)", pts));
