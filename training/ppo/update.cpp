@@ -26,33 +26,9 @@ void gather(const VectorXf& src, const std::vector<Index>& idx, Index b0, Index 
   for (Index j = 0; j < n; ++j) dst[j] = src[idx[size_t(b0 + j)]];
 }
 
-// Clipped value loss 0.5 max((v - R)^2, (v_clip - R)^2) (or plain 0.5 (v - R)^2);
-// writes dL/dv (1 x n) scaled by `scale`; returns the mean loss.
-double value_loss(const RowVectorXf& v, const VectorXf& v_old, const VectorXf& ret, double clip,
-                  bool clipped, double scale, MatrixXf& dv) {
-  const Index n = v.size();
-  dv.resize(1, n);
-  double loss = 0;
-  for (Index j = 0; j < n; ++j) {
-    double e = v[j] - ret[j];
-    double l = 0.5 * e * e, g = e;
-    if (clipped) {
-      double vc = v_old[j] + std::clamp(double(v[j] - v_old[j]), -clip, clip);
-      double ec = vc - ret[j];
-      double lc = 0.5 * ec * ec;
-      if (lc > l) {
-        l = lc;
-        g = std::fabs(v[j] - v_old[j]) < clip ? ec : 0.0;
-      }
-    }
-    loss += l;
-    dv(0, j) = float(scale * g / n);
-  }
-  return loss / n;
-}
-
-// value_loss for a shard of a minibatch of `total` samples: returns the sum of
-// the shard's losses; dv is the gradient of the union's mean loss.
+// Clipped value loss 0.5 max((v - R)^2, (v_clip - R)^2) (or plain 0.5 (v - R)^2)
+// of a shard of a minibatch of `total` samples: returns the sum of the shard's
+// losses; writes dL/dv (1 x n) of the union's mean loss, scaled by `scale`.
 double value_loss_sum(const RowVectorXf& v, const VectorXf& v_old, const VectorXf& ret, double clip,
                       bool clipped, double scale, Index total, MatrixXf& dv) {
   const Index n = v.size();
@@ -74,6 +50,13 @@ double value_loss_sum(const RowVectorXf& v, const VectorXf& v_old, const VectorX
     dv(0, j) = float(scale * g / double(total));
   }
   return loss;
+}
+
+// The same over a whole minibatch: returns the mean loss.
+double value_loss(const RowVectorXf& v, const VectorXf& v_old, const VectorXf& ret, double clip,
+                  bool clipped, double scale, MatrixXf& dv) {
+  const Index n = v.size();
+  return value_loss_sum(v, v_old, ret, clip, clipped, scale, n, dv) / n;
 }
 
 void put_vec(BlobWriter& w, const VectorXf& v) { w.put_array(v.data(), size_t(v.size())); }
