@@ -193,13 +193,8 @@ BenchSuite bench_env() {
   s.register_benchmarks = [opts, fixture] {
     *fixture = make_fixture(*opts);
     std::shared_ptr<Fixture> f = *fixture;
-    std::vector<int> threads = {1};
-    if (opts->threads != 1) threads.push_back(opts->threads);
-    for (int t : threads)
-      benchmark::RegisterBenchmark(("env/step" + suffix(*opts) + "/threads:" + std::to_string(t)).c_str(),
-                                   [f, t](benchmark::State& st) { env_vs_raw(st, *f, t); })
-          ->Unit(benchmark::kMillisecond)
-          ->UseManualTime();
+    register_thread_rows("env/step" + suffix(*opts), opts->threads,
+                         [f](benchmark::State& st, int t) { env_vs_raw(st, *f, t); });
   };
   s.summarize = [opts, fixture](const BenchResults& r) {
     if (*fixture) summarize(r, *opts, **fixture);

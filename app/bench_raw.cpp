@@ -113,6 +113,17 @@ double counter(const BenchResult& r, const char* name) {
 }
 }  // namespace
 
+void register_thread_rows(const std::string& name, int threads_t,
+                          const std::function<void(benchmark::State&, int)>& fn) {
+  std::vector<int> threads = {1};
+  if (threads_t != 1) threads.push_back(threads_t);
+  for (int t : threads)
+    benchmark::RegisterBenchmark((name + "/threads:" + std::to_string(t)).c_str(),
+                                 [fn, t](benchmark::State& st) { fn(st, t); })
+        ->Unit(benchmark::kMillisecond)
+        ->UseManualTime();
+}
+
 void print_against_raw(const BenchResults& res, const std::string& name, int threads_t, int substeps) {
   const int hw = ThreadPool::hardware_threads();
   double load[1] = {0};

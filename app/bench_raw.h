@@ -82,4 +82,9 @@ void time_against_raw(benchmark::State& st, const std::function<void()>& env_ste
 // when the machine is busy.
 void print_against_raw(const BenchResults& res, const std::string& name, int threads, int substeps);
 
+// Registers NAME/threads:1 and, when T != 1, NAME/threads:T, each running
+// fn(state, threads) (manual time, milliseconds): the rows print_against_raw reads.
+void register_thread_rows(const std::string& name, int threads,
+                          const std::function<void(benchmark::State&, int)>& fn);
+
 }  // namespace s2c::app

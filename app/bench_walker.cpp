@@ -179,13 +179,8 @@ BenchSuite bench_walker() {
   s.register_benchmarks = [opts, fixture] {
     *fixture = make_fixture(*opts);
     std::shared_ptr<Fixture> f = *fixture;
-    std::vector<int> threads = {1};
-    if (opts->threads != 1) threads.push_back(opts->threads);
-    for (int t : threads)
-      benchmark::RegisterBenchmark(("walker/step" + suffix(*opts) + "/threads:" + std::to_string(t)).c_str(),
-                                   [f, t](benchmark::State& st) { walker_vs_raw(st, *f, t); })
-          ->Unit(benchmark::kMillisecond)
-          ->UseManualTime();
+    register_thread_rows("walker/step" + suffix(*opts), opts->threads,
+                         [f](benchmark::State& st, int t) { walker_vs_raw(st, *f, t); });
   };
   s.summarize = [opts, fixture](const BenchResults& r) {
     if (*fixture) summarize(r, *opts, **fixture);
