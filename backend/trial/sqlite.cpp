@@ -1,5 +1,7 @@
 #include "backend/trial/sqlite.h"
 
+#include "backend/base/error.h"
+
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -9,6 +11,10 @@ namespace s2c::trial::sql {
 void fail(sqlite3* db, const std::string& path, const std::string& what) {
   std::string msg = path + ": " + what;
   if (db) msg += std::string(" (") + sqlite3_errmsg(db) + ")";
+  // The store's own writes satisfy its CHECK constraints; a file whose schema
+  // refuses them is damaged or not an s2c store: bad input naming the file.
+  if (db && sqlite3_extended_errcode(db) == SQLITE_CONSTRAINT_CHECK)
+    throw InputError(msg + ": the file's schema refuses a valid row (a damaged or foreign trial store)");
   throw Error(msg, db ? sqlite3_errcode(db) & 0xff : SQLITE_ERROR);
 }
 
