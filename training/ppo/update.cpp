@@ -59,6 +59,21 @@ double value_loss(const RowVectorXf& v, const VectorXf& v_old, const VectorXf& r
   return value_loss_sum(v, v_old, ret, clip, clipped, scale, n, dv) / n;
 }
 
+// One global norm over the agent's parameters, as one optimizer would see
+// them; scales the three gradients down to max_norm (when > 0) and returns
+// the norm before clipping.
+double clip_global_norm(double max_norm, VectorXf& g_actor, VectorXf& g_ls, VectorXf& g_critic) {
+  const double n2 = g_actor.squaredNorm() + g_ls.squaredNorm() + g_critic.squaredNorm();  // as a float sum, then double
+  const double norm = std::sqrt(n2);
+  if (max_norm > 0 && norm > max_norm) {
+    const float s = float(max_norm / (norm + 1e-6));
+    g_actor *= s;
+    g_ls *= s;
+    g_critic *= s;
+  }
+  return norm;
+}
+
 void put_vec(BlobWriter& w, const VectorXf& v) { w.put_array(v.data(), size_t(v.size())); }
 // Adds (or, for the first shard, copies) a shard's vector into the sum.
 void add_vec(BlobReader& r, VectorXf& sum, VectorXf& tmp, bool first) {
@@ -143,15 +158,7 @@ UpdateStats ppo_update(Agent& ag, const Batch& b, const PpoConfig& c, double lr,
       st.value_loss += value_loss(v.row(0), vold, ret, c.clip, c.clip_value, c.vf_coef, dv);
       ag.critic.backward_into(ws_c, dv, g_critic.data());
       // One global norm over the agent's parameters, as one optimizer would see them.
-      double n2 = g_actor.squaredNorm() + g_ls.squaredNorm() + g_critic.squaredNorm();
-      double norm = std::sqrt(n2);
-      st.grad_norm += norm;
-      if (c.max_grad_norm > 0 && norm > c.max_grad_norm) {
-        float s = float(c.max_grad_norm / (norm + 1e-6));
-        g_actor *= s;
-        g_ls *= s;
-        g_critic *= s;
-      }
+      st.grad_norm += clip_global_norm(c.max_grad_norm, g_actor, g_ls, g_critic);
       if (ppo_actor) {
         ag.actor_opt.step(ag.actor.params(), g_actor);
         ag.log_std_opt.step(ag.log_std, g_ls);
@@ -370,15 +377,7 @@ UpdateStats ppo_update_sharded(Agent& ag, const std::vector<ShardBatch>& mine, c
         add_vec(r, g_cost, tmp_cc, j == 0);
       }
       if (c.ent_coef > 0) nn::DiagGaussian::entropy_backward(ag.log_std, float(-c.ent_coef), g_ls);
-      double n2 = g_actor.squaredNorm() + g_ls.squaredNorm() + g_critic.squaredNorm();
-      double norm = std::sqrt(n2);
-      st.grad_norm += norm;
-      if (c.max_grad_norm > 0 && norm > c.max_grad_norm) {
-        float sc = float(c.max_grad_norm / (norm + 1e-6));
-        g_actor *= sc;
-        g_ls *= sc;
-        g_critic *= sc;
-      }
+      st.grad_norm += clip_global_norm(c.max_grad_norm, g_actor, g_ls, g_critic);
       ag.actor_opt.step(ag.actor.params(), g_actor);
       ag.log_std_opt.step(ag.log_std, g_ls);
       ag.critic_opt.step(ag.critic.params(), g_critic);
