@@ -32,6 +32,7 @@ void add_completion_command(CLI::App& app);  // app/cmd_completion.cpp
 void add_lcm_command(CLI::App& app);         // app/cmd_lcm.cpp
 void add_walker_command(CLI::App& app);      // app/cmd_walker.cpp
 void add_exploit_command(CLI::App& app);     // app/cmd_exploit.cpp
+void add_compare_command(CLI::App& app);     // app/cmd_compare.cpp
 
 void add_all_commands(CLI::App& app) {
   add_bench_command(app);
@@ -43,6 +44,7 @@ void add_all_commands(CLI::App& app) {
   add_exploit_command(app);
   add_config_command(app);
   add_report_command(app);
+  add_compare_command(app);
   add_go2_bridge_command(app);
   add_go2_sim_port_command(app);
   add_trials_command(app);

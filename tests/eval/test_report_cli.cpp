@@ -76,3 +76,37 @@ TEST(ReportCli, BadInputIsOneLineAndExitTwo) {
   EXPECT_NE(n.out.find("gnuplot-nox"), std::string::npos) << n.out;
   EXPECT_FALSE(file_exists(d + "/out/report.md"));
 }
+
+// `s2c compare`: an experiment folder against a games file, exit 0 when the
+// runs agree within noise, 1 when they contradict, 2 for bad input (one line).
+TEST(CompareCli, AgreesContradictsAndRefusesBadInput) {
+  test::ScratchDir d_scratch("compare");
+  const std::string& d = d_scratch.path;
+  const std::vector<test::SynthMethod> ms = {{"s2c", 150, 0.05}, {"et", -50, 0.2}, {"cpo", -80, 0.3}};
+  const std::vector<test::SynthMethod> swapped = {{"s2c", -50, 0.05}, {"et", 150, 0.2}, {"cpo", -80, 0.3}};
+  eval::write_games(d + "/run/tournament/asymmetric/games.csv", test::synthetic_games(ms, 5, 6, false, 1));
+  eval::write_games(d + "/redraw.csv", test::synthetic_games(ms, 5, 6, false, 2));
+  eval::write_games(d + "/swapped.csv", test::synthetic_games(swapped, 5, 6, false, 3));
+
+  auto ok = test::run("compare " + d + "/run " + d + "/redraw.csv --game asymmetric --label-a native --label-b "
+                      "portable --out " + d + "/cmp.md --bootstrap 200");
+  ASSERT_EQ(ok.code, 0) << ok.out;
+  EXPECT_NE(ok.out.find("asymmetric: agree within noise"), std::string::npos) << ok.out;
+  const std::string md = read_file(d + "/cmp.md");
+  EXPECT_NE(md.find("# native vs portable"), std::string::npos) << md;
+  EXPECT_NE(md.find("| Elo native | Elo portable |"), std::string::npos) << md;
+
+  auto bad = test::run("compare " + d + "/run " + d + "/swapped.csv --game asymmetric --bootstrap 200");
+  EXPECT_EQ(bad.code, 1) << bad.out;
+  EXPECT_NE(bad.out.find("**contradiction**"), std::string::npos) << bad.out;
+
+  auto missing = test::run("compare " + d + "/run " + d + "/nothing-here --game asymmetric");
+  EXPECT_EQ(missing.code, 2) << missing.out;
+  EXPECT_EQ(test::lines(missing.out), 1) << missing.out;
+  EXPECT_NE(missing.out.find("nothing-here"), std::string::npos) << missing.out;
+
+  auto few = test::run("compare " + d + "/run " + d + "/redraw.csv --game asymmetric --bootstrap 10");
+  EXPECT_EQ(few.code, 2) << few.out;
+  EXPECT_NE(few.out.find("replicates = '10'"), std::string::npos) << few.out;
+  EXPECT_FALSE(file_exists(d + "/cmp2.md"));
+}
