@@ -184,7 +184,7 @@ BenchSuite bench_env() {
   s.add_options = [opts](CLI::App& cmd) {
     cmd.add_option("--robot", opts->robot, "robot model of both players")
         ->capture_default_str()
-        ->check(CLI::IsMember(std::vector<std::string>{"go2", "go2walk", "planar"}));
+        ->check(CLI::IsMember(sim::policy_robot_names()));
     cmd.add_option("--envs", opts->envs, "number of games N")->capture_default_str()->check(CLI::Range(1, 100000));
     cmd.add_option("--threads", opts->threads, "threads T of the second row (the first is 1)")
         ->capture_default_str()

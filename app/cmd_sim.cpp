@@ -151,10 +151,10 @@ void add_sim_command(CLI::App& app) {
   add_config_options(cmd, o.cfg, "game and sim settings");
   cmd->add_option("--game", o.game, "symmetric | asymmetric (overrides game.variant)")
       ->check(CLI::IsMember({"symmetric", "asymmetric"}));
-  cmd->add_option("--robot", o.robot, "player 0's robot: go2 | go2walk | planar (sim.player0)")
-      ->check(CLI::IsMember({"go2", "go2walk", "planar"}));
+  cmd->add_option("--robot", o.robot, "player 0's robot (sim.player0)")
+      ->check(CLI::IsMember(sim::policy_robot_names()));
   cmd->add_option("--opponent", o.opponent,
-                  "player 1: go2 | go2walk | planar | human (sim.player1)")
+                  "player 1's robot (sim.player1)")
       ->check(CLI::IsMember(sim::robot_names()));
   cmd->add_option("--policy", o.policy, "random | scripted (both players)")->capture_default_str()
       ->check(CLI::IsMember({"random", "scripted"}));

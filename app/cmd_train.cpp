@@ -16,6 +16,7 @@
 #include "backend/dist/dist.h"
 #include "backend/dist/pack.h"
 #include "training/ppo/trainer.h"
+#include "training/safe/registry.h"
 
 namespace s2c::app {
 namespace {
@@ -164,8 +165,8 @@ void add_train_command(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "train", "Stage 2: train both players' task policies (IPPO + opponent pool) for one method");
   add_config_options(cmd, o.cfg, "game, sim, filter and train settings");
-  cmd->add_option("--method", o.method, "s2c | et | nom | cpo | lag (train.method)")
-      ->check(CLI::IsMember({"s2c", "et", "nom", "cpo", "lag"}));
+  cmd->add_option("--method", o.method, safe::method_choices() + " (train.method)")
+      ->check(CLI::IsMember(safe::method_names()));
   cmd->add_option("--seed", o.seed, "random seed (train.seed)");
   cmd->add_option("--iterations", o.iterations, "policy iterations (train.ppo.iterations)");
   cmd->add_option("--filter", o.filter, "stage-1 filter folder for method s2c (train.filter)");

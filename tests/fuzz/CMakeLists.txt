@@ -12,7 +12,7 @@ set(S2C_FUZZ_TARGETS lcm console checkpoint config manifest store go2)
 set(S2C_FUZZ_LIBS_lcm s2c_comm)
 set(S2C_FUZZ_LIBS_console s2c_console s2c_comm s2c_trial)
 set(S2C_FUZZ_LIBS_checkpoint s2c_nn s2c_filter s2c_policy)
-set(S2C_FUZZ_LIBS_config s2c_sim s2c_base)  # the schema names robots and strategies
+set(S2C_FUZZ_LIBS_config s2c_training s2c_sim s2c_base)  # the schema names methods (their registry), robots and strategies
 set(S2C_FUZZ_LIBS_manifest s2c_console)
 set(S2C_FUZZ_LIBS_store s2c_trial)
 # The Go2 pieces without the rest of s2c_hardware (which pulls in the console and DDS).
@@ -54,5 +54,5 @@ endif()
 if(NOT S2C_FUZZ)
   add_executable(fuzz_make_seeds make_seeds.cpp fuzz_util.cpp ${S2C_FUZZ_GO2_SOURCES}
                                  ${S2C_FUZZ_CONFIG_SOURCES})
-  target_link_libraries(fuzz_make_seeds PRIVATE s2c_filter s2c_policy s2c_trial ${S2C_FUZZ_LIBS_go2})
+  target_link_libraries(fuzz_make_seeds PRIVATE s2c_training s2c_filter s2c_policy s2c_trial ${S2C_FUZZ_LIBS_go2})
 endif()

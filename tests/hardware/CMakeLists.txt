@@ -18,7 +18,7 @@ add_dependencies(test_hardware_cli s2c)
 # Sport mode (`go2-bridge --mode sport`, `twin --dds --sport`): the driver's
 # logic and the twin's service anywhere; bridge + twin over real DDS inside
 # the wrapper (label `lcm`).
-s2c_add_test(test_sport SOURCES test_sport_core.cpp test_sport_dds.cpp LIBS s2c_hardware
+s2c_add_test(test_sport SOURCES test_sport_core.cpp test_sport_dds.cpp LIBS s2c_hardware s2c_training
              NETNS SportDds NETNS_TEST sport_dds_in_netns)
 
 # The twin's default human plays: default twin rounds (asymmetric, headless,

@@ -18,3 +18,5 @@ add_dependencies(test_exploit s2c)
 s2c_add_test(test_ablations SOURCES test_ablations.cpp LIBS s2c_training TIMEOUT 300)
 target_compile_definitions(test_ablations PRIVATE S2C_EXE="$<TARGET_FILE:s2c>")
 add_dependencies(test_ablations s2c)
+# The registries as the only lists (issue 18): a test-only method and robot through config, sim and train; seconds.
+s2c_add_test(test_registry SOURCES test_registry.cpp LIBS s2c_training TIMEOUT 300)

@@ -8,6 +8,7 @@
 #include "backend/base/error.h"
 #include "backend/base/fileio.h"
 #include "backend/game/referee.h"
+#include "training/safe/registry.h"
 
 namespace s2c::eval {
 
@@ -214,14 +215,6 @@ std::vector<GameRecord> read_and_merge_games(const std::vector<std::string>& pat
 
 // --- method names -----------------------------------------------------------
 
-namespace {
-const std::vector<std::pair<std::string, std::string>>& known_methods() {
-  static const std::vector<std::pair<std::string, std::string>> k = {
-      {"s2c", "S2C"}, {"et", "ET"}, {"nom", "Nom"}, {"cpo", "CPO"}, {"lag", "Lag"}};
-  return k;
-}
-}  // namespace
-
 bool is_filtered_variant(const std::string& m) {
   return m.size() > 2 && m.compare(m.size() - 2, 2, "+f") == 0;
 }
@@ -230,21 +223,15 @@ std::string base_method(const std::string& m) {
   return is_filtered_variant(m) ? m.substr(0, m.size() - 2) : m;
 }
 
-std::string method_display(const std::string& m) {
-  std::string base = base_method(m), shown = base;
-  for (const auto& [k, v] : known_methods())
-    if (k == base) shown = v;
-  return is_filtered_variant(m) ? shown + "\u2020" : shown;
-}
+std::string method_display(const std::string& m) { return safe::display_name(m); }
 
 std::vector<std::string> order_methods(std::vector<std::string> methods) {
   std::sort(methods.begin(), methods.end());
   methods.erase(std::unique(methods.begin(), methods.end()), methods.end());
-  auto rank = [](const std::string& m) {
-    const auto& k = known_methods();
-    for (size_t i = 0; i < k.size(); ++i)
-      if (k[i].first == base_method(m)) return int(i) + (is_filtered_variant(m) ? int(k.size()) : 0);
-    return 1000;
+  const int registered = int(safe::method_names().size());
+  auto rank = [&](const std::string& m) {
+    const int r = safe::method_rank(base_method(m));
+    return r < 0 ? 1 << 20 : r + (is_filtered_variant(m) ? registered : 0);
   };
   std::stable_sort(methods.begin(), methods.end(),
                    [&](const std::string& a, const std::string& b) { return rank(a) < rank(b); });

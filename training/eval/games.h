@@ -79,7 +79,8 @@ std::vector<GameRecord> read_and_merge_games(const std::vector<std::string>& pat
 // Method names: display names (s2c -> S2C, et -> ET, nom -> Nom, cpo -> CPO,
 // lag -> Lag, a "+f" suffix -> "†"), whether a method is a filtered variant,
 // its base method, and the report order (the paper's: S2C, ET, Nom, CPO, Lag,
-// then the † variants in the same order, then unknown methods by name).
+// then the † variants in the same order, then unknown methods by name): the
+// method registry's names and order (training/safe/registry.h).
 std::string method_display(const std::string& method);
 bool is_filtered_variant(const std::string& method);
 std::string base_method(const std::string& method);  // "et+f" -> "et"

@@ -7,6 +7,7 @@
 
 #include "backend/base/config.h"
 #include "backend/sim/robots/registry.h"
+#include "training/safe/registry.h"
 #include "backend/sim/scripted.h"
 
 namespace s2c::experiment {
@@ -14,8 +15,8 @@ namespace s2c::experiment {
 struct ExperimentConfig {
   std::string title = "S2C experiment";
   std::vector<std::string> variants{"symmetric"};              // games to run
-  std::vector<std::string> methods{"s2c", "et", "nom", "cpo", "lag"};
-  std::vector<std::string> filtered{"et", "nom", "cpo", "lag"};  // baselines also deployed behind the filter
+  std::vector<std::string> methods = safe::default_methods();    // the paper's five
+  std::vector<std::string> filtered = safe::default_filtered();  // baselines also deployed behind the filter
   std::vector<int> seeds{1};
   int games_per_cell = 10;        // games per (player pair, seat)
   int64_t tournament_seed = 7;    // seeds the start states, the same for every pairing
@@ -51,8 +52,8 @@ struct ExperimentConfig {
   void visit(config::Visitor& v) {
     v.value("title", title, {}, "report title");
     v.value("variants", variants, {"symmetric", "asymmetric"}, "games to run (the game section's layouts)");
-    v.value("methods", methods, {"s2c", "et", "nom", "cpo", "lag"}, "methods trained in stage 2");
-    v.value("filtered", filtered, {"et", "nom", "cpo", "lag"},
+    v.value("methods", methods, safe::method_names(), "methods trained in stage 2");
+    v.value("filtered", filtered, safe::baseline_names(),
             "baselines also deployed behind the S2C filter (the dagger variants)");
     v.value("seeds", seeds, 0, 1 << 30, "training seeds of every method");
     v.value("games_per_cell", games_per_cell, 1, 1 << 20, "tournament games per (pair, seat)");
@@ -77,7 +78,7 @@ struct ExperimentConfig {
     v.value("exploit_budget", exploit_budget, int64_t(0), int64_t(1) << 40,
             "training iterations of a best response per (method, seed) and seat, after the tournament; 0 off");
     v.value("exploit_games", exploit_games, 1, 1 << 20, "evaluation games per best response and seat");
-    v.value("exploit_method", exploit_method, {"s2c", "et", "nom", "cpo", "lag"},
+    v.value("exploit_method", exploit_method, safe::method_names(),
             "the best responses' training method (et: plain PPO on the game itself)");
     v.value("ablations", ablations, {},
             "S2C ablations, each trained per seed and played against the main pool (no_pool | uniform_pool | "

@@ -195,7 +195,7 @@ class Experiment {
                                  "ablations are compared with full S2C: add s2c to experiment.methods"));
     for (const auto& a : ablations_) require_effect(a, ablation_base());
     uses_filter_ = !e_.filtered.empty() ||
-                   std::find(e_.methods.begin(), e_.methods.end(), "s2c") != e_.methods.end();
+                   std::any_of(e_.methods.begin(), e_.methods.end(), safe::trains_behind_filter);
     if (uses_filter_ && s.sim.player0 != s.sim.player1)
       throw InputError(bad_value("config", "sim.player1", s.sim.player1,
                                  "the experiment synthesizes one filter for both seats: use the same "
@@ -498,7 +498,7 @@ class Experiment {
     if (m != "cpo") hashed.methods.cpo = defaults.cpo;
     std::string inputs = "stage 2\n" + model_assets_hash() + yaml(ts.rules) +
                          sim_inputs(ts.sim, {ts.sim.player0, ts.sim.player1}) + train_yaml(hashed);
-    if (m == "s2c") {
+    if (safe::trains_behind_filter(m)) {
       inputs += "filter " + fhash + "\n" + yaml(ts.filter);
       ts.train.filter = fdir;
     }
@@ -617,7 +617,7 @@ class Experiment {
       out.push_back(std::move(e));
     };
     for (const auto& m : e_.methods)
-      for (int seed : e_.seeds) load(m, seed, m == "s2c", m);
+      for (int seed : e_.seeds) load(m, seed, safe::trains_behind_filter(m), m);
     for (const auto& m : e_.filtered)
       for (int seed : e_.seeds) load(m, seed, true, m + "+f");
     return out;
@@ -1087,9 +1087,9 @@ class Experiment {
                            sim_inputs(s_.sim, {s_.sim.player0, s_.sim.player1}) + train_yaml(es.train) + "against " +
                            file_sha(p.checkpoint) + "\nbudget " + std::to_string(es.budget) + " games " +
                            std::to_string(es.games) + " seed " + std::to_string(es.eval_seed) + "\n";
-      if (p.filtered || e_.exploit_method == "s2c") inputs += "filter " + filter_hash_ + "\n" + yaml(s_.filter);
+      if (p.filtered || safe::trains_behind_filter(e_.exploit_method)) inputs += "filter " + filter_hash_ + "\n" + yaml(s_.filter);
       if (p.filtered) inputs += "frozen behind the filter\n";
-      if (e_.exploit_method == "s2c") es.train.filter = filter_dir_;
+      if (safe::trains_behind_filter(e_.exploit_method)) es.train.filter = filter_dir_;
       es.out_dir = dir_ + "/exploit/" + v + "/" + p.id.method + "/seed" + std::to_string(p.id.seed);
       es.config_yaml = inputs;
       const std::string hash = sha256_hex(inputs);
@@ -1168,7 +1168,7 @@ class Experiment {
       write_file_atomic(tmp + "/" + rel, read_file(run_dir(v, method, seed) + "/selected.ckpt"));
       man.methods.push_back({name, rel, filtered});
     };
-    for (const auto& m : e_.methods) add(m, m, m == "s2c");
+    for (const auto& m : e_.methods) add(m, m, safe::trains_behind_filter(m));
     for (const auto& m : e_.filtered) add(m, m + "+f", true);
     if (uses_filter_)
       for (const char* f : {"networks.ckpt", "filter.yaml"})

@@ -8,6 +8,7 @@
 
 #include "backend/base/config.h"
 #include "training/safe/config.h"
+#include "training/safe/registry.h"
 
 namespace s2c::ppo {
 
@@ -144,7 +145,7 @@ struct TrainConfig {
   SelectConfig select;
   safe::MethodsConfig methods;
   void visit(config::Visitor& v) {
-    v.value("method", method, {"s2c", "et", "nom", "cpo", "lag"}, "training method");
+    v.value("method", method, safe::method_names(), "training method");
     v.value("seed", seed, int64_t(0), int64_t(1) << 62, "random seed of the run");
     v.value("players", players, {}, "per seat: learn, or a scripted strategy (e.g. intercept)");
     v.value("checkpoint_every", checkpoint_every, 1, 1 << 20, "iterations between snapshots");

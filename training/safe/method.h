@@ -7,7 +7,8 @@
 //   - whether its dynamics contain the safety filter (S2C),
 //   - how costs enter: reward penalty, Lagrange multiplier, or CPO's
 //     constrained trust-region step.
-// A method is a folder training/safe/NAME/ and one line in registry.cpp.
+// A method is a folder training/safe/NAME/ and one line in registry.cpp
+// (training/safe/registry.h).
 #pragma once
 
 #include <memory>
@@ -21,6 +22,7 @@
 #include "backend/nn/mlp.h"
 #include "backend/sim/env.h"
 #include "training/safe/config.h"
+#include "training/safe/registry.h"
 
 namespace s2c::safe {
 
@@ -72,10 +74,5 @@ class SafeMethod {
   virtual void save(nn::Checkpoint&, const std::string& /*prefix*/) const {}
   virtual void load(const nn::Checkpoint&, const std::string& /*prefix*/) {}
 };
-
-const std::vector<std::string>& method_names();
-std::unique_ptr<SafeMethod> make_method(const std::string& name, const MethodsConfig& cfg);
-// Display name: S2C, ET, Nom, CPO, Lag.
-std::string display_name(const std::string& method);
 
 }  // namespace s2c::safe

@@ -1,4 +1,6 @@
-#include <functional>
+#include "training/safe/registry.h"
+
+#include <algorithm>
 
 #include "backend/base/error.h"
 #include "training/safe/cpo/cpo.h"
@@ -10,37 +12,96 @@
 
 namespace s2c::safe {
 namespace {
-struct Entry {
-  const char* name;
-  const char* display;
-  std::function<std::unique_ptr<SafeMethod>(const MethodsConfig&)> make;
+
+struct Registry {
+  std::vector<MethodEntry> entries;
+  std::vector<std::string> names;
+  std::vector<bool> behind_filter;
+  void add(MethodEntry e) {
+    behind_filter.push_back(e.make(MethodsConfig{})->filtered());
+    names.push_back(e.name);
+    entries.push_back(std::move(e));
+  }
 };
-// One line per method.
-const std::vector<Entry>& table() {
-  static const std::vector<Entry> t = {
-      {"s2c", "S2C", [](const MethodsConfig&) { return make_s2c_method(); }},
-      {"et", "ET", [](const MethodsConfig&) { return make_et_method(); }},
-      {"nom", "Nom", [](const MethodsConfig& c) { return make_nom_method(c.nom); }},
-      {"cpo", "CPO", [](const MethodsConfig& c) { return make_cpo_method(c.cpo); }},
-      {"lag", "Lag", [](const MethodsConfig& c) { return make_lag_method(c.lag); }},
-  };
-  return t;
+
+Registry& registry() {
+  static Registry r = [] {
+    Registry t;
+    // One line per method, in the paper's order.
+    t.add({"s2c", "S2C", true, [](const MethodsConfig&) { return make_s2c_method(); }});
+    t.add({"et", "ET", true, [](const MethodsConfig&) { return make_et_method(); }});
+    t.add({"nom", "Nom", true, [](const MethodsConfig& c) { return make_nom_method(c.nom); }});
+    t.add({"cpo", "CPO", true, [](const MethodsConfig& c) { return make_cpo_method(c.cpo); }});
+    t.add({"lag", "Lag", true, [](const MethodsConfig& c) { return make_lag_method(c.lag); }});
+    return t;
+  }();
+  return r;
 }
+
+const MethodEntry* find(const std::string& name) {
+  for (const auto& e : registry().entries)
+    if (e.name == name) return &e;
+  return nullptr;
+}
+
 }  // namespace
 
-const std::vector<std::string>& method_names() {
-  static const std::vector<std::string> n = [] {
-    std::vector<std::string> v;
-    for (auto& e : table()) v.push_back(e.name);
-    return v;
-  }();
-  return n;
+void register_method(MethodEntry e) {
+  const bool plain = !e.name.empty() && std::all_of(e.name.begin(), e.name.end(), [](char c) {
+    return (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_';
+  });
+  if (!plain) throw_input("method registry", "name", e.name, "a plain name of a-z, 0-9 and _");
+  if (find(e.name)) throw_input("method registry", "name", e.name, "a name not registered yet");
+  if (!e.make) throw_input("method registry", "make", e.name, "a factory");
+  if (e.display.empty()) e.display = e.name;
+  registry().add(std::move(e));
+}
+
+const std::vector<std::string>& method_names() { return registry().names; }
+
+std::string method_choices() {
+  std::string s;
+  for (const auto& n : method_names()) s += (s.empty() ? "" : " | ") + n;
+  return s;
+}
+
+bool trains_behind_filter(const std::string& name) {
+  const auto& r = registry();
+  for (size_t i = 0; i < r.names.size(); ++i)
+    if (r.names[i] == name) return r.behind_filter[i];
+  return false;
+}
+
+std::vector<std::string> baseline_names() {
+  std::vector<std::string> v;
+  for (const auto& n : method_names())
+    if (!trains_behind_filter(n)) v.push_back(n);
+  return v;
+}
+
+std::vector<std::string> default_methods() {
+  std::vector<std::string> v;
+  for (const auto& e : registry().entries)
+    if (e.paper) v.push_back(e.name);
+  return v;
+}
+
+std::vector<std::string> default_filtered() {
+  std::vector<std::string> v;
+  for (const auto& n : default_methods())
+    if (!trains_behind_filter(n)) v.push_back(n);
+  return v;
+}
+
+int method_rank(const std::string& name) {
+  const auto& n = method_names();
+  auto it = std::find(n.begin(), n.end(), name);
+  return it == n.end() ? -1 : int(it - n.begin());
 }
 
 std::unique_ptr<SafeMethod> make_method(const std::string& name, const MethodsConfig& cfg) {
-  for (auto& e : table())
-    if (name == e.name) return e.make(cfg);
-  throw InputError("method '" + name + "' is unknown (expected s2c | et | nom | cpo | lag)");
+  if (const auto* e = find(name)) return e->make(cfg);
+  throw InputError("method '" + name + "' is unknown (expected " + method_choices() + ")");
 }
 
 std::string display_name(const std::string& method) {
@@ -49,9 +110,8 @@ std::string display_name(const std::string& method) {
     base = base.substr(0, base.size() - 2);
     suffix = "\u2020";
   }
-  for (auto& e : table())
-    if (base == e.name) return std::string(e.display) + suffix;
-  return method;
+  if (const auto* e = find(base)) return e->display + suffix;
+  return base + suffix;
 }
 
 }  // namespace s2c::safe

@@ -1,8 +1,12 @@
 // The robot registry: every robot type's parameters (config section
-// `sim.robots`) and its factory. Adding a robot: a folder under robots/, a
-// member here and one line in registry.cpp.
+// `sim.robots`) and its factory; the only list of robot names (config
+// validation of sim.player0/1, experiment.transfer and the CLI choices come
+// from it). Adding a robot: a folder under robots/, a member here and one
+// line in registry.cpp; a program (or a test) may also register a model at
+// run time with register_robot before reading any config.
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -30,6 +34,14 @@ struct RobotsConfig {
 };
 
 const std::vector<std::string>& robot_names();
+// The registered robots a policy acts for (all but those only scripted
+// players drive, e.g. human): the choices of `s2c sim --robot`.
+std::vector<std::string> policy_robot_names();
+// Adds a model after the built-in ones; `scripted_only`: only scripted
+// players drive it (like human). InputError when the name is taken or not a
+// plain name of a-z, 0-9 and _.
+using RobotFactory = std::function<std::unique_ptr<RobotModel>(const RobotsConfig&)>;
+void register_robot(const std::string& name, RobotFactory make, bool scripted_only = false);
 // Throws InputError for an unknown name.
 std::unique_ptr<RobotModel> make_robot_model(const std::string& name, const RobotsConfig& cfg);
 
