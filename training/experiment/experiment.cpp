@@ -433,7 +433,7 @@ class Experiment {
     ss.config_yaml = "stage 1\n" + model_assets_hash() + yaml(ss.rules) +
                      sim_inputs(ss.sim, {ss.sim.player0, ss.sim.player1,
                                          ss.cfg.opponent_model.empty() ? ss.sim.player1 : ss.cfg.opponent_model}) +
-                     yaml(ss.cfg);
+                     synthesis::without_new_defaults(yaml(ss.cfg));  // synthesis.shards: 1 left out
     const std::string hash = sha256_hex(ss.config_yaml);
     bool cached = stage_matches(dir, hash) && file_exists(dir + "/synthesis.json");
     if (!cached) {

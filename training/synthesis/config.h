@@ -4,6 +4,7 @@
 #pragma once
 
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "backend/base/config.h"
@@ -48,6 +49,11 @@ struct SynthesisConfig {
   std::vector<std::string> scripted{"ram", "herd"};  // scripted attackers in every evaluation
   int patience = 0;                // stop after this many evaluations without a ratchet step (0: never)
   int threads = 0;
+  // Data-parallel shards (docs/CLUSTER.md, "Run level"): the games are split
+  // into this many shards, each with its own random streams, and `mpirun -np K
+  // s2c synthesize` gives each rank shards/K of them. The run depends on
+  // shards, not on K; 1 is the single-process synthesizer of before, bit for bit.
+  int shards = 1;
   int64_t seed = 1;
 
   void visit(config::Visitor& v) {
@@ -84,8 +90,40 @@ struct SynthesisConfig {
     v.value("scripted", scripted, {}, "scripted attackers in every evaluation (strategy names)");
     v.value("patience", patience, 0, 1 << 20, "stop after this many evaluations without progress (0: never)");
     v.value("threads", threads, 0, 1024, "worker threads (0: one per core)");
+    v.value("shards", shards, 1, 1 << 16,
+            "data-parallel shards of the games (mpirun -np K s2c synthesize: K must divide it); 1: one process");
     v.value("seed", seed, int64_t(0), int64_t(1) << 62, "random seed");
   }
 };
+
+// A YAML text as stage-1 runs are keyed (the experiment's stage hash, the
+// synthesizer's resume check): synthesis.shards, added after syntheses were
+// cached, is left out while at its default 1, so filters cached or runs
+// interrupted before the key existed stay valid. Both forms are handled: a
+// whole configuration (the line "  shards: 1" inside its "synthesis:"
+// section; the other sections' shards keys stay) and the synthesis section
+// alone (the line "shards: 1" at the top level).
+inline std::string without_new_defaults(const std::string& yaml) {
+  std::string out;
+  size_t at = 0;
+  bool in_synthesis = false;
+  while (at < yaml.size()) {
+    size_t end = yaml.find('\n', at);
+    end = end == std::string::npos ? yaml.size() : end + 1;
+    const std::string_view line(yaml.data() + at, end - at);
+    const size_t ind = line.find_first_not_of(' ');
+    const bool top = ind == 0 && line[0] != '#' && line[0] != '\n';
+    if (top) in_synthesis = line.substr(0, 10) == "synthesis:";
+    auto is = [&](size_t indent, std::string_view key_value) {
+      if (ind != indent || line.compare(ind, key_value.size(), key_value) != 0) return false;
+      const size_t after = ind + key_value.size();
+      return after == line.size() || line[after] == ' ' || line[after] == '\n' || line[after] == '#';
+    };
+    const bool drop = is(0, "shards: 1") || (in_synthesis && is(2, "shards: 1"));
+    if (!drop) out.append(line);
+    at = end;
+  }
+  return out;
+}
 
 }  // namespace s2c::synthesis

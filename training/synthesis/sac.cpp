@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "backend/base/blob.h"
 #include "backend/base/error.h"
 #include "backend/nn/loss.h"
 
@@ -173,52 +174,119 @@ RowVectorXf SafetyAgents::value(const Eigen::Ref<const MatrixXf>& obs_raw) {
   return min_q(false, xud, nullptr);
 }
 
+namespace {
+
+// The squared error sum of one part of a minibatch and its part of the
+// gradient of the union's mean squared error (n_total samples), computed as
+// nn::mse_loss computes both (so one part of all n gives mse_loss's bits).
+double squared_error(const Eigen::Ref<const MatrixXf>& pred, const Eigen::Ref<const MatrixXf>& target,
+                     double n_total, MatrixXf& grad) {
+  const double sum = (pred - target).template cast<double>().squaredNorm();
+  grad = (pred - target) * float(2.0 / n_total);
+  return sum;
+}
+
+void put_vec(BlobWriter& w, const VectorXf& v) { w.put_array(v.data(), size_t(v.size())); }
+// Adds (or, for the first shard, assigns) a vector read from `r` to `sum`.
+void add_vec(BlobReader& r, VectorXf& sum, Eigen::Index n, bool first) {
+  VectorXf v(n);
+  r.get_array(v.data(), size_t(n));
+  if (first) sum = v;
+  else sum += v;
+}
+
+}  // namespace
+
 SacStats SafetyAgents::update(const Transitions& t, double gamma, Rng& rng) {
+  return update({Part{&t, &rng}}, t.obs.cols(), gamma,
+                [](std::vector<std::string> mine) { return mine; });
+}
+
+SacStats SafetyAgents::update(const std::vector<Part>& parts, int64_t total, double gamma, const Gather& gather) {
   SacStats st;
-  const Eigen::Index B = t.obs.cols();
+  const double n_total = double(total);
+  const float Bt = float(total);
   const float alpha_c = std::max(float(c_.alpha_floor), std::exp(log_alpha_c_[0]));
   const float alpha_d = std::max(float(c_.alpha_floor), std::exp(log_alpha_d_[0]));
-  MatrixXf X, Xn;
-  normalize(t.obs, X);
-  normalize(t.next_obs, Xn);
+  std::vector<MatrixXf> Xs(parts.size());
 
-  // --- critic target (next actions from the current actors)
-  RowVectorXf y(B);
-  {
-    const MatrixXf& yf = fallback_.forward(Xn, wf_);
-    nn::TanhGaussian::Sample su;
-    dist_.sample(yf.topRows(A), yf.bottomRows(A), rng, su);
-    MatrixXf xu(O + A, B);
-    xu << Xn, su.action;
-    const MatrixXf& ya = adversary_.forward(xu, wa_);
-    nn::TanhGaussian::Sample sd;
-    dist_.sample(ya.topRows(D), ya.bottomRows(D), rng, sd);
-    MatrixXf xud(O + A + D, B);
-    xud << Xn, su.action, sd.action;
-    RowVectorXf vq = min_q(true, xud, nullptr);
-    for (Eigen::Index j = 0; j < B; ++j) {
-      double v = vq[j] - alpha_c * su.log_prob[j] + alpha_d * sd.log_prob[j];
-      y[j] = float(avoid_target(t.g_next[j], v, gamma, t.terminal[j] > 0.5f));
+  // --- critics: each part's target and gradient; the sums in shard order
+  std::vector<std::string> mine;
+  for (size_t p = 0; p < parts.size(); ++p) {
+    const Transitions& t = *parts[p].batch;
+    Rng& rng = *parts[p].rng;
+    const Eigen::Index B = t.obs.cols();
+    MatrixXf& X = Xs[p];
+    MatrixXf Xn;
+    normalize(t.obs, X);
+    normalize(t.next_obs, Xn);
+    // critic target (next actions from the current actors)
+    RowVectorXf y(B);
+    {
+      const MatrixXf& yf = fallback_.forward(Xn, wf_);
+      nn::TanhGaussian::Sample su;
+      dist_.sample(yf.topRows(A), yf.bottomRows(A), rng, su);
+      MatrixXf xu(O + A, B);
+      xu << Xn, su.action;
+      const MatrixXf& ya = adversary_.forward(xu, wa_);
+      nn::TanhGaussian::Sample sd;
+      dist_.sample(ya.topRows(D), ya.bottomRows(D), rng, sd);
+      MatrixXf xud(O + A + D, B);
+      xud << Xn, su.action, sd.action;
+      RowVectorXf vq = min_q(true, xud, nullptr);
+      for (Eigen::Index j = 0; j < B; ++j) {
+        double v = vq[j] - alpha_c * su.log_prob[j] + alpha_d * sd.log_prob[j];
+        y[j] = float(avoid_target(t.g_next[j], v, gamma, t.terminal[j] > 0.5f));
+      }
     }
-  }
-  // --- critics
-  {
     MatrixXf xud(O + A + D, B);
     xud << X, t.u, t.d;
     MatrixXf g;
+    BlobWriter w;
     for (int k = 0; k < 2; ++k) {
       nn::Mlp& q = k ? q2_ : q1_;
       nn::Mlp::Workspace& ws = k ? w2_ : w1_;
       const MatrixXf& out = q.forward(xud, ws);
-      st.critic_loss += 0.5 * nn::mse_loss<float>(out, y, &g);
-      if (k == 0) st.q_mean = out.mean();
+      w.put<double>(squared_error(out, y, n_total, g));
+      if (k == 0) w.put<float>(out.sum());
       q.zero_grad();
       q.backward(ws, g);
-      (k ? q2_opt_ : q1_opt_).step(q.params(), q.grads());
+      put_vec(w, q.grads());
     }
+    mine.push_back(w.take());
   }
-  // --- fallback (through the adversary's response) and adversary
   {
+    VectorXf g1, g2;
+    double sq1 = 0, sq2 = 0;
+    float qsum = 0;
+    const std::vector<std::string> all = gather(std::move(mine));
+    for (size_t j = 0; j < all.size(); ++j) {
+      BlobReader r(all[j]);
+      const double a = r.get<double>();
+      const float qs = r.get<float>();
+      add_vec(r, g1, q1_.num_params(), j == 0);
+      const double b = r.get<double>();
+      add_vec(r, g2, q2_.num_params(), j == 0);
+      sq1 = j == 0 ? a : sq1 + a;
+      sq2 = j == 0 ? b : sq2 + b;
+      qsum = j == 0 ? qs : qsum + qs;
+    }
+    st.critic_loss += 0.5 * float(sq1 / n_total);
+    st.critic_loss += 0.5 * float(sq2 / n_total);
+    st.q_mean = qsum / Bt;
+    q1_opt_.step(q1_.params(), g1);
+    q2_opt_.step(q2_.params(), g2);
+  }
+
+  // --- fallback (through the adversary's response), adversary and
+  // temperatures, with the stepped critics: each part's gradients, then the
+  // sums in shard order and the steps.
+  mine.clear();
+  for (size_t p = 0; p < parts.size(); ++p) {
+    Rng& rng = *parts[p].rng;
+    const MatrixXf& X = Xs[p];
+    const Eigen::Index B = X.cols();
+    BlobWriter w;
     const MatrixXf& yf = fallback_.forward(X, wf_);
     nn::TanhGaussian::Sample su;
     dist_.sample(yf.topRows(A), yf.bottomRows(A), rng, su);
@@ -231,7 +299,7 @@ SacStats SafetyAgents::update(const Transitions& t, double gamma, Rng& rng) {
     xud << X, su.action, d_det;
     std::vector<uint8_t> first;
     RowVectorXf q = min_q(false, xud, &first);
-    MatrixXf ones = MatrixXf::Constant(1, B, 1.f / float(B)), g1, g2;
+    MatrixXf ones = MatrixXf::Constant(1, B, 1.f / Bt), g1, g2;
     q1_.backward_into(w1_, ones, nullptr, &g1);
     q2_.backward_into(w2_, ones, nullptr, &g2);
     MatrixXf gq(O + A + D, B);  // d(mean minQ)/d[x; u; d]
@@ -242,15 +310,16 @@ SacStats SafetyAgents::update(const Transitions& t, double gamma, Rng& rng) {
     MatrixXf gadv;
     adversary_.backward_into(wa_, dm, nullptr, &gadv);
     MatrixXf dL_du = -(gq.middleRows(O, A) + gadv.bottomRows(A));
-    RowVectorXf dL_dlogp = RowVectorXf::Constant(B, alpha_c / float(B));
+    RowVectorXf dL_dlogp = RowVectorXf::Constant(B, alpha_c / Bt);
     MatrixXf dmean = MatrixXf::Zero(A, B), dls = MatrixXf::Zero(A, B);
     dist_.backward(yf.bottomRows(A), su, dL_du, dL_dlogp, dmean, dls);
     MatrixXf dy(2 * A, B);
     dy << dmean, dls;
     fallback_.zero_grad();
     fallback_.backward(wf_, dy);
-    fb_opt_.step(fallback_.params(), fallback_.grads());
-    st.fallback_loss = double((alpha_c * su.log_prob.array()).mean() - q.mean());
+    put_vec(w, fallback_.grads());
+    w.put<float>((alpha_c * su.log_prob.array()).sum());
+    w.put<float>(q.sum());
 
     // Adversary: a reparameterized response to the (held) fallback sample.
     nn::TanhGaussian::Sample sd;
@@ -262,7 +331,7 @@ SacStats SafetyAgents::update(const Transitions& t, double gamma, Rng& rng) {
     MatrixXf dL_dd(D, B);
     for (Eigen::Index j = 0; j < B; ++j)
       dL_dd.col(j) = (first[size_t(j)] ? g1 : g2).col(j).bottomRows(D);
-    RowVectorXf dL_dlogpd = RowVectorXf::Constant(B, alpha_d / float(B));
+    RowVectorXf dL_dlogpd = RowVectorXf::Constant(B, alpha_d / Bt);
     MatrixXf dmd = MatrixXf::Zero(D, B), dlsd = MatrixXf::Zero(D, B);
     dist_.backward(ya.bottomRows(D), sd, dL_dd, dL_dlogpd, dmd, dlsd);
     MatrixXf dya(2 * D, B);
@@ -270,13 +339,35 @@ SacStats SafetyAgents::update(const Transitions& t, double gamma, Rng& rng) {
     adversary_.forward(xu, wa_);  // the workspace still holds this input; refreshed for clarity
     adversary_.zero_grad();
     adversary_.backward(wa_, dya);
-    adv_opt_.step(adversary_.params(), adversary_.grads());
-    st.adversary_loss = double((alpha_d * sd.log_prob.array()).mean() + qd.mean());
-
+    put_vec(w, adversary_.grads());
+    w.put<float>((alpha_d * sd.log_prob.array()).sum());
+    w.put<float>(qd.sum());
     // Temperatures: loss = -log(alpha) (log pi + target).
+    w.put<float>((su.log_prob.array() - float(A)).sum());
+    w.put<float>((sd.log_prob.array() - float(D)).sum());
+    mine.push_back(w.take());
+  }
+  {
+    VectorXf gf, ga;
+    float s[6] = {0, 0, 0, 0, 0, 0};  // alpha_c logp, q, alpha_d logpd, qd, logp - A, logpd - D
+    const std::vector<std::string> all = gather(std::move(mine));
+    for (size_t j = 0; j < all.size(); ++j) {
+      BlobReader r(all[j]);
+      float v[6];
+      add_vec(r, gf, fallback_.num_params(), j == 0);
+      v[0] = r.get<float>();
+      v[1] = r.get<float>();
+      add_vec(r, ga, adversary_.num_params(), j == 0);
+      for (int k = 2; k < 6; ++k) v[k] = r.get<float>();
+      for (int k = 0; k < 6; ++k) s[k] = j == 0 ? v[k] : s[k] + v[k];
+    }
+    fb_opt_.step(fallback_.params(), gf);
+    st.fallback_loss = double(s[0] / Bt - s[1] / Bt);
+    adv_opt_.step(adversary_.params(), ga);
+    st.adversary_loss = double(s[2] / Bt + s[3] / Bt);
     VectorXf gac(1), gad(1);
-    gac[0] = -float((su.log_prob.array() - float(A)).mean());
-    gad[0] = -float((sd.log_prob.array() - float(D)).mean());
+    gac[0] = -(s[4] / Bt);
+    gad[0] = -(s[5] / Bt);
     ac_opt_.step(log_alpha_c_, gac);
     ad_opt_.step(log_alpha_d_, gad);
     const float floor = float(std::log(std::max(1e-12, c_.alpha_floor)));

@@ -11,6 +11,7 @@
 //   temperatures: target entropy -dim, floor alpha_floor.
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -70,7 +71,26 @@ class SafetyAgents {
   // Robust value V(x) = minQ(x, pi_safe(x), pi_d(x, pi_safe(x))) (deterministic actors).
   Eigen::RowVectorXf value(const Eigen::Ref<const Eigen::MatrixXf>& obs_raw);
 
+  // One gradient step of every network on one minibatch, drawing from `rng`.
   SacStats update(const Transitions& batch, double gamma, Rng& rng);
+
+  // The data-parallel form (docs/CLUSTER.md, "Run level"): the minibatch is
+  // the union of every shard's part (`total` samples in all). `mine` are this
+  // process's shards' parts, in shard order, each with its shard's stream;
+  // `gather` returns every shard's bytes in shard order on every process,
+  // given this process's shards' (in order). Each shard computes its part of
+  // the gradient of the union's mean losses; every process sums the shards'
+  // gradients and loss sums in shard order and takes the same Adam steps, so
+  // the networks are the same bits on every process whatever the number of
+  // processes. Two exchanges: the critics' gradients, then (with the stepped
+  // critics) the fallback's, the adversary's and the temperatures'. One part
+  // holding the whole minibatch is update() above, bit for bit.
+  struct Part {
+    const Transitions* batch;
+    Rng* rng;
+  };
+  using Gather = std::function<std::vector<std::string>(std::vector<std::string>)>;
+  SacStats update(const std::vector<Part>& mine, int64_t total, double gamma, const Gather& gather);
   void reset_temperatures();
   void update_normalizer(const Eigen::Ref<const Eigen::MatrixXf>& obs_raw) { norm_.update(obs_raw); }
 

@@ -14,6 +14,7 @@
 #include "backend/base/fileio.h"
 #include "backend/base/progress.h"
 #include "backend/base/thread_pool.h"
+#include "backend/dist/dist.h"
 #include "backend/nn/parallel.h"
 #include "backend/sim/controllers.h"
 #include "training/synthesis/sac.h"
@@ -41,6 +42,79 @@ struct AdversarySnapshot {
   }
 };
 
+// The random streams and games of shard j: shard 0 uses the run's own (so
+// shards = 1 is the single-process synthesizer), shard j > 0 streams derived
+// from them and j.
+uint64_t shard_seed(uint64_t seed, int j) { return j == 0 ? seed : derive_seed(seed, 0x5348415244ull, uint64_t(j)); }
+
+// The processes of one data-parallel synthesis (SynthesisSetup::data_parallel):
+// rank r of K holds the shards [r S / K, (r + 1) S / K). Without MPI, one
+// process holds every shard.
+class Group {
+ public:
+  Group(bool data_parallel, int shards) : shards_(shards) {
+    if (data_parallel && dist::active()) {
+      rank_ = dist::rank();
+      size_ = dist::size();
+    }
+    if (shards % size_ != 0)
+      throw InputError(bad_value("config", "synthesis.shards", std::to_string(shards),
+                                 "must be a multiple of the number of MPI ranks (" + std::to_string(size_) +
+                                     "): every rank holds shards / ranks of them"));
+  }
+  int size() const { return size_; }
+  bool root() const { return rank_ == 0; }
+  int first_shard() const { return rank_ * (shards_ / size_); }
+  int local_shards() const { return shards_ / size_; }
+  double exchange_seconds() const { return seconds_; }
+
+  // Every shard's bytes, in shard order, on every rank (`mine`: this rank's
+  // shards', in order). Each rank broadcasts its part in turn.
+  std::vector<std::string> gather(std::vector<std::string> mine) {
+    if (size_ == 1) return mine;
+    const auto t0 = std::chrono::steady_clock::now();
+    BlobWriter w;
+    for (const std::string& m : mine) w.put_array(m.data(), m.size());
+    const std::string own = w.take();
+    std::vector<std::string> all;
+    all.reserve(size_t(shards_));
+    for (int r = 0; r < size_; ++r) {
+      std::string b = r == rank_ ? own : std::string();
+      dist::broadcast(b, r);
+      BlobReader rd(b);
+      for (int k = 0; k < local_shards(); ++k) {
+        std::vector<char> v;
+        rd.get_vector(v);
+        all.emplace_back(v.begin(), v.end());
+      }
+    }
+    seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return all;
+  }
+  // Rank 0's bytes on every rank.
+  void broadcast(std::string& bytes) {
+    if (size_ > 1) {
+      const auto t0 = std::chrono::steady_clock::now();
+      dist::broadcast(bytes, 0);
+      seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    }
+  }
+
+ private:
+  int shards_ = 1, rank_ = 0, size_ = 1;
+  double seconds_ = 0;
+};
+
+// One shard of the training games with what is per game or per shard: its
+// games, its stream for actions and start states, its stream for its part of
+// every minibatch, and which leaderboard member each game plays.
+struct Shard {
+  int id = 0, n = 0;
+  std::unique_ptr<SafetyGame> game;
+  Rng rng, rng_update;
+  std::vector<int> member;
+};
+
 struct EvalResult {
   double certified = 0, false_safe = 0, worst_safe = 0;
   std::vector<std::pair<std::string, double>> safe_by;  // adversary -> safe rate
@@ -50,67 +124,131 @@ struct EvalResult {
 class Synthesizer {
  public:
   explicit Synthesizer(const SynthesisSetup& s)
-      : s_(s), c_(s.cfg), dir_(s.out_dir), pool_(c_.threads) {
+      : s_(s), c_(s.cfg), dir_(s.out_dir), pool_(c_.threads), group_(s.data_parallel, s.cfg.shards) {
     if (c_.gammas.empty() || c_.gammas.size() != c_.gamma_at.size())
       throw InputError(bad_value("config", "synthesis.gamma_at", std::to_string(c_.gamma_at.size()) + " values",
                                  "one switching point per entry of synthesis.gammas"));
+    S_ = c_.shards;
+    if (c_.num_envs % S_ != 0)
+      throw InputError(bad_value("config", "synthesis.shards", std::to_string(S_),
+                                 "must divide synthesis.num_envs (" + std::to_string(c_.num_envs) +
+                                     "): every shard plays num_envs / shards games"));
+    if (S_ > c_.batch)
+      throw InputError(bad_value("config", "synthesis.shards", std::to_string(S_),
+                                 "must be at most synthesis.batch (" + std::to_string(c_.batch) +
+                                     "): every shard samples its part of each minibatch"));
     nn::set_threads(c_.threads);
     const uint64_t seed = uint64_t(c_.seed);
-    game_ = std::make_unique<SafetyGame>(s.sim, s.rules, c_, c_.num_envs, derive_seed(seed, 1), &pool_);
+    const int per = c_.num_envs / S_;
+    for (int k = 0; k < group_.local_shards(); ++k) {
+      auto sh = std::make_unique<Shard>();
+      sh->id = group_.first_shard() + k;
+      sh->n = per;
+      sh->game = std::make_unique<SafetyGame>(s.sim, s.rules, c_, per, shard_seed(derive_seed(seed, 1), sh->id),
+                                              &pool_);
+      sh->rng = Rng(shard_seed(derive_seed(seed, 4), sh->id));
+      sh->rng_update = Rng(shard_seed(derive_seed(seed, 5), sh->id));
+      sh->member.assign(size_t(per), -1);
+      shards_.push_back(std::move(sh));
+    }
+    game0_ = shards_[0]->game.get();
     eval_ = std::make_unique<SafetyGame>(s.sim, s.rules, c_, c_.eval_states, derive_seed(seed, 2), &pool_);
-    O_ = game_->obs_dim();
-    A_ = game_->act_dim();
-    D_ = game_->adv_dim();
+    O_ = game0_->obs_dim();
+    A_ = game0_->act_dim();
+    D_ = game0_->adv_dim();
     Rng init(derive_seed(seed, 3));
     agents_ = std::make_unique<SafetyAgents>(O_, A_, D_, c_, init);
     replay_ = std::make_unique<ReplayBuffer>(c_.replay, O_, A_, D_);
-    rng_ = Rng(derive_seed(seed, 4));
-    rng_update_ = Rng(derive_seed(seed, 5));
     Rng states(derive_seed(seed, 6));
     for (int i = 0; i < c_.eval_states; ++i) eval_states_.push_back(eval_->sample(states));
-    member_.assign(size_t(game_->num_envs()), -1);
   }
 
   SynthesisSummary run() {
-    make_dirs(dir_);
-    if (s_.resume && file_exists(dir_ + "/state.ckpt")) resume();
+    std::string state;  // state.ckpt's bytes (rank 0 reads them; empty: a fresh run)
+    if (group_.root()) {
+      make_dirs(dir_);
+      if (s_.resume && file_exists(dir_ + "/state.ckpt")) state = read_file(dir_ + "/state.ckpt");
+    }
+    group_.broadcast(state);
+    if (!state.empty()) resume(state);
     else fresh();
-    const int N = game_->num_envs();
-    Progress prog("synthesize " + game_->meta().robot + " vs " + game_->meta().opponent,
+    share_observations();
+    Progress prog("synthesize " + game0_->meta().robot + " vs " + game0_->meta().opponent,
                   long(c_.env_steps), "steps");
     auto t0 = std::chrono::steady_clock::now();
     const double elapsed0 = elapsed_;
+    const int n = c_.num_envs / S_;
     MatrixXf u, d;
+    std::vector<std::string> mine;
+    std::vector<Transitions> parts(shards_.size());
+    std::vector<SafetyAgents::Part> refs;
+    for (size_t k = 0; k < shards_.size(); ++k) refs.push_back({&parts[k], &shards_[k]->rng_update});
     while (steps_ < c_.env_steps) {
       update_gamma();
-      Map<const MatrixXf> obs(game_->obs(), O_, N);
-      agents_->update_normalizer(obs);
-      if (steps_ < c_.warmup_steps) {
-        // Uniform in [-1, 1] from the run's seeded stream (resumable, and the
-        // same run for the same seed).
-        u.resize(A_, N);
-        d.resize(D_, N);
-        for (Eigen::Index k = 0; k < u.size(); ++k) u.data()[k] = float(rng_.uniform(-1.0, 1.0));
-        for (Eigen::Index k = 0; k < d.size(); ++k) d.data()[k] = float(rng_.uniform(-1.0, 1.0));
-      } else {
-        agents_->fallback_act(obs, true, rng_, u);
-        agents_->adversary_act(obs, u, true, rng_, d);
-        leaderboard_actions(obs, u, d);
+      // The observation normalizer sees every shard's observations, in shard order.
+      for (const MatrixXf& o : obs_) agents_->update_normalizer(o);
+      mine.clear();
+      for (auto& shp : shards_) {
+        Shard& sh = *shp;
+        SafetyGame& game = *sh.game;
+        const MatrixXf& obs = obs_[size_t(sh.id)];
+        if (steps_ < c_.warmup_steps) {
+          // Uniform in [-1, 1] from the shard's seeded stream (resumable, and
+          // the same run for the same seed).
+          u.resize(A_, n);
+          d.resize(D_, n);
+          for (Eigen::Index k = 0; k < u.size(); ++k) u.data()[k] = float(sh.rng.uniform(-1.0, 1.0));
+          for (Eigen::Index k = 0; k < d.size(); ++k) d.data()[k] = float(sh.rng.uniform(-1.0, 1.0));
+        } else {
+          agents_->fallback_act(obs, true, sh.rng, u);
+          agents_->adversary_act(obs, u, true, sh.rng, d);
+          leaderboard_actions(sh, obs, u, d);
+        }
+        game.step(u.data(), d.data());
+        // The shard's transitions (from obs_, the observations before the
+        // step), then its observations after the restarts.
+        BlobWriter w;
+        w.put_array(u.data(), size_t(u.size()));
+        w.put_array(d.data(), size_t(d.size()));
+        w.put_array(game.next_obs().data(), size_t(O_) * size_t(n));
+        w.put_vector(game.margin());
+        w.put_vector(game.terminal());
+        for (int i = 0; i < n; ++i)
+          if (game.terminal()[size_t(i)] || game.truncated()[size_t(i)]) restart(sh, i);
+        w.put_array(game.obs(), size_t(O_) * size_t(n));
+        mine.push_back(w.take());
       }
-      MatrixXf obs_copy = obs;
-      game_->step(u.data(), d.data());
-      for (int i = 0; i < N; ++i)
-        replay_->add(obs_copy.col(i).data(), u.col(i).data(), d.col(i).data(),
-                     game_->next_obs().data() + size_t(i) * O_, game_->margin()[size_t(i)],
-                     game_->terminal()[size_t(i)] != 0);
-      for (int i = 0; i < N; ++i)
-        if (game_->terminal()[size_t(i)] || game_->truncated()[size_t(i)]) restart(i);
-      steps_ += N;
+      // Every shard's transitions enter the replay buffer (the same on every
+      // rank), in shard order.
+      const std::vector<std::string> all = group_.gather(std::move(mine));
+      mine = {};
+      MatrixXf tu(A_, n), td(D_, n), next(O_, n);
+      std::vector<float> margin;
+      std::vector<uint8_t> terminal;
+      for (int j = 0; j < S_; ++j) {
+        BlobReader r(all[size_t(j)]);
+        r.get_array(tu.data(), size_t(tu.size()));
+        r.get_array(td.data(), size_t(td.size()));
+        r.get_array(next.data(), size_t(next.size()));
+        r.get_vector(margin);
+        r.get_vector(terminal);
+        MatrixXf& obs = obs_[size_t(j)];
+        for (int i = 0; i < n; ++i)
+          replay_->add(obs.col(i).data(), tu.col(i).data(), td.col(i).data(), next.col(i).data(),
+                       margin[size_t(i)], terminal[size_t(i)] != 0);
+        r.get_array(obs.data(), size_t(obs.size()));
+      }
+      steps_ += c_.num_envs;
       if (steps_ >= c_.warmup_steps && replay_->size() >= c_.batch) {
-        Transitions batch;
         for (int k = 0; k < c_.updates_per_step; ++k) {
-          replay_->sample(c_.batch, rng_update_, batch);
-          last_ = agents_->update(batch, gamma_, rng_update_);
+          // Shard j samples its part of the minibatch with its own stream.
+          for (size_t p = 0; p < shards_.size(); ++p) {
+            const int j = shards_[p]->id;
+            const int part = int(int64_t(c_.batch) * (j + 1) / S_ - int64_t(c_.batch) * j / S_);
+            replay_->sample(part, shards_[p]->rng_update, parts[p]);
+          }
+          last_ = agents_->update(refs, c_.batch, gamma_,
+                                  [this](std::vector<std::string> m) { return group_.gather(std::move(m)); });
         }
       }
       elapsed_ = elapsed0 + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -119,7 +257,8 @@ class Synthesizer {
         next_eval_ += c_.eval_every;
         save_state();
         if (c_.patience > 0 && stale_ >= c_.patience) {
-          std::fprintf(stderr, "synthesize: no ratchet progress in %d evaluations, stopping\n", stale_);
+          if (group_.root())
+            std::fprintf(stderr, "synthesize: no ratchet progress in %d evaluations, stopping\n", stale_);
           break;
         }
       }
@@ -132,6 +271,8 @@ class Synthesizer {
         save_state();
         SynthesisSummary partial;
         partial.env_steps = steps_;
+        partial.seconds = elapsed_;
+        fill_parallel(partial);
         return partial;
       }
     }
@@ -146,39 +287,60 @@ class Synthesizer {
     steps_ = 0;
     elapsed_ = 0;
     next_eval_ = c_.eval_every;
-    write_file_atomic(dir_ + "/config.yaml", s_.config_yaml);
-    for (const char* f : {"/synth.csv", "/synthesis.json", "/leaderboard.csv"})
-      if (file_exists(dir_ + f)) fs::remove(dir_ + f);
-    for (int i = 0; i < game_->num_envs(); ++i) restart(i);
+    if (group_.root()) {
+      write_file_atomic(dir_ + "/config.yaml", s_.config_yaml);
+      for (const char* f : {"/synth.csv", "/synthesis.json", "/leaderboard.csv"})
+        if (file_exists(dir_ + f)) fs::remove(dir_ + f);
+    }
+    for (auto& sh : shards_)
+      for (int i = 0; i < sh->n; ++i) restart(*sh, i);
   }
 
-  void restart(int i) {
-    game_->reset(i, game_->sample(rng_));
-    member_[size_t(i)] = -1;
-    if (!leaderboard_.empty() && rng_.uniform() < c_.leaderboard_prob) {
+  // Every shard's current observations (O x n each) on every rank, in shard order.
+  void share_observations() {
+    std::vector<std::string> mine;
+    for (auto& sh : shards_) {
+      BlobWriter w;
+      w.put_array(sh->game->obs(), size_t(O_) * size_t(sh->n));
+      mine.push_back(w.take());
+    }
+    const std::vector<std::string> all = group_.gather(std::move(mine));
+    obs_.assign(size_t(S_), MatrixXf(O_, c_.num_envs / S_));
+    for (int j = 0; j < S_; ++j) {
+      BlobReader r(all[size_t(j)]);
+      r.get_array(obs_[size_t(j)].data(), size_t(obs_[size_t(j)].size()));
+    }
+  }
+
+  void restart(Shard& sh, int i) {
+    Rng& rng = sh.rng;
+    std::vector<int>& member = sh.member;
+    sh.game->reset(i, sh.game->sample(rng));
+    member[size_t(i)] = -1;
+    if (!leaderboard_.empty() && rng.uniform() < c_.leaderboard_prob) {
       std::vector<double> w;
       double total = 0;
       for (auto& m : leaderboard_) {
         w.push_back(std::exp(-c_.leaderboard_beta * m.score));
         total += w.back();
       }
-      double r = rng_.uniform() * total;
+      double r = rng.uniform() * total;
       for (size_t k = 0; k < w.size(); ++k) {
         r -= w[k];
         if (r <= 0) {
-          member_[size_t(i)] = int(k);
+          member[size_t(i)] = int(k);
           break;
         }
       }
-      if (member_[size_t(i)] < 0) member_[size_t(i)] = int(w.size()) - 1;
+      if (member[size_t(i)] < 0) member[size_t(i)] = int(w.size()) - 1;
     }
   }
 
-  void leaderboard_actions(const Map<const MatrixXf>& obs, const MatrixXf& u, MatrixXf& d) {
+  void leaderboard_actions(const Shard& sh, const MatrixXf& obs, const MatrixXf& u, MatrixXf& d) {
     for (size_t k = 0; k < leaderboard_.size(); ++k) {
       std::vector<int> envs;
-      for (int i = 0; i < game_->num_envs(); ++i)
-        if (member_[size_t(i)] == int(k)) envs.push_back(i);
+      for (int i = 0; i < sh.n; ++i)
+        if (sh.member[size_t(i)] == int(k)) envs.push_back(i);
       if (envs.empty()) continue;
       MatrixXf o(O_, envs.size()), uu(A_, envs.size()), dd;
       for (size_t j = 0; j < envs.size(); ++j) {
@@ -226,7 +388,7 @@ class Synthesizer {
       else {
         d.setZero();
         if (scripted) {
-          scripted->act(eval_->vec(), 1 - game_->ego(), opp.data());
+          scripted->act(eval_->vec(), 1 - game0_->ego(), opp.data());
           for (int i = 0; i < N; ++i)
             for (int k = 0; k < eval_->opp_act_dim(); ++k) d(k, i) = opp[size_t(i) * eval_->opp_act_dim() + k];
         }
@@ -296,13 +458,14 @@ class Synthesizer {
       AdversarySnapshot snap;
       snap.step = steps_;
       snap.score = r.safe_by[0].second;
-      snap.nets = agents_->export_networks(game_->meta());
+      snap.nets = agents_->export_networks(game0_->meta());
       leaderboard_.push_back(std::move(snap));
       if (int(leaderboard_.size()) > c_.leaderboard) {
         auto weakest = std::max_element(leaderboard_.begin(), leaderboard_.end(),
                                         [](const auto& a, const auto& b) { return a.score < b.score; });
         leaderboard_.erase(weakest);
-        for (auto& m : member_) m = -1;  // members change: current games use the learner
+        for (auto& sh : shards_)
+          for (auto& m : sh->member) m = -1;  // members change: current games use the learner
       }
     }
     // The ratchet: keep this filter only if the certified set did not shrink
@@ -315,7 +478,7 @@ class Synthesizer {
       kept_any_ = true;
       stale_ = grew ? 0 : stale_ + 1;
       incumbent_ = std::make_unique<SafetyAgents>(*agents_);
-      export_filter();
+      if (group_.root()) export_filter();
     } else {
       ++stale_;
     }
@@ -343,6 +506,7 @@ class Synthesizer {
     row.insert(row.end(), {Progress::num(lb_min), had ? Progress::num(incumbent.certified) : "",
                            had ? Progress::num(incumbent.false_safe) : "", keep ? "1" : "0",
                            Progress::num(best_.certified)});
+    if (!group_.root()) return;  // every rank decides the same; rank 0 writes
     CsvAppender(dir_ + "/synth.csv", head).row(row);
     std::string lb = csv_line({"step", "safe_rate_against"});
     for (auto& m : leaderboard_) lb += csv_line({std::to_string(m.step), Progress::num(m.score)});
@@ -350,7 +514,7 @@ class Synthesizer {
   }
 
   void export_filter() {
-    auto nets = agents_->export_networks(game_->meta());
+    auto nets = agents_->export_networks(game0_->meta());
     std::string extra = "# kept at env step " + std::to_string(steps_) + ": certified share " +
                         Progress::num(best_.certified) + ", false-safe share " +
                         Progress::num(best_.false_safe) + ", worst-case safe rate " +
@@ -373,17 +537,75 @@ class Synthesizer {
     sum.worst_safe_rate = best_.worst_safe;
     sum.filter_dir = dir_ + "/filter";
     sum.complete = true;
+    fill_parallel(sum);
+    if (!group_.root()) return sum;
     nlohmann::json j = {{"env_steps", steps_}, {"updates", sum.updates}, {"evaluations", evaluations_},
                         {"seconds", elapsed_}, {"certified_share", best_.certified},
                         {"false_safe_share", best_.false_safe}, {"worst_safe_rate", best_.worst_safe},
-                        {"robot", game_->meta().robot}, {"opponent", game_->meta().opponent}};
+                        {"robot", game0_->meta().robot}, {"opponent", game0_->meta().opponent}};
     write_file_atomic(dir_ + "/synthesis.json", j.dump(2) + "\n");
     return sum;
   }
 
+  void fill_parallel(SynthesisSummary& sum) const {
+    sum.ranks = group_.size();
+    sum.shards = S_;
+    sum.exchange_seconds = group_.exchange_seconds();
+  }
+
+  // One shard's state (its games and leaderboard members, its streams). With
+  // shards = 1 these entries sit at the top of state.ckpt, as before
+  // sharding; with S > 1 each shard's is a checkpoint of its own under "shardJ".
+  void save_shard(const Shard& sh, nn::Checkpoint& ck) const {
+    nn::save_rng(ck, "rng", sh.rng);
+    nn::save_rng(ck, "rng_update", sh.rng_update);
+    BlobWriter w;
+    for (int i = 0; i < sh.n; ++i) {
+      w.put<int32_t>(sh.member[size_t(i)]);
+      std::string e = sh.game->vec().env(i).snapshot();
+      w.put<uint64_t>(e.size());
+      w.put_array(e.data(), e.size());
+    }
+    ck.put_text("envs", w.bytes());
+  }
+
+  void load_shard(Shard& sh, const nn::Checkpoint& ck) {
+    nn::load_rng(ck, "rng", sh.rng);
+    nn::load_rng(ck, "rng_update", sh.rng_update);
+    std::string envs = ck.text("envs");
+    BlobReader r(envs);
+    for (int i = 0; i < sh.n; ++i) {
+      sh.member[size_t(i)] = r.get<int32_t>();
+      uint64_t len = r.get<uint64_t>();
+      std::string e(len, '\0');
+      r.get_array(e.data(), len);
+      sh.game->vec().env(i).restore(e);
+    }
+    sh.game->vec().refresh_observations();
+  }
+
+  // The resume check's hash: synthesis.shards counts only away from its default.
+  std::string config_hash() const { return config::hash_text(without_new_defaults(s_.config_yaml)); }
+
+  // Every rank takes part (the shards' states travel to rank 0, which writes).
   void save_state() {
     nn::Checkpoint ck;
-    ck.put_text("config_hash", config::hash_text(s_.config_yaml));
+    std::vector<std::string> shard_states;
+    if (S_ == 1) {
+      save_shard(*shards_[0], ck);
+    } else {
+      std::vector<std::string> mine;
+      for (auto& sh : shards_) {
+        nn::Checkpoint sc;
+        save_shard(*sh, sc);
+        mine.push_back(sc.serialize());
+      }
+      shard_states = group_.gather(std::move(mine));
+    }
+    if (!group_.root()) return;
+    for (size_t j = 0; j < shard_states.size(); ++j) ck.put_text("shard" + std::to_string(j), shard_states[j]);
+    if (S_ > 1) ck.put_i64("shards", std::vector<int64_t>{S_});
+    ck.put_text("config_hash", config_hash());
     ck.put_i64("head", std::vector<int64_t>{steps_, next_eval_, evaluations_, stale_, kept_any_,
                                             gamma_index_});
     ck.put_f64("best", std::vector<double>{best_.certified, best_.false_safe, best_.worst_safe, elapsed_});
@@ -393,8 +615,6 @@ class Synthesizer {
       incumbent_->save(ck, "incumbent");
     }
     replay_->save(ck, "replay");
-    nn::save_rng(ck, "rng", rng_);
-    nn::save_rng(ck, "rng_update", rng_update_);
     ck.put_i64("leaderboard/n", std::vector<int64_t>{int64_t(leaderboard_.size())});
     for (size_t k = 0; k < leaderboard_.size(); ++k) {
       std::string q = "leaderboard/" + std::to_string(k);
@@ -402,23 +622,21 @@ class Synthesizer {
       nn::save_mlp(ck, q + "/adversary", leaderboard_[k].nets->adversary);
       nn::save_normalizer(ck, q + "/obs_norm", leaderboard_[k].nets->norm);
     }
-    BlobWriter w;
-    for (int i = 0; i < game_->num_envs(); ++i) {
-      w.put<int32_t>(member_[size_t(i)]);
-      std::string e = game_->vec().env(i).snapshot();
-      w.put<uint64_t>(e.size());
-      w.put_array(e.data(), e.size());
-    }
-    ck.put_text("envs", w.bytes());
     ck.save(dir_ + "/state.ckpt");
   }
 
-  void resume() {
+  // From state.ckpt's bytes (read by rank 0, the same on every rank): every
+  // rank checks them the same way and loads the shared state and its shards.
+  void resume(std::string_view bytes) {
     const std::string path = dir_ + "/state.ckpt";
-    auto ck = nn::Checkpoint::load(path);
-    if (ck.text("config_hash") != config::hash_text(s_.config_yaml))
+    auto ck = nn::Checkpoint::parse(bytes, path);
+    if (ck.text("config_hash") != config_hash())
       throw InputError(path + ": the run was started with another configuration; resume with the "
                        "same settings or use a new --out");
+    const int64_t saved_shards = ck.has("shards") ? ck.i64("shards").at(0) : 1;
+    if (saved_shards != S_)
+      throw InputError(bad_value(path, "shards", std::to_string(saved_shards),
+                                 "the run has synthesis.shards = " + std::to_string(S_)));
     auto h = ck.i64("head");
     steps_ = h.at(0);
     next_eval_ = h.at(1);
@@ -439,8 +657,6 @@ class Synthesizer {
       incumbent_->load(ck, "incumbent");
     }
     replay_->load(ck, "replay");
-    nn::load_rng(ck, "rng", rng_);
-    nn::load_rng(ck, "rng_update", rng_update_);
     leaderboard_.clear();
     const int64_t n = ck.i64("leaderboard/n").at(0);
     for (int64_t k = 0; k < n; ++k) {
@@ -449,36 +665,37 @@ class Synthesizer {
       auto sc = ck.f64(q + "/score");
       m.score = sc.at(0);
       m.step = int64_t(sc.at(1));
-      m.nets = agents_->export_networks(game_->meta());
+      m.nets = agents_->export_networks(game0_->meta());
       m.nets->adversary = nn::make_mlp(ck, q + "/adversary");
       m.nets->norm = nn::make_normalizer(ck, q + "/obs_norm", O_);
       leaderboard_.push_back(std::move(m));
     }
-    std::string envs = ck.text("envs");
-    BlobReader r(envs);
-    for (int i = 0; i < game_->num_envs(); ++i) {
-      member_[size_t(i)] = r.get<int32_t>();
-      uint64_t len = r.get<uint64_t>();
-      std::string e(len, '\0');
-      r.get_array(e.data(), len);
-      game_->vec().env(i).restore(e);
+    if (S_ == 1) {
+      load_shard(*shards_[0], ck);
+    } else {
+      for (auto& sh : shards_) {
+        const std::string key = "shard" + std::to_string(sh->id);
+        load_shard(*sh, nn::Checkpoint::parse(ck.text(key), path + ": " + key));
+      }
     }
-    game_->vec().refresh_observations();
-    std::fprintf(stderr, "resuming %s at step %lld\n", dir_.c_str(), (long long)steps_);
+    if (group_.root()) std::fprintf(stderr, "resuming %s at step %lld\n", dir_.c_str(), (long long)steps_);
   }
 
   const SynthesisSetup& s_;
   const SynthesisConfig& c_;
   std::string dir_;
   ThreadPool pool_;
-  std::unique_ptr<SafetyGame> game_, eval_;
+  Group group_;
+  int S_ = 1;
+  std::vector<std::unique_ptr<Shard>> shards_;  // this rank's shards, in order
+  SafetyGame* game0_ = nullptr;                 // the first one's games (their dimensions and meta)
+  std::vector<MatrixXf> obs_;                   // every shard's current observations, in shard order
+  std::unique_ptr<SafetyGame> eval_;
   std::unique_ptr<SafetyAgents> agents_;
   std::unique_ptr<SafetyAgents> incumbent_;  // the kept filter's networks (re-scored at every evaluation)
   std::unique_ptr<ReplayBuffer> replay_;
   std::vector<StartState> eval_states_;
   std::vector<AdversarySnapshot> leaderboard_;
-  std::vector<int> member_;
-  Rng rng_, rng_update_;
   nn::Mlp::Workspace ws_;
   SacStats last_;
   EvalResult best_, last_eval_;

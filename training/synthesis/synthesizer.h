@@ -25,6 +25,11 @@ struct SynthesisSetup {
   bool resume = false;
   std::string config_yaml;
   int64_t stop_after_steps = -1;  // stop (state saved) once this many env steps are done
+  // Synthesize one filter over the MPI ranks (`mpirun -np K s2c synthesize`):
+  // rank r holds synthesis.shards / K of the shards, the ranks exchange what
+  // the shards share, and rank 0 alone writes out_dir (docs/CLUSTER.md, "Run
+  // level"). Off (or without MPI): this process holds every shard.
+  bool data_parallel = false;
 };
 
 struct SynthesisSummary {
@@ -33,6 +38,8 @@ struct SynthesisSummary {
   double certified_share = 0, false_safe_share = 0, worst_safe_rate = 0;
   std::string filter_dir;
   bool complete = false;
+  int ranks = 1, shards = 1;
+  double exchange_seconds = 0;  // this rank's time in exchanges (waiting included)
 };
 
 SynthesisSummary synthesize(const SynthesisSetup& setup);
