@@ -36,3 +36,12 @@ add_dependencies(test_mpi_train s2c)
 #   mpirun -np 2 build/tests/mpi/bench_dist
 add_executable(bench_dist bench_dist.cpp)
 target_link_libraries(bench_dist PRIVATE s2c_dist s2c_base)
+
+# `mpirun -np 2 s2c synthesize` (data-parallel stage 1, synthesis.shards): the
+# same filter and synth.csv as one process with the same shards; shards = 1 the
+# synthesizer of before; resume with another K; bad shard settings exit 2.
+s2c_add_test(test_mpi_synth SOURCES test_mpi_synth.cpp LIBS s2c_base LABELS "e2e;mpi" TIMEOUT 300)
+target_compile_definitions(test_mpi_synth PRIVATE S2C_EXE="$<TARGET_FILE:s2c>"
+                           S2C_MPIRUN_NP2="${S2C_MPIRUN_LINE}" S2C_MPIRUN_NP1="${S2C_MPIRUN_NP1_LINE}"
+                           S2C_TINY_SYNTH="${CMAKE_CURRENT_SOURCE_DIR}/tiny-synth.yaml")
+add_dependencies(test_mpi_synth s2c)
