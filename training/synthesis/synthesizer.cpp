@@ -177,6 +177,7 @@ class Synthesizer {
                   long(c_.env_steps), "steps");
     auto t0 = std::chrono::steady_clock::now();
     const double elapsed0 = elapsed_;
+    const double exchanged0 = group_.exchange_seconds();
     const int n = c_.num_envs / S_;
     MatrixXf u, d;
     std::vector<std::string> mine;
@@ -252,6 +253,7 @@ class Synthesizer {
         }
       }
       elapsed_ = elapsed0 + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      exchanged_ = group_.exchange_seconds() - exchanged0;
       if (steps_ >= next_eval_) {
         evaluate_and_ratchet();
         next_eval_ += c_.eval_every;
@@ -550,7 +552,7 @@ class Synthesizer {
   void fill_parallel(SynthesisSummary& sum) const {
     sum.ranks = group_.size();
     sum.shards = S_;
-    sum.exchange_seconds = group_.exchange_seconds();
+    sum.exchange_seconds = exchanged_;
   }
 
   // One shard's state (its games and leaderboard members, its streams). With
@@ -703,6 +705,7 @@ class Synthesizer {
   int64_t steps_ = 0, next_eval_ = 0, evaluations_ = 0;
   bool kept_any_ = false;
   double gamma_ = 0.99, elapsed_ = 0;
+  double exchanged_ = 0;  // time in exchanges over the steps of this process (as elapsed_ counts them)
 };
 
 }  // namespace

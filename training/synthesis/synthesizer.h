@@ -39,7 +39,8 @@ struct SynthesisSummary {
   std::string filter_dir;
   bool complete = false;
   int ranks = 1, shards = 1;
-  double exchange_seconds = 0;  // this rank's time in exchanges (waiting included)
+  double exchange_seconds = 0;  // this rank's time in exchanges during the steps that `seconds` counts
+                                // (waiting included; this process's steps, not those before a resume)
 };
 
 SynthesisSummary synthesize(const SynthesisSetup& setup);
