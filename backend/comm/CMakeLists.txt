@@ -42,7 +42,7 @@ add_custom_command(
   VERBATIM)
 add_custom_target(s2c_lcm_headers DEPENDS ${S2C_LCM_HEADERS})
 
-add_library(s2c_comm STATIC bus.cpp link_health.cpp auth.cpp log.cpp json.cpp)
+add_library(s2c_comm STATIC bus.cpp link_health.cpp auth.cpp log.cpp json.cpp relay.cpp)
 add_dependencies(s2c_comm s2c_lcm_headers)
 # SYSTEM: the generated code is not ours to keep warning-free.
 # (Installed, the headers are under include/s2c/s2c_lcm: cmake/install-library.cmake.)

@@ -10,7 +10,8 @@ namespace s2c::comm {
 
 namespace {
 const char* kUrlExpected =
-    "expected memq://, udpm://GROUP:PORT?ttl=0 (inside lcm-netns only) or file://PATH";
+    "expected memq://, udpm://GROUP:PORT?ttl=0 (inside lcm-netns only), tcpq://HOST:PORT (an s2c lcm relay) "
+    "or file://PATH";
 
 bool starts_with(const std::string& s, const char* prefix) { return s.rfind(prefix, 0) == 0; }
 }  // namespace
@@ -42,10 +43,15 @@ int64_t Bus::monotonic_us() {
 
 Bus::Bus(const std::string& url) : url_(url) {
   if (url.empty()) throw_input("lcm", "url", url, kUrlExpected);
-  if (!(starts_with(url, "memq://") || starts_with(url, "udpm://") || starts_with(url, "file://")))
+  const bool tcpq = starts_with(url, "tcpq://");
+  if (!(starts_with(url, "memq://") || starts_with(url, "udpm://") || starts_with(url, "file://") || tcpq))
     throw_input("lcm", "url", url, kUrlExpected);
   lcm_ = std::make_unique<lcm::LCM>(url);
   if (!lcm_->good()) throw_input("lcm", "url", url, "LCM cannot open it");
+  // liblcm 1.3.1's tcpq client returns a usable-looking LCM when the connect
+  // fails (no socket behind it): refuse it here (backend/comm/relay.h).
+  if (tcpq && lcm_->getFileno() < 0)
+    throw_input("lcm", "url", url, "an s2c lcm relay listening there (nothing answered)");
 }
 
 Bus::~Bus() {
@@ -144,6 +150,9 @@ int Bus::wait_and_handle(int timeout_ms) {
   // message was handled and the transport is fine, so wait again for what is
   // left of the timeout (a zero timeout polls once more).
   const int64_t deadline = monotonic_us() + int64_t(timeout_ms) * 1000;
+  // A tcpq:// connection the relay closed (liblcm 1.3.1 leaves no socket, and
+  // its handleTimeout would FD_SET(-1)): a broken transport, not a wait.
+  if (lcm_->getFileno() < 0) return -1;
   for (int tries = 0;; ++tries) {
     errno = 0;
     const int r = lcm_->handleTimeout(timeout_ms);
