@@ -17,8 +17,7 @@
 // URLs: memq:// (in-process; a Bus only hears itself, so share one Bus between
 // in-process parts), file://PATH?mode=r|w (LCM's own log provider), and
 // udpm://239.255.76.67:7667?ttl=0 — on development machines only inside
-// tests/tools/lcm-netns (see docs/CONSOLE.md); tcpq://HOST:PORT reaches a bus
-// through an `s2c lcm relay` (backend/comm/relay.h).
+// tests/tools/lcm-netns (see docs/CONSOLE.md).
 // An empty URL is refused: LCM would silently pick the multicast default.
 #pragma once
 
