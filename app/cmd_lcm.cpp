@@ -2,6 +2,8 @@
 // without Java. spy: a table per channel refreshed every second; echo: each
 // message of one channel as a JSON line (backend/comm/json.h); stats: rate,
 // jitter and loss per channel over a window, printed once.
+// `s2c lcm relay`: serves the bus to remote LCM programs over tcpq://
+// (backend/comm/relay.h).
 //
 // Loss comes from a counter in the message where its type has one: seq
 // (robot_cmd_t), tick (robot_state_t; trial_state_t within a round) or the
@@ -29,6 +31,7 @@
 #include "backend/comm/bus.h"
 #include "backend/comm/json.h"
 #include "backend/comm/log.h"
+#include "backend/comm/relay.h"
 
 namespace s2c::app {
 namespace {
@@ -54,6 +57,11 @@ struct LcmOptions {
   int64_t count = 0;     // echo: stop after this many messages (0: no limit)
   bool envelope = false;  // echo: {"channel","utime","type","message"}
   bool json = false;      // stats: one JSON object per stream
+  // relay
+  std::string listen = "127.0.0.1:7700";
+  std::vector<std::string> allow;  // empty: comm::relay_default_allow()
+  int64_t queue_bytes = int64_t(4) << 20;
+  double status_s = 10;  // seconds between status lines (0: none)
 };
 
 int64_t wall_us() {
@@ -382,11 +390,57 @@ void run_stats(const LcmOptions& o) {
   }
 }
 
+// ---- relay -----------------------------------------------------------------------
+
+void run_relay(const LcmOptions& o) {
+  if (o.url.rfind("file://", 0) == 0)
+    throw_input("--lcm", "url", o.url, "a live bus (memq://, udpm://...), not a log");
+  if (o.status_s < 0) throw_input("--status", "seconds", fmt("%g", o.status_s), "expected >= 0");
+  comm::RelayOptions r;
+  r.listen = o.listen;
+  if (!o.allow.empty()) r.allow = o.allow;
+  r.queue_bytes = o.queue_bytes;
+  comm::Bus bus(o.url);
+  comm::Relay relay(bus, r);
+  StopOnSignal stop;
+  std::string allow;
+  for (const auto& a : r.allow) allow += (allow.empty() ? "" : " ") + a;
+  std::printf("s2c lcm relay: listening on %s for tcpq:// clients, bus %s, allow %s, queue %lld bytes per client\n",
+              relay.address().c_str(), o.url.c_str(), allow.c_str(), (long long)r.queue_bytes);
+  std::fflush(stdout);
+  const int64_t start = wall_us();
+  const int64_t deadline = o.seconds > 0 ? start + int64_t(o.seconds * 1e6) : INT64_MAX;
+  int64_t next_status = o.status_s > 0 ? start + int64_t(o.status_s * 1e6) : INT64_MAX;
+  auto line = [&](const char* what) {
+    const auto st = relay.stats();
+    std::printf("s2c lcm relay: %s: %lld client(s), %lld accepted, %lld dropped slow, %lld dropped bad, "
+                "%lld sent, %lld published, %lld refused\n",
+                what, (long long)st.clients, (long long)st.accepted, (long long)st.dropped_slow,
+                (long long)st.dropped_bad, (long long)st.sent, (long long)st.published, (long long)st.refused);
+    for (const auto& c : relay.clients())
+      std::printf("  client %lld %s: %lld sent, %lld queued bytes, lag %.1f ms (max %.1f)\n", (long long)c.id,
+                  c.peer.c_str(), (long long)c.sent, (long long)c.queued_bytes, double(c.last_lag_us) / 1000.0,
+                  double(c.max_lag_us) / 1000.0);
+    std::fflush(stdout);
+  };
+  while (!stop.flag().load()) {
+    const int64_t now = wall_us();
+    if (now >= deadline) break;
+    bus.handle(int(std::clamp<int64_t>((deadline - now) / 1000, 1, 100)));
+    if (wall_us() >= next_status) {
+      line("status");
+      next_status += int64_t(o.status_s * 1e6);
+    }
+  }
+  relay.stop();
+  line("stopped");
+}
+
 }  // namespace
 
 void add_lcm_command(CLI::App& app) {
   static LcmOptions o;
-  auto* cmd = app.add_subcommand("lcm", "Look at the LCM bus or an .lcmlog: spy, echo, stats (no Java)");
+  auto* cmd = app.add_subcommand("lcm", "Look at the LCM bus or an .lcmlog: spy, echo, stats (no Java); relay it over TCP");
   cmd->require_subcommand(1);
   cmd->footer(
       "The bus is --url (default: the console's, " + std::string(kDefaultUrl) +
@@ -430,6 +484,26 @@ void add_lcm_command(CLI::App& app) {
                 "sample time is an estimate: a sender whose samples fall on a coarser clock (the twin's 90 Hz\n"
                 "trackers on its 100 Hz loop) skips a tick now and then, which counts as a lost sample.");
   stats->callback([] { run_stats(o); });
+
+  auto* relay = cmd->add_subcommand("relay", "Serve the bus to remote LCM programs over TCP (tcpq://HOST:PORT)");
+  relay->add_option("--lcm,--url", o.url, "the bus to relay: udpm://GROUP:PORT?ttl=N or memq://")->capture_default_str();
+  relay->add_option("--listen", o.listen, "HOST:PORT to listen on (IPv4 or localhost; 0 picks a free port)")
+      ->capture_default_str();
+  relay->add_option("--allow", o.allow,
+                    "channel pattern (a regular expression matching the whole name) remote clients may receive "
+                    "and publish; repeatable (default: TRIAL_STATE ROUND_EVENT CONSOLE_STATUS OPERATOR_CMD)");
+  relay->add_option("--queue-bytes", o.queue_bytes, "bytes waiting per client before it is dropped as too slow")
+      ->capture_default_str();
+  relay->add_option("--seconds", o.seconds, "stop after this many seconds (default: Ctrl-C)");
+  relay->add_option("--status", o.status_s, "seconds between status lines (0: none)")->capture_default_str();
+  relay->footer(
+      "Each client gets the bus's messages on channels that are both allowed and subscribed to (its own\n"
+      "lcm subscribe() calls); what it publishes on an allowed channel goes onto the bus as-is (operator\n"
+      "commands stay signed by their sender; the console checks them). A client whose queue passes\n"
+      "--queue-bytes is dropped; the bus is never slowed. Listens on loopback unless --listen names\n"
+      "another address: from another machine, tunnel it (ssh -L 7700:localhost:7700 field-pc) and run\n"
+      "s2c ui --lcm tcpq://127.0.0.1:7700. See docs/UI.md.");
+  relay->callback([] { run_relay(o); });
 }
 
 }  // namespace s2c::app
