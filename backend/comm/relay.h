@@ -95,7 +95,7 @@ class Relay {
  public:
   // Binds and listens now and starts serving. Throws InputError naming the
   // flag for a bad listen address, a port in use, a bad allow pattern or a
-  // queue size out of range.
+  // queue size out of range. The bus must outlive the Relay (declare it first).
   Relay(Bus& bus, RelayOptions options);
   ~Relay();
   Relay(const Relay&) = delete;
