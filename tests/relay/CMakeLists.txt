@@ -4,7 +4,7 @@ s2c_add_test(test_relay SOURCES test_relay.cpp LIBS s2c_comm)
 
 # A remote UI (ui::run_ui headless, EGL) and a remote operator over the relay,
 # the console and twin in-process on memq:// (tests/console/console_fixtures.h).
-s2c_add_test(test_relay_ui SOURCES test_relay_ui.cpp LIBS s2c_ui s2c_console s2c_hardware s2c_sim)
+s2c_add_test(test_relay_ui SOURCES test_relay_ui.cpp LIBS s2c_ui s2c_console s2c_hardware s2c_sim s2c_training)
 
 # relay_bench: throughput and added latency per client on loopback (not a
 # test; docs/BENCHMARKS.md "relay" has the command and the numbers).
