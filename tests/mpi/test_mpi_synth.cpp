@@ -86,13 +86,22 @@ TEST(MpiSynth, OneShardIsTheSynthesizerWithoutTheKey) {
   const std::string a = out_dir("plain"), b = out_dir("np1"), c = out_dir("nokey");
   Result r1 = s2c::test::run(args(a, "--set synthesis.shards=1"), "S2C_MPI=0");
   ASSERT_EQ(r1.code, 0) << r1.out;
-  Result r0 = s2c::test::run(args(c, ""), "S2C_MPI=0");
+  // The tiny config sets synthesis.shards: 2 for the tests above; the same
+  // config without the line is the synthesizer without the key.
+  std::string yaml = read_file(S2C_TINY_SYNTH);
+  const std::string line = "  shards: 2\n";
+  ASSERT_NE(yaml.find(line), std::string::npos);
+  yaml.erase(yaml.find(line), line.size());
+  const std::string nokey = c + ".yaml";
+  s2c::write_file_atomic(nokey, yaml);
+  Result r0 = s2c::test::run(std::string("synthesize --quiet --config ") + nokey + " --out " + c, "S2C_MPI=0");
   ASSERT_EQ(r0.code, 0) << r0.out;
   expect_same_synthesis(a, c);
   Result r2 = s2c::test::run(args(b, "--set synthesis.shards=1"), S2C_MPIRUN_NP1);
   ASSERT_EQ(r2.code, 0) << r2.out;
   expect_same_synthesis(a, b);
   for (const auto& d : {a, b, c}) fs::remove_all(d);
+  fs::remove(nokey);
 }
 
 TEST(MpiSynth, ARunStoppedOnTwoRanksResumesOnOne) {
