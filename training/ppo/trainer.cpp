@@ -18,6 +18,7 @@
 #include "backend/base/progress.h"
 #include "backend/base/thread_pool.h"
 #include "backend/dist/dist.h"
+#include "backend/dist/shards.h"
 #include "backend/filter/learned.h"
 #include "backend/nn/distributions.h"
 #include "backend/nn/parallel.h"
@@ -90,64 +91,6 @@ void merge_moments(BlobReader& r, nn::RunningNormalizer& norm) {
   norm.merge(nb, mb, vb);
 }
 
-// The processes of one data-parallel run (TrainSetup::data_parallel): rank r
-// of K holds the shards [r S / K, (r + 1) S / K). Without MPI, one process
-// holds every shard.
-class Group {
- public:
-  Group(bool data_parallel, int shards) : shards_(shards) {
-    if (data_parallel && dist::active()) {
-      rank_ = dist::rank();
-      size_ = dist::size();
-    }
-    if (shards % size_ != 0)
-      throw InputError(bad_value("config", "train.ppo.shards", std::to_string(shards),
-                                 "must be a multiple of the number of MPI ranks (" + std::to_string(size_) +
-                                     "): every rank holds shards / ranks of them"));
-  }
-  int rank() const { return rank_; }
-  int size() const { return size_; }
-  bool root() const { return rank_ == 0; }
-  int first_shard() const { return rank_ * (shards_ / size_); }
-  int local_shards() const { return shards_ / size_; }
-  double exchange_seconds() const { return seconds_; }
-  int64_t exchanges() const { return count_; }
-
-  // Every shard's bytes, in shard order, on every rank (`mine`: this rank's
-  // shards', in order). Each rank broadcasts its part in turn.
-  std::vector<std::string> gather(std::vector<std::string> mine) {
-    if (size_ == 1) return mine;
-    const auto t0 = std::chrono::steady_clock::now();
-    BlobWriter w;
-    for (const std::string& m : mine) w.put_array(m.data(), m.size());
-    const std::string own = w.take();
-    std::vector<std::string> all;
-    all.reserve(size_t(shards_));
-    for (int r = 0; r < size_; ++r) {
-      std::string b = r == rank_ ? own : std::string();
-      dist::broadcast(b, r);
-      BlobReader rd(b);
-      for (int k = 0; k < local_shards(); ++k) {
-        std::vector<char> v;
-        rd.get_vector(v);
-        all.emplace_back(v.begin(), v.end());
-      }
-    }
-    seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    ++count_;
-    return all;
-  }
-  // Rank 0's bytes on every rank.
-  void broadcast(std::string& bytes) {
-    if (size_ > 1) dist::broadcast(bytes, 0);
-  }
-
- private:
-  int shards_ = 1, rank_ = 0, size_ = 1;
-  double seconds_ = 0;
-  int64_t count_ = 0;
-};
-
 // One shard's rollout buffers (T x n samples of one seat).
 struct Buf {
   std::vector<float> obs, raw, act, logp, val, cval, rew, cost, done, mask;
@@ -175,7 +118,7 @@ class Trainer {
  public:
   explicit Trainer(const TrainSetup& s)
       : s_(s), tc_(s.train), pc_(s.train.ppo), dir_(s.out_dir), tpool_(pc_.threads),
-        pool_(s.train.pool.prior, s.train.pool.sampling == "uniform"), group_(s.data_parallel, s.train.ppo.shards) {
+        pool_(s.train.pool.prior, s.train.pool.sampling == "uniform"), group_(s.data_parallel, s.train.ppo.shards, "train.ppo.shards") {
     if (tc_.players.size() != 2)
       throw InputError(bad_value("config", "train.players", std::to_string(tc_.players.size()) + " entries",
                                  "expected two: [learn|STRATEGY, learn|STRATEGY]"));
@@ -1173,7 +1116,7 @@ class Trainer {
   std::string dir_;
   ThreadPool tpool_;
   OpponentPool pool_;
-  Group group_;
+  dist::ShardGroup group_;
   int S_ = 1;
   std::vector<std::unique_ptr<Shard>> shards_;  // this rank's, in shard order
   std::shared_ptr<const sim::World> world_;

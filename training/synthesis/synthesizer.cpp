@@ -15,6 +15,7 @@
 #include "backend/base/progress.h"
 #include "backend/base/thread_pool.h"
 #include "backend/dist/dist.h"
+#include "backend/dist/shards.h"
 #include "backend/nn/parallel.h"
 #include "backend/sim/controllers.h"
 #include "training/synthesis/sac.h"
@@ -47,64 +48,6 @@ struct AdversarySnapshot {
 // from them and j.
 uint64_t shard_seed(uint64_t seed, int j) { return j == 0 ? seed : derive_seed(seed, 0x5348415244ull, uint64_t(j)); }
 
-// The processes of one data-parallel synthesis (SynthesisSetup::data_parallel):
-// rank r of K holds the shards [r S / K, (r + 1) S / K). Without MPI, one
-// process holds every shard.
-class Group {
- public:
-  Group(bool data_parallel, int shards) : shards_(shards) {
-    if (data_parallel && dist::active()) {
-      rank_ = dist::rank();
-      size_ = dist::size();
-    }
-    if (shards % size_ != 0)
-      throw InputError(bad_value("config", "synthesis.shards", std::to_string(shards),
-                                 "must be a multiple of the number of MPI ranks (" + std::to_string(size_) +
-                                     "): every rank holds shards / ranks of them"));
-  }
-  int size() const { return size_; }
-  bool root() const { return rank_ == 0; }
-  int first_shard() const { return rank_ * (shards_ / size_); }
-  int local_shards() const { return shards_ / size_; }
-  double exchange_seconds() const { return seconds_; }
-
-  // Every shard's bytes, in shard order, on every rank (`mine`: this rank's
-  // shards', in order). Each rank broadcasts its part in turn.
-  std::vector<std::string> gather(std::vector<std::string> mine) {
-    if (size_ == 1) return mine;
-    const auto t0 = std::chrono::steady_clock::now();
-    BlobWriter w;
-    for (const std::string& m : mine) w.put_array(m.data(), m.size());
-    const std::string own = w.take();
-    std::vector<std::string> all;
-    all.reserve(size_t(shards_));
-    for (int r = 0; r < size_; ++r) {
-      std::string b = r == rank_ ? own : std::string();
-      dist::broadcast(b, r);
-      BlobReader rd(b);
-      for (int k = 0; k < local_shards(); ++k) {
-        std::vector<char> v;
-        rd.get_vector(v);
-        all.emplace_back(v.begin(), v.end());
-      }
-    }
-    seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    return all;
-  }
-  // Rank 0's bytes on every rank.
-  void broadcast(std::string& bytes) {
-    if (size_ > 1) {
-      const auto t0 = std::chrono::steady_clock::now();
-      dist::broadcast(bytes, 0);
-      seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    }
-  }
-
- private:
-  int shards_ = 1, rank_ = 0, size_ = 1;
-  double seconds_ = 0;
-};
-
 // One shard of the training games with what is per game or per shard: its
 // games, its stream for actions and start states, its stream for its part of
 // every minibatch, and which leaderboard member each game plays.
@@ -124,7 +67,7 @@ struct EvalResult {
 class Synthesizer {
  public:
   explicit Synthesizer(const SynthesisSetup& s)
-      : s_(s), c_(s.cfg), dir_(s.out_dir), pool_(c_.threads), group_(s.data_parallel, s.cfg.shards) {
+      : s_(s), c_(s.cfg), dir_(s.out_dir), pool_(c_.threads), group_(s.data_parallel, s.cfg.shards, "synthesis.shards") {
     if (c_.gammas.empty() || c_.gammas.size() != c_.gamma_at.size())
       throw InputError(bad_value("config", "synthesis.gamma_at", std::to_string(c_.gamma_at.size()) + " values",
                                  "one switching point per entry of synthesis.gammas"));
@@ -687,7 +630,7 @@ class Synthesizer {
   const SynthesisConfig& c_;
   std::string dir_;
   ThreadPool pool_;
-  Group group_;
+  dist::ShardGroup group_;
   int S_ = 1;
   std::vector<std::unique_ptr<Shard>> shards_;  // this rank's shards, in order
   SafetyGame* game0_ = nullptr;                 // the first one's games (their dimensions and meta)

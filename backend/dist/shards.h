@@ -1,0 +1,41 @@
+// The processes of one data-parallel run (stage 2's train.ppo.shards, stage
+// 1's synthesis.shards; docs/CLUSTER.md, "Run level"): rank r of K holds the
+// shards [r S / K, (r + 1) S / K), and what the shards share travels as
+// bytes, each rank's part broadcast in turn, so every rank ends with every
+// shard's part in shard order whatever K is. Without MPI (or when the run is
+// not data-parallel) one process holds every shard and nothing is sent.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace s2c::dist {
+
+class ShardGroup {
+ public:
+  // `key` names the config key of S in the error when K does not divide it.
+  ShardGroup(bool data_parallel, int shards, const std::string& key);
+  int rank() const { return rank_; }
+  int size() const { return size_; }
+  bool root() const { return rank_ == 0; }
+  int first_shard() const { return rank_ * (shards_ / size_); }
+  int local_shards() const { return shards_ / size_; }
+  // Time spent in gather and broadcast (waiting for the other ranks
+  // included), and the number of those calls.
+  double exchange_seconds() const { return seconds_; }
+  int64_t exchanges() const { return count_; }
+
+  // Every shard's bytes, in shard order, on every rank (`mine`: this rank's
+  // shards', in order).
+  std::vector<std::string> gather(std::vector<std::string> mine);
+  // Rank 0's bytes on every rank.
+  void broadcast(std::string& bytes);
+
+ private:
+  int shards_ = 1, rank_ = 0, size_ = 1;
+  double seconds_ = 0;
+  int64_t count_ = 0;
+};
+
+}  // namespace s2c::dist
