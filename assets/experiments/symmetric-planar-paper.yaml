@@ -201,7 +201,7 @@ train:
       backtrack_iters: 15                 # line search tries [1, 1000]
 # the paper's experiment: methods, seeds, tournament, report
 experiment:
-  title: S2C symmetric planar touchdown, paper budget (8 seeds, 4x stage 2; about 70 minutes on 2 cores)  # report title
+  title: S2C symmetric planar touchdown, paper budget (8 seeds, 4x stage 2; 1.5-2 hours on 2 cores)  # report title
   variants: [symmetric]                   # games to run (the game section's layouts) (symmetric | asymmetric)
   methods: [s2c, et, nom, cpo, lag]       # methods trained in stage 2 (s2c | et | nom | cpo | lag)
   filtered: [et, nom, cpo, lag]           # baselines also deployed behind the S2C filter (the dagger variants) (et | nom | cpo | lag)
