@@ -47,13 +47,19 @@ TEST(TournamentKeys, BadValuesNameTheKey) {
   }
 }
 
-TEST(TournamentKeys, EveryShippedConfigListsThemAtTheirDefaults) {
+TEST(TournamentKeys, EveryShippedConfigListsThem) {
   int n = 0;
   for (const auto& f : std::filesystem::directory_iterator(std::string(S2C_SOURCE_DIR) + "/assets/experiments")) {
     if (f.path().extension() != ".yaml") continue;
     ++n;
     const std::string text = read_file(f.path().string());
-    EXPECT_NE(text.find("\n  tournament_actions: mean "), std::string::npos) << f.path();
+    // The paper-budget configs sample their tournament actions (with mean
+    // actions nearly every cell had one winner); the others keep the default.
+    const bool paper = f.path().stem().string().size() > 6 &&
+                       f.path().stem().string().substr(f.path().stem().string().size() - 6) == "-paper";
+    EXPECT_NE(text.find(paper ? "\n  tournament_actions: sampled " : "\n  tournament_actions: mean "),
+              std::string::npos)
+        << f.path();
     EXPECT_NE(text.find("\n  start_jitter: 0 "), std::string::npos) << f.path();
   }
   EXPECT_GE(n, 6);

@@ -989,10 +989,12 @@ std::string report_markdown(const ReportInput& in, const std::vector<GameEvaluat
       if (c.all_draws) s << "; " << c.all_draws << (c.all_draws == 1 ? " was a draw" : " were draws") << " in every game";
       s << ".";
       if (c.cells && c.share() > 0.5)
-        s << " Most cells repeat one outcome: deterministic (mean) actions from nearly fixed starts replay nearly the "
-             "same game, so a cell's games are not independent draws and every estimate here is less certain than "
-             "its game count suggests (`experiment.tournament_actions: sampled` and `experiment.start_jitter` "
-             "make the games of a cell differ).";
+        s << " Most cells repeat one outcome. With deterministic (mean) actions from nearly fixed starts a cell "
+             "replays nearly the same game, so its games are not independent draws and every estimate here is less "
+             "certain than its game count suggests (`experiment.tournament_actions: sampled` and "
+             "`experiment.start_jitter` make the games of a cell differ); with sampled actions a one-sided cell is "
+             "mostly a pair of unequal players, and the split-sample estimate needs more games per cell to "
+             "narrow (each half scores half of them).";
       s << "\n\n";
     }
 
