@@ -12,7 +12,7 @@ set(S2C_FUZZ_TARGETS lcm console checkpoint config manifest store go2)
 set(S2C_FUZZ_LIBS_lcm s2c_comm)
 set(S2C_FUZZ_LIBS_console s2c_console s2c_comm s2c_trial)
 set(S2C_FUZZ_LIBS_checkpoint s2c_nn s2c_filter s2c_policy)
-set(S2C_FUZZ_LIBS_config s2c_training s2c_sim s2c_base)  # the schema names methods (their registry), robots and strategies
+set(S2C_FUZZ_LIBS_config s2c_nn s2c_sim s2c_base)  # the schema names methods, robots and strategies
 set(S2C_FUZZ_LIBS_manifest s2c_console)
 set(S2C_FUZZ_LIBS_store s2c_trial)
 # The Go2 pieces without the rest of s2c_hardware (which pulls in the console and DDS).
@@ -22,8 +22,13 @@ set(S2C_FUZZ_GO2_SOURCES
   ${PROJECT_SOURCE_DIR}/hardware/go2/bridge_core.cpp)
 set(S2C_FUZZ_LIBS_go2 s2c_unitree_idl s2c_sim s2c_comm s2c_base)
 # The config schema names the twin's human strategies (hardware/twin/human.cpp,
-# without the rest of s2c_hardware).
+# without the rest of s2c_hardware) and the training methods (their registry,
+# training/safe: the methods need only nn and sim, not the rest of s2c_training,
+# which the fuzz build does not build).
 set(S2C_FUZZ_CONFIG_SOURCES ${PROJECT_SOURCE_DIR}/hardware/twin/human.cpp)
+foreach(f registry.cpp s2c/s2c.cpp et/et.cpp nom/nom.cpp lag/lag.cpp cpo/cpo.cpp cpo/cpo_step.cpp)
+  list(APPEND S2C_FUZZ_CONFIG_SOURCES ${PROJECT_SOURCE_DIR}/training/safe/${f})
+endforeach()
 
 foreach(t ${S2C_FUZZ_TARGETS})
   set(exe fuzz_${t})
@@ -54,5 +59,5 @@ endif()
 if(NOT S2C_FUZZ)
   add_executable(fuzz_make_seeds make_seeds.cpp fuzz_util.cpp ${S2C_FUZZ_GO2_SOURCES}
                                  ${S2C_FUZZ_CONFIG_SOURCES})
-  target_link_libraries(fuzz_make_seeds PRIVATE s2c_training s2c_filter s2c_policy s2c_trial ${S2C_FUZZ_LIBS_go2})
+  target_link_libraries(fuzz_make_seeds PRIVATE s2c_filter s2c_policy s2c_trial s2c_nn ${S2C_FUZZ_LIBS_go2})
 endif()
