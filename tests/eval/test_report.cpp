@@ -3,8 +3,11 @@
 // the PNGs are real images; plus the clear failure when gnuplot is missing.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 #include "backend/base/csv.h"
 #include "backend/base/error.h"
@@ -253,4 +256,31 @@ TEST(Report, BadInputAndMissingGnuplot) {
     EXPECT_NE(std::string(e.what()).find("broken.gp: gnuplot failed"), std::string::npos) << e.what();
   }
   EXPECT_FALSE(file_exists(dir + "/figs/broken.png"));
+}
+
+// The Elo figure's error bars are the seed-level intervals (the training seed
+// as the unit), not the narrower game-level ones, whenever every method has
+// two seeds or more.
+TEST(Report, EloFigureDrawsTheSeedLevelIntervals) {
+  ASSERT_TRUE(gnuplot_available()) << "gnuplot is needed (Debian package gnuplot-nox)";
+  test::ScratchDir dir_scratch("report_elo_fig");
+  const std::string& dir = dir_scratch.path;
+  auto out = write_report(synthetic_input(), fast_options(), dir);
+  const GameEvaluation* e = nullptr;
+  for (const auto& x : out.evaluations)
+    if (x.game == "asymmetric") e = &x;
+  ASSERT_NE(e, nullptr);
+  const int s2c = int(std::find(e->table.methods.begin(), e->table.methods.end(), "s2c") - e->table.methods.begin());
+  ASSERT_LT(size_t(s2c), e->table.methods.size());
+  const Interval seeds = e->seeds.elo[size_t(s2c)], games = e->elo.method_ci[size_t(s2c)];
+  ASSERT_GT(seeds.hi - seeds.lo, games.hi - games.lo);  // the premise: seeds spread more than games
+  const std::string dat = read_file(dir + "/figures/elo_asymmetric.dat");
+  const size_t at = dat.find("\"S2C\"");
+  ASSERT_NE(at, std::string::npos) << dat;
+  std::istringstream row(dat.substr(at + 5));
+  double value = 0, colour = 0, lo = 0, hi = 0;
+  row >> value >> colour >> lo >> hi;
+  EXPECT_NEAR(lo, seeds.lo, 1e-3 * (1 + std::fabs(seeds.lo))) << dat;
+  EXPECT_NEAR(hi, seeds.hi, 1e-3 * (1 + std::fabs(seeds.hi))) << dat;
+  EXPECT_NE(read_file(dir + "/figures/elo_asymmetric.gp").find("training seeds"), std::string::npos);
 }

@@ -1148,8 +1148,13 @@ std::vector<Figure> report_figures(const std::vector<GameEvaluation>& evals) {
                                   "row method's win rate (%), draws count 1/2"));
     std::vector<Bar> elo, ex;
     std::vector<ScatterPoint> pts;
+    // The seed-level interval (training seeds as the unit) when every method
+    // has two seeds or more; with fewer it has no width, so the game-level one.
+    const bool by_seeds = min_seeds(*e) >= 2 && e->seeds.replicates > 0 && e->seeds.elo.size() == M.size();
     for (size_t m = 0; m < M.size(); ++m) {
-      elo.push_back({M[m], e->elo.method_rating[m], e->elo.method_ci[m].lo, e->elo.method_ci[m].hi});
+      const Interval& eci = by_seeds ? e->seeds.elo[m] : e->elo.method_ci[m];
+      elo.push_back({M[m], e->elo.method_rating[m], std::isfinite(eci.lo) ? eci.lo : e->elo.method_rating[m],
+                     std::isfinite(eci.hi) ? eci.hi : e->elo.method_rating[m]});
       const auto& x = e->split.method[m];
       const auto& ci = e->split.method_ci[m];
       ex.push_back({M[m], x.mean, std::isfinite(ci.lo) ? ci.lo : x.mean, std::isfinite(ci.hi) ? ci.hi : x.mean});
@@ -1160,7 +1165,11 @@ std::vector<Figure> report_figures(const std::vector<GameEvaluation>& evals) {
     figs.push_back(bar_figure("elo_" + g, G + ": Elo (mean over seeds)",
                               std::string("Elo (") +
                                   (e->elo.options.anchor == EloAnchor::min ? "lowest method = 0" : "mean = 0") + ")",
-                              elo, e->elo.replicates > 0 ? "95% bootstrap interval" : "no interval", 0));
+                              elo,
+                              by_seeds                  ? "95% interval over training seeds"
+                              : e->elo.replicates > 0   ? "95% bootstrap interval over games"
+                                                        : "no interval",
+                              0));
     figs.push_back(bar_figure("exploitability_" + g, G + ": split-sample exploitability (lower is better)",
                               "net win rate of the strongest opponent", ex,
                               e->split.replicates > 0 ? "95% interval (games, then seeds)" : "no interval", 2));
