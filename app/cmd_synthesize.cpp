@@ -7,6 +7,7 @@
 
 #include "app/commands.h"
 #include "app/config.h"
+#include "app/ranks.h"
 #include "backend/base/blob.h"
 #include "backend/base/error.h"
 #include "backend/base/progress.h"
@@ -88,20 +89,7 @@ void run_synthesize(const SynthOptions& o) {
   s.data_parallel = true;
   s.config_yaml = yaml;
   synthesis::SynthesisSummary sum;
-  try {
-    sum = synthesis::synthesize(s);
-  } catch (const InputError&) {
-    // Settings and the resume state are checked the same way on every rank,
-    // before any rank writes: rank 0 reports, the others leave quietly.
-    if (dist::active()) {
-      dist::stop_together();
-      if (!root) {
-        set_exit_code(2);
-        return;
-      }
-    }
-    throw;
-  }
+  if (!run_on_every_rank(root, [&] { sum = synthesis::synthesize(s); })) return;
   if (!root) return;
   if (!sum.complete) {
     std::printf("stopped after %lld env steps; continue with --resume\n", (long long)sum.env_steps);

@@ -10,6 +10,7 @@
 
 #include "app/commands.h"
 #include "app/config.h"
+#include "app/ranks.h"
 #include "backend/base/blob.h"
 #include "backend/base/error.h"
 #include "backend/base/progress.h"
@@ -128,20 +129,7 @@ void run_train(const TrainOptions& o) {
   // Rank 0's resolved configuration (the others' filter path is their copy's).
   s.config_yaml = yaml;
   ppo::TrainSummary sum;
-  try {
-    sum = ppo::train(s);
-  } catch (const InputError&) {
-    // Settings and the resume state are checked the same way on every rank,
-    // before any rank writes: rank 0 reports, the others leave quietly.
-    if (dist::active()) {
-      dist::stop_together();
-      if (!root) {
-        set_exit_code(2);
-        return;
-      }
-    }
-    throw;
-  }
+  if (!run_on_every_rank(root, [&] { sum = ppo::train(s); })) return;
   if (!root) return;
   if (!sum.complete) {
     std::printf("stopped %s seed %lld after %lld iterations; continue with --resume\n", c.train.method.c_str(),
