@@ -235,6 +235,57 @@ Json message_json(const T& msg) {
   return Writer::value(copy);
 }
 
+// ---- the JSON schema of a type -----------------------------------------------
+
+struct SchemaWriter {
+  Json& properties;
+  Json& required;
+  template <class T>
+  void operator()(const char* name, T&& x) {
+    properties[name] = value(x);
+    required.push_back(name);
+  }
+
+  static Json value(Bool) { return Json{{"type", "boolean"}}; }
+  static Json value(float) {
+    return Json{{"type", "number"},
+                {"description", "float32; a non-finite value is the string \"NaN\", \"Infinity\" or \"-Infinity\""}};
+  }
+  static Json value(std::string&) { return Json{{"type", "string"}}; }
+  template <class T, size_t N>
+  static Json value(T (&a)[N]) {
+    return Json{{"type", "array"}, {"items", value(a[0])}, {"minItems", N}, {"maxItems", N}};
+  }
+  template <class T>
+  static Json value(std::vector<T>&) {
+    T probe{};
+    return Json{{"type", "array"}, {"items", value(probe)}};
+  }
+  template <class T>
+  static Json value(T& x) {
+    if constexpr (std::is_integral_v<T>) {
+      using L = std::numeric_limits<T>;
+      return Json{{"type", "integer"}, {"minimum", int64_t(L::min())}, {"maximum", int64_t(L::max())}};
+    } else {
+      static_assert(is_message_v<T>);
+      Json obj{{"type", "object"}, {"properties", Json::object()}, {"required", Json::array()}};
+      SchemaWriter w{obj["properties"], obj["required"]};
+      fields(x, w);
+      obj["additionalProperties"] = false;
+      return obj;
+    }
+  }
+};
+
+template <class T>
+Json message_schema() {
+  T probe{};
+  Json s = SchemaWriter::value(probe);
+  Json out{{"title", T::getTypeName()}};
+  for (auto it = s.begin(); it != s.end(); ++it) out[it.key()] = it.value();
+  return out;
+}
+
 // ---- JSON -> message --------------------------------------------------------
 
 // The field names of a type, in order.
@@ -342,6 +393,7 @@ struct Entry {
   MessageType type;
   Json (*to_json)(const void*, size_t);
   std::vector<uint8_t> (*from_json)(const Json&, const std::string&);
+  Json (*schema)();
 };
 
 std::string hex(int64_t v) {
@@ -376,7 +428,7 @@ Json decode_to_json(const void* data, size_t size) {
 
 template <class T>
 Entry entry() {
-  return Entry{{T::getTypeName(), T::getHash()}, &decode_to_json<T>, &message_from_json<T>};
+  return Entry{{T::getTypeName(), T::getHash()}, &decode_to_json<T>, &message_from_json<T>, &message_schema<T>};
 }
 
 const std::vector<Entry>& table() {
@@ -447,6 +499,8 @@ std::vector<uint8_t> from_json(const Json& j, const std::string& type) {
   const Entry& e = find(type);
   return e.from_json(j, type);
 }
+
+Json json_schema(const std::string& type) { return find(type).schema(); }
 
 std::string json_line(const Json& j) { return j.dump(-1, ' ', false, Json::error_handler_t::strict); }
 

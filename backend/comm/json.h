@@ -74,6 +74,13 @@ Json to_json(const s2c_lcm::job_status_t& m);
 // others, each of its kind and range). Throws InputError naming the field.
 std::vector<uint8_t> from_json(const Json& j, const std::string& type);
 
+// The JSON Schema (draft 2020-12) of what to_json writes for `type`: an
+// object with every field required and no others, integers with their
+// range, fixed arrays with their length; what an MCAP file's or a Foxglove
+// channel's "jsonschema" encoding carries. std::invalid_argument for an
+// unknown type name.
+Json json_schema(const std::string& type);
+
 // `j` on one line (no spaces); strings stay UTF-8.
 std::string json_line(const Json& j);
 

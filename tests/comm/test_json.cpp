@@ -294,3 +294,72 @@ TEST(Json, FromJsonNamesTheBadField) {
   expect_error(j, "human.yaw");
   expect_error(Json::array(), "message");
 }
+
+namespace {
+
+// The subset of JSON Schema json_schema() writes, checked against a value;
+// "" when it conforms, else the path of the first mismatch.
+std::string violation(const Json& schema, const Json& v, const std::string& path) {
+  const std::string type = schema.at("type");
+  if (type == "boolean") return v.is_boolean() ? "" : path;
+  if (type == "string") return v.is_string() ? "" : path;
+  if (type == "number") return v.is_number() ? "" : path;
+  if (type == "integer") {
+    if (!v.is_number_integer()) return path;
+    if (v.is_number_unsigned()) return v.get<uint64_t>() <= schema.at("maximum").get<uint64_t>() ? "" : path;
+    const int64_t i = v.get<int64_t>();
+    return i >= schema.at("minimum").get<int64_t>() && i <= schema.at("maximum").get<int64_t>() ? "" : path;
+  }
+  if (type == "array") {
+    if (!v.is_array()) return path;
+    if (schema.contains("minItems") && v.size() < schema["minItems"].get<size_t>()) return path;
+    if (schema.contains("maxItems") && v.size() > schema["maxItems"].get<size_t>()) return path;
+    for (size_t i = 0; i < v.size(); ++i) {
+      std::string bad = violation(schema.at("items"), v[i], path + "[" + std::to_string(i) + "]");
+      if (!bad.empty()) return bad;
+    }
+    return "";
+  }
+  if (type == "object") {
+    if (!v.is_object()) return path;
+    const Json& props = schema.at("properties");
+    if (keys(v) != keys(props)) return path + " (fields)";
+    for (const auto& r : schema.at("required"))
+      if (!v.contains(r.get<std::string>())) return path + "." + r.get<std::string>();
+    for (auto it = v.begin(); it != v.end(); ++it) {
+      std::string bad = violation(props.at(it.key()), it.value(), path + "." + it.key());
+      if (!bad.empty()) return bad;
+    }
+    return "";
+  }
+  return path + " (unknown schema type " + type + ")";
+}
+
+}  // namespace
+
+TEST(Json, EveryMessageConformsToItsTypesSchema) {
+  for (const auto& s : samples()) {
+    Json schema = json_schema(s.type);
+    EXPECT_EQ(schema.at("title"), s.type);
+    EXPECT_EQ(schema.at("additionalProperties"), false);
+    Json j = to_json(s.bytes.data(), s.bytes.size());
+    EXPECT_EQ(violation(schema, j, s.type), "") << s.type;
+    EXPECT_EQ(schema.at("required").size(), j.size()) << s.type;
+  }
+  // The schema says what the reader demands: a value out of an integer's
+  // range, a fixed array of the wrong length, a missing field.
+  Json ts = json_schema("trial_state_t");
+  Json j = to_json(sample_trial_state());
+  Json bad = j;
+  bad["round_id"] = int64_t(std::numeric_limits<int32_t>::max()) + 1;
+  EXPECT_EQ(violation(ts, bad, "m"), "m.round_id");
+  EXPECT_THROW(from_json(bad, "trial_state_t"), InputError);
+  bad = j;
+  bad["robot"]["position"].push_back(0.0);
+  EXPECT_EQ(violation(ts, bad, "m"), "m.robot.position");
+  EXPECT_THROW(from_json(bad, "trial_state_t"), InputError);
+  bad = j;
+  bad.erase("tick");
+  EXPECT_NE(violation(ts, bad, "m"), "");
+  EXPECT_THROW(json_schema("no_such_t"), std::invalid_argument);
+}
