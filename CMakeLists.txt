@@ -87,6 +87,7 @@ if(S2C_FUZZ)
   return()
 endif()
 add_subdirectory(backend/dist)  # the only code that includes mpi.h
+add_subdirectory(backend/foxglove)  # `s2c foxglove` only (websocketpp); not in the fuzz build or the installed library
 add_subdirectory(training)
 add_subdirectory(hardware)
 add_subdirectory(ui)

@@ -10,6 +10,8 @@ target_sources(s2c PRIVATE cmd_ui.cpp cmd_ctl.cpp cmd_render.cpp bench_render.cp
 target_sources(s2c PRIVATE cmd_console.cpp cmd_twin.cpp cmd_deploy.cpp bench_console.cpp)  # console (backend/console, hardware/twin)
 target_sources(s2c PRIVATE cmd_ckpt.cpp cmd_completion.cpp)  # s2c ckpt inspect/export; s2c completion (man pages, bash)
 target_sources(s2c PRIVATE cmd_lcm.cpp)  # s2c lcm spy/echo/stats (backend/comm/json.h)
+target_sources(s2c PRIVATE cmd_foxglove.cpp)  # s2c foxglove: the bus in Foxglove (backend/foxglove)
+target_link_libraries(s2c PRIVATE s2c_foxglove)
 # `s2c --version` prints the source revision: git describe, refreshed at every build (app/revision.cmake).
 add_custom_target(s2c_revision BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/revision.cpp VERBATIM
   COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/revision.cpp -P ${CMAKE_CURRENT_SOURCE_DIR}/revision.cmake)

@@ -33,7 +33,19 @@ PACKAGES=(
   # qemu-aarch64, and the arm64 libcrypto checkpoints need (Debian multiarch;
   # never libyaml-cpp-dev:arm64: it is not co-installable and removes the amd64 one)
   g++-aarch64-linux-gnu qemu-user libssl-dev:arm64
+  # `s2c foxglove` (backend/foxglove): websocketpp, header-only, over standalone asio
+  libwebsocketpp-dev libasio-dev
+  # tests/foxglove: Foxglove's reference client (npm @foxglove/ws-protocol, installed by the test's setup) runs in node
+  nodejs npm
 )
+
+# A nodejs that bundles npm (NodeSource's, "Provides: npm") conflicts with
+# Debian's npm package: with it, npm is already there.
+if dpkg-query -W -f='${Provides}' nodejs 2>/dev/null | grep -qw npm; then
+  kept=()
+  for p in "${PACKAGES[@]}"; do [ "$p" = npm ] || kept+=("$p"); done
+  PACKAGES=("${kept[@]}")
+fi
 
 missing=()
 for p in "${PACKAGES[@]}"; do
