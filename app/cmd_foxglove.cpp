@@ -5,13 +5,12 @@
 // TRIAL_STATE. Field geometry, footprints and mode colours come from the same
 // config the console and the UI read (sections game, sim, ui).
 #include <algorithm>
-#include <chrono>
 #include <cstdio>
 #include <string>
 
 #include "app/commands.h"
 #include "app/config.h"
-#include "app/stop_signal.h"
+#include "app/serve_bus.h"
 #include "backend/base/error.h"
 #include "backend/comm/bus.h"
 #include "backend/foxglove/server.h"
@@ -32,12 +31,6 @@ struct FoxgloveCmdOptions {
   double seconds = 0;    // 0: until Ctrl-C
   double status_s = 10;  // seconds between status lines (0: none)
 };
-
-int64_t wall_us() {
-  return std::chrono::duration_cast<std::chrono::microseconds>(
-             std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
 
 foxglove::Rgba rgba_of(const std::vector<double>& v, const foxglove::Rgba& dflt) {
   foxglove::Rgba c = dflt;
@@ -63,14 +56,10 @@ void run(const FoxgloveCmdOptions& o) {
                        rgba_of(c.ui.colors.fallback, s.scene.mode_rgba[2])};
   comm::Bus bus(o.url);
   foxglove::Server server(bus, s);
-  StopOnSignal stop;
   std::printf("s2c foxglove: listening on ws://%s (Foxglove: Open connection, Foxglove WebSocket), bus %s, "
               "queue %lld bytes per client\n",
               server.address().c_str(), o.url.c_str(), (long long)o.queue_bytes);
   std::fflush(stdout);
-  const int64_t start = wall_us();
-  const int64_t deadline = o.seconds > 0 ? start + int64_t(o.seconds * 1e6) : INT64_MAX;
-  int64_t next_status = o.status_s > 0 ? start + int64_t(o.status_s * 1e6) : INT64_MAX;
   auto line = [&](const char* what) {
     const auto st = server.stats();
     std::printf("s2c foxglove: %s: %lld client(s), %lld accepted, %lld dropped slow, %lld channels, "
@@ -80,15 +69,7 @@ void run(const FoxgloveCmdOptions& o) {
                 (long long)st.backlog_dropped, (long long)st.sent, (long long)st.bad_requests);
     std::fflush(stdout);
   };
-  while (!stop.flag().load()) {
-    const int64_t now = wall_us();
-    if (now >= deadline) break;
-    bus.handle(int(std::clamp<int64_t>((deadline - now) / 1000, 1, 100)));
-    if (wall_us() >= next_status) {
-      line("status");
-      next_status += int64_t(o.status_s * 1e6);
-    }
-  }
+  serve_bus(bus, o.seconds, o.status_s, line);
   server.stop();
   line("stopped");
 }

@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "app/commands.h"
+#include "app/serve_bus.h"
 #include "app/stop_signal.h"
 #include "backend/base/error.h"
 #include "backend/comm/bus.h"
@@ -402,15 +403,11 @@ void run_relay(const LcmOptions& o) {
   r.queue_bytes = o.queue_bytes;
   comm::Bus bus(o.url);
   comm::Relay relay(bus, r);
-  StopOnSignal stop;
   std::string allow;
   for (const auto& a : r.allow) allow += (allow.empty() ? "" : " ") + a;
   std::printf("s2c lcm relay: listening on %s for tcpq:// clients, bus %s, allow %s, queue %lld bytes per client\n",
               relay.address().c_str(), o.url.c_str(), allow.c_str(), (long long)r.queue_bytes);
   std::fflush(stdout);
-  const int64_t start = wall_us();
-  const int64_t deadline = o.seconds > 0 ? start + int64_t(o.seconds * 1e6) : INT64_MAX;
-  int64_t next_status = o.status_s > 0 ? start + int64_t(o.status_s * 1e6) : INT64_MAX;
   auto line = [&](const char* what) {
     const auto st = relay.stats();
     std::printf("s2c lcm relay: %s: %lld client(s), %lld accepted, %lld dropped slow, %lld dropped bad, "
@@ -423,15 +420,7 @@ void run_relay(const LcmOptions& o) {
                   double(c.max_lag_us) / 1000.0);
     std::fflush(stdout);
   };
-  while (!stop.flag().load()) {
-    const int64_t now = wall_us();
-    if (now >= deadline) break;
-    bus.handle(int(std::clamp<int64_t>((deadline - now) / 1000, 1, 100)));
-    if (wall_us() >= next_status) {
-      line("status");
-      next_status += int64_t(o.status_s * 1e6);
-    }
-  }
+  serve_bus(bus, o.seconds, o.status_s, line);
   relay.stop();
   line("stopped");
 }

@@ -231,8 +231,9 @@ Json filter_sample(const s2c_lcm::trial_state_t& m) {
 }
 
 Json filter_sample_schema() {
+  // A float as comm::float_json writes it: a number, or "NaN", "Infinity", "-Infinity".
   const Json f = Json{{"type", Json::array({"number", "string"})},
-                      {"description", "float32; a non-finite value is the string \"NaN\", \"Infinity\" or \"-Infinity\""}};
+                      {"description", "float32; non-finite: \"NaN\", \"Infinity\" or \"-Infinity\""}};
   Json s = object_schema({{"utime", integer_schema()},
                           {"round_id", integer_schema()},
                           {"tick", integer_schema()},

@@ -68,7 +68,7 @@ struct Server::Core {
 
   // The bus handler: a copy for the server's thread, nothing else.
   void on_bus(const comm::RawMessage& m) {
-    if (stopping.load()) return;
+    if (stopping.load() || m.channel == "LCM_SELF_TEST") return;  // udpm's own probe
     const int64_t n = int64_t(m.size);
     if (backlog.fetch_add(n) + n > o.backlog_bytes) {
       backlog.fetch_sub(n);

@@ -29,6 +29,7 @@ struct WsServer::Impl {
   std::map<int64_t, Hdl> conns;
   std::map<Hdl, int64_t, std::owner_less<Hdl>> ids;
   int64_t next_id = 1;
+  uint16_t port = 0;  // bound, read once (the acceptor is the I/O thread's)
   bool stopping = false;
   std::unique_ptr<asio::steady_timer> grace;
 
@@ -123,7 +124,7 @@ WsServer::WsServer(const WsOptions& options, WsHandlers handlers) : impl_(std::m
   k.ep.set_fail_handler([&k](Hdl hdl) {
     websocketpp::lib::error_code ec;
     auto c = k.ep.get_con_from_hdl(hdl, ec);
-    if (!ec) k.log("a handshake failed: " + c->get_ec().message());
+    if (!ec && !k.stopping) k.log("a handshake failed: " + c->get_ec().message());
   });
   k.ep.set_message_handler([&k](Hdl hdl, Endpoint::message_ptr m) { k.message(hdl, std::move(m)); });
   asio::error_code ec;
@@ -133,15 +134,14 @@ WsServer::WsServer(const WsOptions& options, WsHandlers handlers) : impl_(std::m
   if (ec) throw std::system_error(errno_code(ec), "listen on " + k.o.host + ":" + std::to_string(k.o.port));
   k.ep.start_accept(ec);
   if (ec) throw std::system_error(errno_code(ec), "accept on " + k.o.host + ":" + std::to_string(k.o.port));
+  const auto bound = k.ep.get_local_endpoint(ec);
+  if (ec) throw std::system_error(errno_code(ec), "the port bound on " + k.o.host);
+  k.port = bound.port();
 }
 
 WsServer::~WsServer() { stop(0); }
 
-uint16_t WsServer::port() const {
-  asio::error_code ec;
-  const auto e = impl_->ep.get_local_endpoint(ec);
-  return ec ? 0 : e.port();
-}
+uint16_t WsServer::port() const { return impl_->port; }
 
 void WsServer::start() {
   Impl& k = *impl_;
