@@ -14,6 +14,11 @@ void wall_margins(const Rules& r, const PlayerState& ego, double clamp, double* 
 
 void opponent_block(const PlayerState& ego, const PlayerState& opp, double d_max,
                     double sense_range, double* out, double hull_distance) {
+  opponent_block(ego, Axis::of(ego.yaw), opp, d_max, sense_range, out, hull_distance);
+}
+
+void opponent_block(const PlayerState& ego, Axis ego_axis, const PlayerState& opp, double d_max,
+                    double sense_range, double* out, double hull_distance) {
   const double d = std::isfinite(hull_distance) ? hull_distance
                                                 : hull_signed_distance(ego.placed(), opp.placed());
   out[0] = std::min(d, d_max);
@@ -25,11 +30,11 @@ void opponent_block(const PlayerState& ego, const PlayerState& opp, double d_max
   }
   Vec2 rel = opp.pos - ego.pos;
   double n = rel.norm();
-  Vec2 dir = n > 1e-9 ? to_body(rel * (1.0 / n), ego.yaw) : Vec2{1, 0};
+  Vec2 dir = n > 1e-9 ? to_body(rel * (1.0 / n), ego_axis) : Vec2{1, 0};
   out[1] = dir.x;
   out[2] = dir.y;
   out[3] = closing_speed(ego, opp) + closing_speed(opp, ego);
-  Vec2 rv = to_body(opp.vel - ego.vel, ego.yaw);
+  Vec2 rv = to_body(opp.vel - ego.vel, ego_axis);
   out[4] = rv.x;
   out[5] = rv.y;
   double dy = wrap_angle(opp.yaw - ego.yaw);

@@ -26,5 +26,9 @@ void wall_margins(const Rules& r, const PlayerState& ego, double clamp, double* 
 void opponent_block(const PlayerState& ego, const PlayerState& opp, double d_max,
                     double sense_range, double* out8,
                     double hull_distance = std::numeric_limits<double>::quiet_NaN());
+// The same with the ego's heading axis given (Axis::of(ego.yaw)), for a caller
+// that rotates by it too.
+void opponent_block(const PlayerState& ego, Axis ego_axis, const PlayerState& opp, double d_max,
+                    double sense_range, double* out8, double hull_distance);
 
 }  // namespace s2c::game

@@ -16,12 +16,19 @@ struct Vec2 {
   double norm() const { return std::sqrt(x * x + y * y); }  // (hypot is 4x slower; no overflow here)
 };
 
-inline Vec2 rotate(Vec2 v, double yaw) {
-  double c = std::cos(yaw), s = std::sin(yaw);
-  return {c * v.x - s * v.y, s * v.x + c * v.y};
-}
+// A heading's cosine and sine, for code that rotates by one heading several
+// times (one sin/cos instead of one per rotation). The rotations below give
+// the same bits with a yaw or with its Axis: cos(-y) = cos(y) and
+// sin(-y) = -sin(y) exactly.
+struct Axis {
+  double c = 1, s = 0;
+  static Axis of(double yaw) { return {std::cos(yaw), std::sin(yaw)}; }
+};
+inline Vec2 rotate(Vec2 v, Axis a) { return {a.c * v.x - a.s * v.y, a.s * v.x + a.c * v.y}; }
+inline Vec2 rotate(Vec2 v, double yaw) { return rotate(v, Axis::of(yaw)); }
 // World vector expressed in a frame rotated by `yaw` (the inverse rotation).
-inline Vec2 to_body(Vec2 v, double yaw) { return rotate(v, -yaw); }
+inline Vec2 to_body(Vec2 v, Axis a) { return {a.c * v.x + a.s * v.y, -a.s * v.x + a.c * v.y}; }
+inline Vec2 to_body(Vec2 v, double yaw) { return to_body(v, Axis::of(yaw)); }
 inline double wrap_angle(double a) { return std::remainder(a, 2.0 * M_PI); }
 
 // A player's footprint: a rectangle of half extents (half_length along the
