@@ -105,7 +105,6 @@ void FieldScene::index_players() {
       if (b > 0 && b == trunk_[p]) return p;
     return -1;
   };
-  const sim::Go2Params& go2 = sim_.robots.go2;
   for (int j = 0; j < m->njnt; ++j) {
     int p = player_of_body(m->jnt_bodyid[j]);
     if (p < 0) continue;
@@ -126,14 +125,7 @@ void FieldScene::index_players() {
     } else if (m->jnt_type[j] == mjJNT_HINGE || m->jnt_type[j] == mjJNT_SLIDE) {
       pj.joints.push_back(adr);
       double d = m->qpos0[adr];
-      if (spec_.models[size_t(p)] == "go2" || spec_.models[size_t(p)] == "go2walk") {
-        const bool left = name.size() > 1 && name[1] == 'L';
-        const bool front = !name.empty() && name[0] == 'F';
-        if (name.find("hip") != std::string::npos) d = left ? go2.hip_default : -go2.hip_default;
-        else if (name.find("thigh") != std::string::npos)
-          d = front ? go2.front_thigh_default : go2.rear_thigh_default;
-        else if (name.find("calf") != std::string::npos) d = go2.calf_default;
-      }
+      world_->robot(p).standing_joint_angle(name, d);  // an idle legged model stands
       pj.defaults.push_back(d);
     }
   }

@@ -84,8 +84,10 @@ Console::Console(const ConsoleSetup& s, comm::Bus& bus, trial::TrialStore& store
                 "expected 1 / game.control_dt = " + std::to_string(1.0 / s_.rules.control_dt));
   if (s_.sim.robots.go2.kp.size() != 3 || s_.sim.robots.go2.kd.size() != 3)
     throw_input("config", "sim.robots.go2.kp/kd", "", "expected 3 values [hip, thigh, calf]");
-  if (!s_.twin && cc.robot != "go2")
-    throw_input("config", "console.robot", cc.robot, "hardware trials run go2 (planar needs a twin: --twin or --external-twin)");
+  if (!s_.twin && !sim::make_robot_model(cc.robot, s_.sim.robots)->runs_on_hardware())
+    throw_input("config", "console.robot", cc.robot,
+                "hardware trials run a robot with a low-level driver (go2); " + cc.robot +
+                    " needs a twin: --twin or --external-twin");
   s_.rules.validate("config");
 
   // The world gives the models, the go2 soft limits and the opponent's height.
@@ -135,9 +137,8 @@ Console::Console(const ConsoleSetup& s, comm::Bus& bus, trial::TrialStore& store
   cs.robot = robot_model_;
   cs.go2 = sc.robots.go2;
   // Velocity commands are scaled by the robot's own limits (the walker's for go2walk).
-  cs.planar = cc.robot == "go2walk" ? sim::go2walk_limits(sc.robots.go2walk) : sc.robots.planar;
-  if (cc.robot == "go2")
-    cs.law = sim::go2_action_law(sc.robots.go2, world_->model(), sim::World::prefix(0));
+  if (const sim::PlanarParams* v = robot_model_->velocity_limits()) cs.planar = *v;
+  robot_model_->joint_action_law(world_->model(), sim::World::prefix(0), cs.law);
   controller_ = std::make_unique<RobotController>(cs);
 
   // After every other setting is known good, so its errors come first.
@@ -185,7 +186,7 @@ Console::Console(const ConsoleSetup& s, comm::Bus& bus, trial::TrialStore& store
   ts_.joint_position.assign(size_t(robot_model_->joint_dim()), 0.f);
   ts_.proposed.assign(size_t(controller_->action_dim()), 0.f);
   ts_.executed.assign(size_t(controller_->action_dim()), 0.f);
-  standing_ = cc.robot != "go2";
+  standing_ = !robot_model_->joint_level();  // a joint-level robot lies down until stood up
 
   if (!cc.auto_round.empty()) {
     auto colon = cc.auto_round.find(':');
@@ -453,7 +454,7 @@ void Console::cmd_estop(const operator_cmd_t& c, int64_t now, bool text_ok) {
   // failures are reported and change nothing.
   const bool live = is_live(phase_) && method_ != nullptr;
   transition(Event::estop, now);
-  standing_ = s_.console.robot != "go2";
+  standing_ = !robot_model_->joint_level();
   send_command(now);
   ++counters_.estops;
 
@@ -783,7 +784,7 @@ void Console::tick(int64_t now) {
     if (!stale.empty()) {
       ++counters_.watchdog_trips;
       safe_stop_ = true;
-      standing_ = s_.console.robot != "go2";
+      standing_ = !robot_model_->joint_level();
       send_command(now);  // safe stop first
       const int64_t r = round_;
       abort_round("watchdog: " + stale, now);
@@ -797,7 +798,7 @@ void Console::tick(int64_t now) {
     // The robot link dropped between rounds: damp it until the next ARM.
     ++counters_.watchdog_trips;
     safe_stop_ = true;
-    standing_ = s_.console.robot != "go2";
+    standing_ = !robot_model_->joint_level();
   }
 
   estimator_->robot(robot_m_);

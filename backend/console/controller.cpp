@@ -10,7 +10,7 @@ namespace s2c::console {
 
 RobotController::RobotController(const ControlSetup& s)
     : s_(s),
-      go2_(s.robot->name() == "go2"),
+      joint_level_(s.robot->joint_level()),
       A_(s.robot->action_dim()),
       P_(sim::policy_obs_dim(*s.robot)),
       F_(sim::filter_obs_dim(*s.robot)) {
@@ -121,7 +121,7 @@ void clear(s2c_lcm::robot_cmd_t& c, int8_t mode) {
 
 void RobotController::command_from_executed(s2c_lcm::robot_cmd_t& cmd) {
   for (int i = 0; i < A_; ++i) action_d_[size_t(i)] = executed_[size_t(i)];
-  if (go2_) {
+  if (joint_level_) {
     s_.law.step(target_, action_d_.data());
     hold(cmd);
   } else {
@@ -134,7 +134,7 @@ void RobotController::command_from_executed(s2c_lcm::robot_cmd_t& cmd) {
 }
 
 void RobotController::stand_up(s2c_lcm::robot_cmd_t& cmd) const {
-  clear(cmd, go2_ ? s2c_lcm::robot_cmd_t::MODE_STAND_UP : s2c_lcm::robot_cmd_t::MODE_VELOCITY);
+  clear(cmd, joint_level_ ? s2c_lcm::robot_cmd_t::MODE_STAND_UP : s2c_lcm::robot_cmd_t::MODE_VELOCITY);
 }
 
 void RobotController::stand(s2c_lcm::robot_cmd_t& cmd) {
@@ -143,7 +143,7 @@ void RobotController::stand(s2c_lcm::robot_cmd_t& cmd) {
 }
 
 void RobotController::hold(s2c_lcm::robot_cmd_t& cmd) const {
-  if (!go2_) {
+  if (!joint_level_) {
     clear(cmd, s2c_lcm::robot_cmd_t::MODE_VELOCITY);
     return;
   }

@@ -38,10 +38,10 @@ namespace s2c::console {
 struct ControlSetup {
   game::Rules rules;
   sim::ObsConfig obs;
-  std::shared_ptr<const sim::RobotModel> robot;  // the robot's model (go2 | planar)
+  std::shared_ptr<const sim::RobotModel> robot;  // the robot's model
   sim::Go2Params go2;
   sim::PlanarParams planar;
-  sim::Go2ActionLaw law;  // go2 only (soft limits from the compiled model)
+  sim::Go2ActionLaw law;  // joint-level robots (RobotModel::joint_action_law: soft limits from the compiled model)
 };
 
 class RobotController {
@@ -71,7 +71,7 @@ class RobotController {
   const std::vector<float>& executed() const { return executed_; }
   const filter::Decision& decision() const { return decision_; }
   const sim::Go2Joints& targets() const { return target_; }
-  bool is_go2() const { return go2_; }
+  bool joint_level() const { return joint_level_; }
 
   // Non-finite actions since construction (all rounds; see the file comment).
   struct NonFiniteStats {
@@ -91,7 +91,7 @@ class RobotController {
   void command_from_executed(s2c_lcm::robot_cmd_t& cmd);
 
   ControlSetup s_;
-  bool go2_;
+  bool joint_level_;  // the robot model acts through joint targets (RobotModel::joint_level)
   int A_, P_, F_;
   const Method* method_ = nullptr;  // owned by the MethodSet
   int seat_ = 0;

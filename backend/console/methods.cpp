@@ -13,6 +13,7 @@
 #include "backend/filter/learned.h"
 #include "backend/filter/networks.h"
 #include "backend/nn/checkpoint.h"
+#include "backend/sim/robots/registry.h"
 #include "backend/sim/scripted.h"
 
 namespace s2c::console {
@@ -167,12 +168,22 @@ void write_manifest(const std::string& dir, const DeployManifest& m) {
   write_file_atomic(manifest_path(dir), j.dump(2) + "\n");
 }
 
+namespace {
+// Without trained methods a joint-level robot (go2) can only stand; the
+// others play the scripted strategies (they take velocity commands).
+bool joint_level(const std::string& robot) {
+  const auto& names = sim::robot_names();
+  if (std::find(names.begin(), names.end(), robot) == names.end()) return false;
+  return sim::make_robot_model(robot, sim::RobotsConfig{})->joint_level();
+}
+}  // namespace
+
 MethodSet MethodSet::load(const std::string& dir, const MethodContext& ctx) {
   MethodSet s;
   s.dir_ = dir;
   s.identity_ = std::make_shared<filter::IdentityFilter>(ctx.filter_obs_dim, ctx.action_dim);
   if (dir.empty()) {
-    if (ctx.robot == "go2") {
+    if (joint_level(ctx.robot)) {
       Method m;
       m.name = "stand";
       m.kind = MethodKind::stand;

@@ -19,6 +19,9 @@
 
 namespace s2c::sim {
 
+struct PlanarParams;  // robots/planar/planar.h
+struct Go2ActionLaw;  // robots/go2/action_law.h
+
 // Per-episode domain randomization draws a Robot applies (scales are 1 and
 // latency 0 when randomization is off).
 struct RobotRandomization {
@@ -122,6 +125,30 @@ class RobotModel {
   virtual bool velocity_action(const Measurement& m, game::Vec2 v_world, double desired_yaw,
                                double* a) const = 0;
   virtual std::unique_ptr<Robot> bind(const mjModel* m, const std::string& prefix) const = 0;
+
+  // ---- capabilities: what the console, the twin and the UI ask of a robot
+  // (instead of comparing its name) ----
+  // How a normalized action drives it: planar velocity commands, or joint
+  // targets through a PD law (such a robot lies down when powered: the
+  // console stands it up before a round, and a stop lays it into damping).
+  enum class Actuation { velocity, joints };
+  virtual Actuation actuation() const { return Actuation::velocity; }
+  bool joint_level() const { return actuation() == Actuation::joints; }
+  // The console drives it on hardware through a low-level driver (ROBOT_CMD
+  // joint targets); any other robot runs only in a twin.
+  virtual bool runs_on_hardware() const { return false; }
+  // Velocity-commanded robots: the limits a normalized action is scaled by
+  // (nullptr for joint-level ones).
+  virtual const PlanarParams* velocity_limits() const { return nullptr; }
+  // Joint-level robots: the joint-increment law the console applies to its
+  // actions (the one the simulated robot applies), with the soft limits of
+  // the joints PREFIX... of a compiled model; false for velocity robots.
+  virtual bool joint_action_law(const mjModel*, const std::string& /*prefix*/, Go2ActionLaw& /*out*/) const {
+    return false;
+  }
+  // Joint-level robots: the standing angle of a joint (MJCF name without the
+  // player prefix) a UI poses an idle model in; false when it has none.
+  virtual bool standing_joint_angle(const std::string& /*joint*/, double& /*angle*/) const { return false; }
 };
 
 }  // namespace s2c::sim

@@ -13,6 +13,7 @@
 #include "backend/sim/robots/go2/go2.h"
 #include "backend/sim/robots/go2walk/go2walk.h"
 #include "backend/sim/robots/planar/planar.h"
+#include "backend/sim/robots/registry.h"
 #include "hardware/go2/dds_robot_port.h"
 #include "hardware/go2/limits.h"
 #include "hardware/go2/sport_dds.h"
@@ -59,16 +60,19 @@ std::vector<std::array<double, 3>> read_track(const std::string& path) {
 }
 
 Twin::Twin(const TwinSetup& s, comm::Bus& bus) : s_(s), bus_(bus), rng_(uint64_t(s.twin.seed)) {
-  if (s_.robot != "go2" && s_.robot != "planar" && s_.robot != "go2walk")
-    throw_input("config", "console.robot", s_.robot, "the twin simulates go2, go2walk or planar");
+  const auto model = sim::make_robot_model(s_.robot, s_.sim.robots);  // InputError for an unknown name
+  if (!model->joint_level() && !model->velocity_limits())
+    throw_input("config", "console.robot", s_.robot,
+                "the twin simulates a robot the console drives (joint-level like go2, or velocity-commanded "
+                "like go2walk and planar)");
   if (s_.sport && !s_.dds) throw_input("--sport", "sport", "true", "--sport needs --dds");
   if (s_.sport && s_.robot != "planar")
     throw_input("--sport", "console.robot", s_.robot,
                 "in sport mode the console sends velocity commands (console.robot=planar); the "
                 "twin's body is twin.sport_body");
-  if (s_.dds && !s_.sport && s_.robot != "go2")
+  if (s_.dds && !s_.sport && !model->runs_on_hardware())
     throw_input("--dds", "console.robot", s_.robot, "the DDS interface is the Go2's (robot go2)");
-  go2_ = s_.robot == "go2";
+  go2_ = model->joint_level();  // the Go2's low-level interface: joint targets, damping, stand-up
   if (s_.twin.human == "replay") {
     if (s_.twin.replay_file.empty())
       throw_input("config", "twin.replay_file", "", "human = replay needs a CSV track");

@@ -5,6 +5,9 @@
 #include <cstdio>
 
 #include "backend/base/rng.h"
+#include "backend/sim/robots/go2/action_law.h"
+#include "backend/sim/robots/go2walk/go2walk.h"
+#include "backend/sim/robots/registry.h"
 
 #include "tests/sim/sim_fixtures.h"
 
@@ -126,4 +129,50 @@ TEST(Go2, PileUpStaysWithinTheModelsContactAndConstraintLimits) {
   std::printf("pile-up: max %d contacts of %d, %d constraint rows of %d, stack peak %d of %d\n",
               max_con, w->model()->nconmax, max_efc, w->model()->njmax, int(d->maxuse_stack),
               w->model()->nstack);
+}
+
+// The capabilities the console, the twin and the UI read instead of a robot's
+// name (RobotModel): each says what the model does, for every registered robot.
+TEST(RobotCapabilities, EachRegisteredRobotSaysHowItIsDriven) {
+  auto w = test::world("go2", "planar");  // a compiled go2 for the joint action law
+  for (const auto& name : sim::robot_names()) {
+    SCOPED_TRACE(name);
+    auto m = sim::make_robot_model(name, w->sim().robots);
+    sim::Go2ActionLaw law;
+    law.max_step = -1;  // untouched unless the model has a law
+    const bool has_law = m->joint_action_law(w->model(), sim::World::prefix(0), law);
+    EXPECT_EQ(has_law, m->joint_level());
+    EXPECT_EQ(has_law, law.max_step > 0);
+    // A velocity-commanded robot scales actions by its limits and tracks a
+    // velocity; a joint-level one has neither.
+    EXPECT_EQ(m->velocity_limits() != nullptr, name != "go2" && name != "human");
+    sim::Measurement meas;
+    double a[12];
+    EXPECT_EQ(m->velocity_action(meas, {0.5, 0}, 0, a), !m->joint_level()) << "only a joint-level robot cannot";
+    // Hardware: only a robot with a low-level driver, which is joint-level.
+    if (m->runs_on_hardware()) EXPECT_TRUE(m->joint_level());
+    // Standing angles: a model with legs poses them, a rigid body has none.
+    double angle = 123;
+    EXPECT_EQ(m->standing_joint_angle("FL_thigh_joint", angle), m->joint_dim() == 12);
+    EXPECT_FALSE(m->standing_joint_angle("no_such_joint", angle));
+  }
+  auto go2 = sim::make_robot_model("go2", w->sim().robots);
+  EXPECT_TRUE(go2->joint_level());
+  EXPECT_TRUE(go2->runs_on_hardware());
+  auto planar = sim::make_robot_model("planar", w->sim().robots);
+  ASSERT_NE(planar->velocity_limits(), nullptr);
+  EXPECT_EQ(planar->velocity_limits()->max_forward, w->sim().robots.planar.max_forward);
+  auto walk = sim::make_robot_model("go2walk", w->sim().robots);
+  ASSERT_NE(walk->velocity_limits(), nullptr);
+  EXPECT_EQ(walk->velocity_limits()->max_forward, sim::go2walk_limits(w->sim().robots.go2walk).max_forward);
+  EXPECT_FALSE(walk->runs_on_hardware()) << "the walker runs in the twin only";
+  // The standing pose is the go2's default pose, joint by joint.
+  const sim::Go2Joints pose = sim::go2_default_pose(w->sim().robots.go2);
+  for (size_t i = 0; i < 12; ++i) {
+    double a_go2 = 0, a_walk = 0;
+    ASSERT_TRUE(go2->standing_joint_angle(sim::go2_joint_names()[i], a_go2));
+    ASSERT_TRUE(walk->standing_joint_angle(sim::go2_joint_names()[i], a_walk));
+    EXPECT_EQ(a_go2, pose[i]);
+    EXPECT_EQ(a_walk, pose[i]);
+  }
 }

@@ -23,6 +23,9 @@ using Go2Joints = std::array<double, kGo2Joints>;
 
 // The default (standing) pose, model joint order.
 Go2Joints go2_default_pose(const Go2Params& p);
+// `joint`'s angle in `pose` (model joint order) when it is one of
+// go2_joint_names(); false for any other name.
+bool go2_standing_joint_angle(const Go2Joints& pose, const std::string& joint, double& angle);
 
 struct Go2ActionLaw {
   double increment_scale = 0.5;

@@ -96,6 +96,15 @@ class Go2Model final : public RobotModel {
   std::unique_ptr<Robot> bind(const mjModel* m, const std::string& prefix) const override {
     return std::make_unique<Go2Robot>(m, prefix, p_, hull());
   }
+  Actuation actuation() const override { return Actuation::joints; }
+  bool runs_on_hardware() const override { return true; }  // hardware/go2: the low-level driver
+  bool joint_action_law(const mjModel* m, const std::string& prefix, Go2ActionLaw& out) const override {
+    out = go2_action_law(p_, m, prefix);
+    return true;
+  }
+  bool standing_joint_angle(const std::string& joint, double& angle) const override {
+    return go2_standing_joint_angle(default_, joint, angle);
+  }
 
  private:
   Go2Params p_;
@@ -244,6 +253,16 @@ Go2Joints go2_default_pose(const Go2Params& p) {
     q[3 * l + 2] = p.calf_default;
   }
   return q;
+}
+
+bool go2_standing_joint_angle(const Go2Joints& pose, const std::string& joint, double& angle) {
+  const auto& names = go2_joint_names();
+  for (size_t i = 0; i < names.size(); ++i)
+    if (joint == names[i]) {
+      angle = pose[i];
+      return true;
+    }
+  return false;
 }
 
 void Go2ActionLaw::step(Go2Joints& target, const double* a) const {

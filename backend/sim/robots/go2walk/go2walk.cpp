@@ -108,6 +108,9 @@ class Go2WalkModel final : public PlanarLikeModel {
   std::unique_ptr<Robot> bind(const mjModel* m, const std::string& prefix) const override {
     return std::make_unique<Go2WalkRobot>(m, prefix, body_, walk_, hull(), residual_);
   }
+  bool standing_joint_angle(const std::string& joint, double& angle) const override {
+    return go2_standing_joint_angle(go2_default_pose(body_), joint, angle);
+  }
 
  private:
   Go2Params body_;

@@ -45,6 +45,7 @@ class PlanarLikeModel : public RobotModel {
   bool velocity_action(const Measurement& m, game::Vec2 v_world, double desired_yaw,
                        double* a) const override;
   const PlanarParams& limits() const { return limits_; }
+  const PlanarParams* velocity_limits() const override { return &limits_; }
 
  private:
   PlanarParams limits_;
