@@ -11,4 +11,4 @@ add_subdirectory(trial)
 add_subdirectory(console)
 
 add_library(s2c_backend INTERFACE)
-target_link_libraries(s2c_backend INTERFACE s2c_base s2c_game s2c_nn s2c_sim s2c_filter s2c_policy s2c_comm s2c_trial s2c_console)
+target_link_libraries(s2c_backend INTERFACE s2c_base s2c_game s2c_nn s2c_sim s2c_filter s2c_policy s2c_comm s2c_mcap s2c_trial s2c_console)

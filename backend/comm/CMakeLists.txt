@@ -53,3 +53,11 @@ target_link_libraries(s2c_comm PUBLIC s2c_base PkgConfig::LCM Threads::Threads
 # installed package does not name it (a consumer of json.h needs
 # nlohmann-json3-dev, one of the rest of backend/comm does not).
 target_link_libraries(s2c_comm PUBLIC $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
+
+# MCAP files (mcap.h): the writer and an LCM log exported as MCAP. A library of
+# its own, outside the installed package: it needs zlib (crc32), which the
+# installed s2c_comm does not name.
+find_package(ZLIB REQUIRED)
+add_library(s2c_mcap STATIC mcap.cpp)
+target_link_libraries(s2c_mcap PUBLIC s2c_comm PRIVATE ${ZLIB_LIBRARIES})
+target_include_directories(s2c_mcap SYSTEM PRIVATE ${ZLIB_INCLUDE_DIRS})

@@ -11,3 +11,7 @@ s2c_add_test(test_comm SOURCES test_bus.cpp test_auth.cpp test_log.cpp test_host
 # assets/lcmtypes, floats, malformed buffers.
 s2c_add_test(test_comm_json SOURCES test_json.cpp LIBS s2c_comm)
 target_compile_definitions(test_comm_json PRIVATE S2C_LCMTYPES_DIR="${PROJECT_SOURCE_DIR}/assets/lcmtypes")
+
+# MCAP files (backend/comm/mcap.h): framing, CRCs, summary and indexes read back
+# by the test's own reader, an LCM log exported as MCAP.
+s2c_add_test(test_comm_mcap SOURCES test_mcap.cpp LIBS s2c_mcap)
