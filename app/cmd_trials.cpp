@@ -1,19 +1,25 @@
-// `s2c trials list|show|annotate|export|identify`: look at, annotate and export the
-// trial store the console writes (backend/trial). Opens the store as a tool:
-// never creates it, never disturbs a console that is running a round.
+// `s2c trials list|show|annotate|export|export-log|identify`: look at, annotate and
+// export the trial store the console writes (backend/trial), and its rounds' LCM
+// logs (as MCAP for Foxglove). Opens the store as a tool: never creates it, never
+// disturbs a console that is running a round.
+#include <unistd.h>
+
 #include <algorithm>
 #include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <optional>
 #include <sstream>
 
 #include "app/commands.h"
+#include "app/config.h"
 #include "backend/base/error.h"
 #include "backend/base/fileio.h"
 #include "backend/comm/log.h"
+#include "backend/comm/mcap.h"
 #include "backend/comm/messages.h"
 #include "backend/trial/export.h"
 #include "backend/trial/response.h"
@@ -34,6 +40,9 @@ struct TrialsOptions {
   std::string outcome;
   std::string format;
   std::string out;
+  std::string out_dir;          // export-log: one file per round
+  bool all = false;             // export-log: every round of the store
+  bool force = false;           // export-log: replace existing files
   std::vector<int64_t> rounds;  // identify: 0 = the last round
   std::string tracker = "robot";
   double physics_dt = 0.005;
@@ -163,6 +172,173 @@ void run_export(const TrialsOptions& o) {
   std::fprintf(stderr, "s2c trials: wrote %s (%zu rounds)\n", o.out.c_str(), views.size());
 }
 
+// ---- export-log: a round's LCM log as MCAP (for Foxglove) or as it is -----
+
+std::string num(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.6g", v);
+  return b;
+}
+
+std::string opt_num(const std::optional<double>& v) { return v ? num(*v) : ""; }
+
+// The field as the round's session configured it (its stored resolved
+// config): size, the goal lines and end zones, spawns, the robot.
+comm::McapMap field_metadata(const std::optional<trial::SessionInfo>& si, const trial::RoundRecord& r) {
+  comm::McapMap m;
+  m["game"] = r.game;
+  m["robot_role"] = r.role;
+  m["robot_seat"] = (r.role == "attacker" || r.role == "player0") ? "player0" : "player1";
+  if (si) {
+    m["robot"] = si->robot;
+    m["twin"] = si->twin ? "true" : "false";
+  }
+  Config c;
+  try {
+    if (!si) throw InputError("the store has no row for session " + std::to_string(r.session));
+    config::load_text(si->config, "session " + std::to_string(r.session) + " config", c);
+  } catch (const std::exception& e) {
+    m["geometry"] = std::string("unknown: the session's stored config does not load (") + e.what() + ")";
+    return m;
+  }
+  const game::Rules& g = c.game;
+  m["frame"] = "the console's world frame: x along the field, y across it (m), yaw about z (rad)";
+  m["variant"] = g.variant;
+  m["field_length_m"] = num(g.field_length);
+  m["field_width_m"] = num(g.field_width);
+  m["center_x_m"] = num(g.center_x());
+  m["x_min_m"] = num(g.xmin());
+  m["x_max_m"] = num(g.xmax());
+  m["y_min_m"] = num(g.ymin());
+  m["y_max_m"] = num(g.ymax());
+  m["episode_s"] = num(g.episode_s);
+  for (int p = 0; p < 2; ++p) {
+    const std::string k = "player" + std::to_string(p);
+    const game::Pose2 sp = g.spawn(p);
+    m[k + "_spawn"] = num(sp.x) + "," + num(sp.y) + "," + num(sp.yaw);
+    if (g.kind() == game::Variant::Asymmetric) m[k + "_role"] = p == 0 ? "attacker" : "defender";
+    const int d = g.goal_direction(p);
+    if (d == 0) {
+      m[k + "_goal"] = "none (scores by holding the attacker off until time out)";
+      continue;
+    }
+    const double x = g.goal_x(p);
+    m[k + "_goal_x_m"] = num(x);
+    m[k + "_end_zone_x_m"] = d > 0 ? num(x) + "," + num(g.xmax()) : num(g.xmin()) + "," + num(x);
+  }
+  return m;
+}
+
+comm::McapMap round_metadata(const trial::TrialStore& s, const trial::RoundRecord& r) {
+  const auto v = trial::apply_annotations(r, s.annotations(r.id));
+  comm::McapMap m;
+  m["store"] = s.path();
+  m["session"] = std::to_string(r.session);
+  m["round"] = std::to_string(r.id);
+  m["method"] = r.method;
+  m["robot_role"] = r.role;
+  m["game"] = r.game;
+  m["state"] = trial::to_string(r.state);
+  m["armed_utc"] = trial::utc_iso(r.armed_us);
+  m["started_utc"] = r.started_us ? trial::utc_iso(*r.started_us) : "";
+  m["finished_utc"] = r.finished_us ? trial::utc_iso(*r.finished_us) : "";
+  m["winner"] = r.winner;
+  m["cause"] = r.cause;
+  m["fault"] = r.fault;
+  m["robot_safe"] = r.robot_safe ? (*r.robot_safe ? "true" : "false") : "";
+  m["duration_s"] = opt_num(r.duration_s);
+  m["hps_m_s"] = opt_num(r.hps);
+  m["hpa_m_s2"] = opt_num(r.hpa);
+  m["interventions"] = std::to_string(r.interventions);
+  m["aborted_reason"] = r.aborted_reason;
+  m["annotations"] = std::to_string(v.annotations.size());
+  m["effective_winner"] = v.is_void ? "void" : v.winner;
+  m["effective_cause"] = v.is_void ? "" : v.cause;
+  m["log"] = r.log_path;
+  return m;
+}
+
+// `export-log`: --round N (0: the last) to --out FILE or into --out-dir, or
+// --session S / --all into --out-dir as round_R.mcap (.lcmlog). Every target
+// is checked before anything is written; each file is written atomically.
+void run_export_log(const TrialsOptions& o, bool round_given, bool session_given) {
+  const char* where = "s2c trials export-log";
+  if (o.format != "mcap" && o.format != "lcm") throw_input("--format", "format", o.format, "expected mcap|lcm");
+  if (int(round_given) + int(session_given) + int(o.all) != 1)
+    throw_input(where, "rounds", "", "give one of --round N, --session S or --all");
+  if (!round_given && !o.out.empty())
+    throw_input("--out", "out", o.out, "--session and --all write one file per round: give --out-dir");
+  if (o.out.empty() == o.out_dir.empty())
+    throw_input(where, "--out/--out-dir", o.out + o.out_dir, "give either --out FILE or --out-dir DIR");
+
+  trial::TrialStore s(o.store, trial::StoreMode::tool);
+  std::vector<trial::RoundRecord> rounds;
+  if (round_given) {
+    rounds.push_back(*s.round(resolve_round(s, o.round)));
+  } else {
+    trial::RoundFilter f;
+    if (session_given) {
+      if (o.session <= 0 || !s.session(o.session))
+        throw_input(s.path(), "session", std::to_string(o.session), "no such session");
+      f.session = o.session;
+    }
+    rounds = s.rounds(f);
+    if (rounds.empty())
+      throw_input(s.path(), session_given ? "session" : "rounds", session_given ? std::to_string(o.session) : "",
+                  "no rounds to export");
+  }
+
+  const std::string ext = o.format == "mcap" ? ".mcap" : ".lcmlog";
+  struct Job {
+    trial::RoundRecord round;
+    std::string out;
+  };
+  std::vector<Job> jobs;
+  int skipped = 0;
+  for (const auto& r : rounds) {
+    const std::string rid = "round " + std::to_string(r.id);
+    if (r.log_path.empty() || !file_exists(r.log_path)) {
+      const std::string why = r.log_path.empty() ? "the round has no LCM log" : "cannot open the round's LCM log";
+      if (round_given) throw_input(r.log_path.empty() ? s.path() : r.log_path, rid + " log_path", r.log_path, why);
+      std::fprintf(stderr, "s2c trials: %s skipped: %s%s\n", rid.c_str(), why.c_str(),
+                   r.log_path.empty() ? "" : (" " + r.log_path).c_str());
+      ++skipped;
+      continue;
+    }
+    std::string out = o.out;
+    if (out.empty()) out = (std::filesystem::path(o.out_dir) / ("round_" + std::to_string(r.id) + ext)).string();
+    if (!o.force && std::filesystem::exists(out))
+      throw_input(o.out.empty() ? "--out-dir" : "--out", "out", out, "exists (--force replaces it)");
+    jobs.push_back({r, out});
+  }
+  if (jobs.empty()) throw_input(s.path(), "rounds", std::to_string(rounds.size()), "none has an LCM log");
+
+  const std::string library = std::string("s2c ") + S2C_VERSION;
+  for (const auto& j : jobs) {
+    const auto& r = j.round;
+    if (o.format == "lcm") {
+      write_file_atomic(j.out, read_file(r.log_path));
+      std::fprintf(stderr, "s2c trials: wrote %s (round %lld, a copy of %s)\n", j.out.c_str(), (long long)r.id,
+                   r.log_path.c_str());
+      continue;
+    }
+    const std::vector<comm::McapMetadata> meta = {{"s2c.field", field_metadata(s.session(r.session), r)},
+                                                  {"s2c.round", round_metadata(s, r)}};
+    const comm::McapExport e = comm::export_log_as_mcap(r.log_path, j.out, meta, library);
+    std::string skip;
+    if (e.skipped() > 0)
+      skip = "; " + std::to_string(e.skipped()) + " event(s) not exported: " + std::to_string(e.unknown_type) +
+             " of no s2c type, " + std::to_string(e.undecodable) + " undecodable, " + std::to_string(e.bad_time) +
+             " with a bad time; first: " + e.first_skipped;
+    std::fprintf(stderr, "s2c trials: wrote %s (round %lld: %lld of %lld events as messages on %zu channel(s)%s)\n",
+                 j.out.c_str(), (long long)r.id, (long long)e.messages, (long long)e.events, e.per_channel.size(),
+                 skip.c_str());
+  }
+  if (!round_given)
+    std::fprintf(stderr, "s2c trials: %zu round(s) exported to %s%s\n", jobs.size(), o.out_dir.c_str(),
+                 skipped ? (", " + std::to_string(skipped) + " without a log skipped").c_str() : "");
+}
+
 void add_filters(CLI::App* c, TrialsOptions& o) {
   c->add_option("--session", o.session, "only this session (id)");
   c->add_option("--method", o.method, "only this method");
@@ -268,7 +444,7 @@ void run_identify(const TrialsOptions& o) {
 
 void add_trials_command(CLI::App& app) {
   static TrialsOptions o;
-  auto* cmd = app.add_subcommand("trials", "List, show, annotate and export the rounds in a trial store");
+  auto* cmd = app.add_subcommand("trials", "List, show, annotate and export the rounds in a trial store, and their LCM logs");
   cmd->require_subcommand(1);
   cmd->add_option("--store", o.store, "the trial store (SQLite) the console writes")->required();
   cmd->fallthrough();  // `s2c trials list --store X` works as well as `s2c trials --store X list`
@@ -293,6 +469,21 @@ void add_trials_command(CLI::App& app) {
   exp->add_option("--out", o.out, "write this file (atomically) instead of standard output");
   add_filters(exp, o);
   exp->callback([] { run_export(o); });
+
+  auto* xl = cmd->add_subcommand(
+      "export-log",
+      "A round's LCM log as MCAP (JSON messages, field and round metadata: open it in Foxglove) or a copy");
+  static CLI::Option* xl_round = xl->add_option("--round", o.round, "this round (0: the last round)");
+  static CLI::Option* xl_session = xl->add_option("--session", o.session, "every round of this session (id)");
+  xl->add_flag("--all", o.all, "every round of the store");
+  xl->add_option("--format", o.format, "mcap (default) | lcm (a copy of the log)")->default_str("mcap");
+  xl->add_option("--out", o.out, "the file to write (with --round)");
+  xl->add_option("--out-dir", o.out_dir, "write round_R.mcap (or .lcmlog) here, one per round");
+  xl->add_flag("--force", o.force, "replace existing files");
+  xl->callback([] {
+    if (o.format.empty()) o.format = "mcap";
+    run_export_log(o, xl_round->count() > 0, xl_session->count() > 0);
+  });
 
   auto* id = cmd->add_subcommand(
       "identify", "Fit the robot's velocity response (dead time, lag) per axis from rounds' LCM logs");

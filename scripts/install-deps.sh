@@ -15,6 +15,8 @@ PACKAGES=(
   libegl-dev libopengl-dev libegl-mesa0 libgl1-mesa-dri libgl-dev libglfw3-dev libimgui-dev libstb-dev
   # command line, configs, storage, crypto
   libtinyxml2-dev libcli11-dev libyaml-cpp-dev nlohmann-json3-dev libsqlite3-dev sqlite3 libssl-dev
+  # zlib's crc32 for MCAP files (backend/comm/mcap.cpp, s2c trials export-log)
+  zlib1g-dev
   # tests and benchmarks; clang + libFuzzer for the fuzz targets (make fuzz)
   libgtest-dev libgmock-dev libbenchmark-dev clang-14 libclang-rt-14-dev
   # figures and video
@@ -23,6 +25,8 @@ PACKAGES=(
   lintian
   # man pages made from --help at build time; numpy reads `s2c ckpt export`'s .npz (tests/app/test_ckpt)
   help2man python3-numpy
+  # the MCAP reference reader test (tests/trial: npm installs @mcap/core, node runs mcap_read.mjs)
+  nodejs npm
   # DDS for the Go2 driver
   cyclonedds-dev cyclonedds-tools
   # MPI: `mpirun -np K s2c experiment` on a laptop or a cluster (backend/dist, docs/CLUSTER.md)
@@ -39,6 +43,10 @@ missing=()
 for p in "${PACKAGES[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' || missing+=("$p")
 done
+# A nodejs from elsewhere (NodeSource's) carries its own npm and conflicts with Debian's npm package.
+if command -v npm >/dev/null 2>&1; then
+  keep=(); for p in "${missing[@]}"; do [ "$p" = npm ] || keep+=("$p"); done; missing=("${keep[@]}")
+fi
 
 if [ ${#missing[@]} -eq 0 ]; then
   echo "install-deps: all ${#PACKAGES[@]} packages present"

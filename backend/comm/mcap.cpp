@@ -197,8 +197,7 @@ void McapWriter::close_chunk() {
   write(record(mcap_op::kChunk, c));
   ci.length = pos_ - ci.offset;
   for (auto& [channel, entries] : chunk_index_) {
-    std::stable_sort(entries.begin(), entries.end(),
-                     [](const auto& a, const auto& b) { return a.first < b.first; });
+    std::stable_sort(entries.begin(), entries.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
     std::string m;
     put(m, channel);
     put(m, len32(entries.size() * 16, "message index"));
@@ -310,7 +309,7 @@ McapExport export_log_as_mcap(const std::string& log_path, const std::string& ou
   LogReader in(log_path);
   McapWriter w(out_path, {.profile = "", .library = library});
   McapExport r;
-  std::map<std::string, uint16_t> schema_of;                            // type -> schema id
+  std::map<std::string, uint16_t> schema_of;                           // type -> schema id
   std::map<std::pair<std::string, std::string>, uint16_t> channel_of;  // (channel, type) -> channel id
   auto skip = [&](int64_t& counter, const LogEvent& ev, const std::string& why) {
     ++counter;
@@ -341,10 +340,13 @@ McapExport export_log_as_mcap(const std::string& log_path, const std::string& ou
       continue;
     }
     auto s = schema_of.find(type);
-    if (s == schema_of.end()) s = schema_of.emplace(type, w.add_schema(type, "jsonschema", json_line(json_schema(type)))).first;
+    if (s == schema_of.end())
+      s = schema_of.emplace(type, w.add_schema(type, "jsonschema", json_line(json_schema(type)))).first;
     auto c = channel_of.find({ev->channel, type});
     if (c == channel_of.end())
-      c = channel_of.emplace(std::pair{ev->channel, type}, w.add_channel(s->second, ev->channel, "json", {{"lcm_type", type}}))
+      c = channel_of
+              .emplace(std::pair{ev->channel, type},
+                       w.add_channel(s->second, ev->channel, "json", {{"lcm_type", type}}))
               .first;
     const uint64_t log_time = static_cast<uint64_t>(ev->utime) * 1000;
     uint64_t publish_time = log_time;

@@ -34,8 +34,8 @@ namespace s2c::comm {
 // Record opcodes (the specification's names).
 namespace mcap_op {
 inline constexpr uint8_t kHeader = 0x01, kFooter = 0x02, kSchema = 0x03, kChannel = 0x04, kMessage = 0x05,
-                         kChunk = 0x06, kMessageIndex = 0x07, kChunkIndex = 0x08, kStatistics = 0x0B,
-                         kMetadata = 0x0C, kMetadataIndex = 0x0D, kSummaryOffset = 0x0E, kDataEnd = 0x0F;
+                         kChunk = 0x06, kMessageIndex = 0x07, kChunkIndex = 0x08, kStatistics = 0x0B, kMetadata = 0x0C,
+                         kMetadataIndex = 0x0D, kSummaryOffset = 0x0E, kDataEnd = 0x0F;
 }  // namespace mcap_op
 
 // The 8 bytes that start and end every MCAP file: 0x89 "MCAP0\r\n".
@@ -48,9 +48,9 @@ uint32_t mcap_crc32(std::string_view data, uint32_t crc = 0);
 using McapMap = std::map<std::string, std::string>;
 
 struct McapOptions {
-  std::string profile;                // Header profile ("" : none of the well-known ones)
-  std::string library;                // Header library, e.g. "s2c 0.1.0"
-  uint64_t chunk_bytes = 1u << 20;    // a chunk is closed once its records pass this size
+  std::string profile;              // Header profile ("" : none of the well-known ones)
+  std::string library;              // Header library, e.g. "s2c 0.1.0"
+  uint64_t chunk_bytes = 1u << 20;  // a chunk is closed once its records pass this size
 };
 
 // Writes an indexed MCAP file. Until finish() the bytes go to
@@ -124,11 +124,11 @@ struct McapMetadata {
 
 // What export_log_as_mcap did with a log's events.
 struct McapExport {
-  int64_t events = 0;        // events in the LCM log
-  int64_t messages = 0;      // written as MCAP messages
-  int64_t unknown_type = 0;  // skipped: neither the channel nor the fingerprint names an s2c type
-  int64_t undecodable = 0;   // skipped: not a valid message of its type
-  int64_t bad_time = 0;      // skipped: a receive time before 1970 or past 2262 (no u64 ns)
+  int64_t events = 0;                          // events in the LCM log
+  int64_t messages = 0;                        // written as MCAP messages
+  int64_t unknown_type = 0;                    // skipped: neither the channel nor the fingerprint names an s2c type
+  int64_t undecodable = 0;                     // skipped: not a valid message of its type
+  int64_t bad_time = 0;                        // skipped: a receive time before 1970 or past 2262 (no u64 ns)
   std::map<std::string, int64_t> per_channel;  // messages per LCM channel
   std::string first_skipped;                   // "event N on CHANNEL: why" of the first skipped event
   int64_t skipped() const { return unknown_type + undecodable + bad_time; }

@@ -243,7 +243,8 @@ File read_indexed(const std::string& path) {
       if (idx.size() != index_offsets.size()) throw std::runtime_error("message index count");
       size_t k = 0;
       for (const auto& [ch, off] : index_offsets) {
-        if (idx[k].offset != off || idx[k].op != mcap_op::kMessageIndex) throw std::runtime_error("message index offset");
+        if (idx[k].offset != off || idx[k].op != mcap_op::kMessageIndex)
+          throw std::runtime_error("message index offset");
         Cursor mc{idx[k].body, 0, idx[k].body.size()};
         if (mc.u16() != ch) throw std::runtime_error("message index channel");
         const size_t n = mc.u32() / 16;
@@ -478,13 +479,13 @@ TEST(Mcap, AnLcmLogExportsAsJsonMessages) {
     w.write(channel::kRobotCmd, t0 + 50, sample_robot_cmd());
     w.write(channel::kTrackerPose, t0 + 60, sample_tracker_pose());
     w.write(channel::kTrackerPose, t0 + 55, sample_tracker_pose());  // earlier than the one before
-    w.write("OTHER_POSE", t0 + 70, sample_tracker_pose());          // an unknown channel: typed by fingerprint
+    w.write("OTHER_POSE", t0 + 70, sample_tracker_pose());           // an unknown channel: typed by fingerprint
     const uint8_t odd[9] = {1, 2, 3, 4, 5, 6, 7, 8, 9};
     w.write("OPAQUE", t0 + 80, odd, sizeof odd);  // no s2c type
     auto ts = encode(sample_trial_state());
     w.write(channel::kTrialState, t0 + 90, ts.data(), ts.size() - 3);  // truncated
-    w.write(channel::kRobotCmd, t0 + 100, sample_robot_state());        // another type on ROBOT_CMD
-    w.write(channel::kRobotCmd, -5, sample_robot_cmd());                // before 1970
+    w.write(channel::kRobotCmd, t0 + 100, sample_robot_state());       // another type on ROBOT_CMD
+    w.write(channel::kRobotCmd, -5, sample_robot_cmd());               // before 1970
     w.close();
   }
   const McapExport r = export_log_as_mcap(log, out, {{"s2c.field", {{"field_length_m", "5.2"}}}}, "s2c test");
