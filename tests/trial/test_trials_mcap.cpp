@@ -6,10 +6,9 @@
 // reference MCAP reader (@mcap/core via tests/trial/mcap_read.mjs), compared
 // with the LCM log as LogReader reads it.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
 #include <algorithm>
-#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -23,6 +22,7 @@
 #include "backend/comm/mcap.h"
 #include "backend/comm/messages.h"
 #include "backend/trial/store.h"
+#include "tests/app/cli.h"
 #include "tests/comm/sample_messages.h"
 #include "tests/trial/trial_fixtures.h"
 
@@ -41,29 +41,6 @@ std::string quote(const std::string& s) {
   for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
   return q + "'";
 }
-
-struct CliRun {
-  int code = -1;
-  std::string out;
-};
-
-// `cmd` through the shell; its standard output (and standard error when
-// `merge`) and exit code.
-CliRun shell(const std::string& cmd, bool merge = true) {
-  CliRun r;
-  FILE* p = popen((cmd + (merge ? " 2>&1" : "")).c_str(), "r");
-  if (!p) return r;
-  char buf[65536];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
-  int st = pclose(p);
-  r.code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
-}
-
-CliRun run_s2c(const std::string& args) { return shell(quote(S2C_EXE) + " " + args); }
-
-int lines(const std::string& s) { return int(std::count(s.begin(), s.end(), '\n')); }
 
 // A store of three rounds (trial_fixtures.h); rounds 2 and 3 get LCM logs of
 // sample messages, round 1 keeps a log path that does not exist.
@@ -96,7 +73,7 @@ struct Store {
 TEST(TrialsMcap, OneRoundToAFileAndNeverOverAnExistingOne) {
   Store st;
   const std::string out = (st.dir / "out" / "r3.mcap").string();
-  CliRun r = run_s2c(st.store() + "--round " + std::to_string(st.r3) + " --format mcap --out " + quote(out));
+  test::Run r = test::run(st.store() + "--round " + std::to_string(st.r3) + " --format mcap --out " + quote(out));
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_NE(r.out.find("2 of 3 events"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("1 of no s2c type"), std::string::npos) << "the skipped event is reported: " << r.out;
@@ -111,12 +88,12 @@ TEST(TrialsMcap, OneRoundToAFileAndNeverOverAnExistingOne) {
   EXPECT_NE(bytes.find("unknown: the session's stored config does not load"), std::string::npos);
 
   // Again: refused, the file untouched; --force replaces it; round 0 is the last.
-  CliRun again = run_s2c(st.store() + "--round " + std::to_string(st.r3) + " --out " + quote(out));
+  test::Run again = test::run(st.store() + "--round " + std::to_string(st.r3) + " --out " + quote(out));
   EXPECT_EQ(again.code, 2) << again.out;
   EXPECT_NE(again.out.find("exists (--force replaces it)"), std::string::npos) << again.out;
-  EXPECT_EQ(lines(again.out), 1) << again.out;
+  EXPECT_EQ(test::lines(again.out), 1) << again.out;
   EXPECT_EQ(read_file(out), bytes);
-  CliRun forced = run_s2c(st.store() + "--round 0 --out " + quote(out) + " --force");
+  test::Run forced = test::run(st.store() + "--round 0 --out " + quote(out) + " --force");
   ASSERT_EQ(forced.code, 0) << forced.out;
   EXPECT_NE(forced.out.find("round " + std::to_string(st.r3)), std::string::npos) << forced.out;
   for (const auto& e : std::filesystem::directory_iterator(st.dir / "out"))
@@ -142,10 +119,10 @@ TEST(TrialsMcap, BadInputExitsTwoWithOneLine) {
       {"--session 12345 --out-dir " + dir, "session = '12345'"},
   };
   for (const auto& c : cases) {
-    CliRun r = run_s2c(st.store() + c.args);
+    test::Run r = test::run(st.store() + c.args);
     EXPECT_EQ(r.code, 2) << c.args << "\n" << r.out;
     EXPECT_NE(r.out.find(c.expect), std::string::npos) << c.args << "\n" << r.out;
-    EXPECT_EQ(lines(r.out), 1) << c.args << "\n" << r.out;
+    EXPECT_EQ(test::lines(r.out), 1) << c.args << "\n" << r.out;
   }
   EXPECT_FALSE(std::filesystem::exists(st.dir / "x.mcap"));
   EXPECT_FALSE(std::filesystem::exists(st.dir / "d"));
@@ -154,7 +131,7 @@ TEST(TrialsMcap, BadInputExitsTwoWithOneLine) {
 TEST(TrialsMcap, ASessionIntoAFolderAndTheLcmCopy) {
   Store st;
   const auto dir = st.dir / "session";
-  CliRun r = run_s2c(st.store() + "--session " + std::to_string(st.session) + " --out-dir " + quote(dir.string()));
+  test::Run r = test::run(st.store() + "--session " + std::to_string(st.session) + " --out-dir " + quote(dir.string()));
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_NE(r.out.find("round " + std::to_string(st.r1) + " skipped: cannot open"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("2 round(s) exported"), std::string::npos) << r.out;
@@ -167,11 +144,11 @@ TEST(TrialsMcap, ASessionIntoAFolderAndTheLcmCopy) {
   std::filesystem::create_directories(lcm);
   const auto taken = lcm / ("round_" + std::to_string(st.r3) + ".lcmlog");
   { std::ofstream(taken) << "mine\n"; }
-  CliRun refused = run_s2c(st.store() + "--all --format lcm --out-dir " + quote(lcm.string()));
+  test::Run refused = test::run(st.store() + "--all --format lcm --out-dir " + quote(lcm.string()));
   EXPECT_EQ(refused.code, 2) << refused.out;
   EXPECT_FALSE(std::filesystem::exists(lcm / ("round_" + std::to_string(st.r2) + ".lcmlog")));
   EXPECT_EQ(read_file(taken.string()), "mine\n");
-  CliRun copied = run_s2c(st.store() + "--all --format lcm --force --out-dir " + quote(lcm.string()));
+  test::Run copied = test::run(st.store() + "--all --format lcm --force --out-dir " + quote(lcm.string()));
   ASSERT_EQ(copied.code, 0) << copied.out;
   TrialStore s(st.path, StoreMode::tool);
   EXPECT_EQ(read_file(taken.string()), read_file(s.round(st.r3)->log_path));
@@ -183,10 +160,11 @@ TEST(McapReference, AConsoleRoundReadsBackThroughTheReferenceReader) {
   const auto dir = temp_dir();
   const std::string store = (dir / "trials.db").string();
   // A short asymmetric round of the planar twin, as the console tests play it.
-  CliRun con = run_s2c("console --twin --lcm memq:// --store " + quote(store) +
-                       " --duration 4 --auto attacker:goal --set console.robot=planar --set game.variant=asymmetric"
-                       " --set game.episode_s=1.0 --set console.countdown_s=0.1 --set console.finished_hold_s=0.1"
-                       " --set twin.human_strategy=intercept");
+  test::Run con =
+      test::run("console --twin --lcm memq:// --store " + quote(store) +
+                " --duration 4 --auto attacker:goal --set console.robot=planar --set game.variant=asymmetric"
+                " --set game.episode_s=1.0 --set console.countdown_s=0.1 --set console.finished_hold_s=0.1"
+                " --set twin.human_strategy=intercept");
   ASSERT_EQ(con.code, 0) << con.out;
   RoundRecord round;
   {
@@ -200,15 +178,16 @@ TEST(McapReference, AConsoleRoundReadsBackThroughTheReferenceReader) {
   ASSERT_GT(round.id, 0) << "no finished round with a log:\n" << con.out;
 
   const std::string mcap = (dir / "round.mcap").string();
-  CliRun ex = run_s2c("trials --store " + quote(store) + " export-log --round " + std::to_string(round.id) +
-                      " --format mcap --out " + quote(mcap));
+  test::Run ex = test::run("trials --store " + quote(store) + " export-log --round " + std::to_string(round.id) +
+                           " --format mcap --out " + quote(mcap));
   ASSERT_EQ(ex.code, 0) << ex.out;
-  CliRun rd = shell(quote(S2C_NODE) + " " + quote(std::string(S2C_SOURCE_DIR) + "/tests/trial/mcap_read.mjs") + " " +
-                        quote(S2C_NPM_MCAP) + " " + quote(mcap) + " 2>" + quote((dir / "node.err").string()),
-                    false);
-  ASSERT_EQ(rd.code, 0) << "node " << S2C_NODE << " on " << mcap << ":\n"
-                        << rd.out << read_file((dir / "node.err").string());
-  const auto j = nlohmann::json::parse(rd.out);
+  const std::string summary = (dir / "summary.json").string(), err = (dir / "node.err").string();
+  const int rc =
+      std::system((quote(S2C_NODE) + " " + quote(std::string(S2C_SOURCE_DIR) + "/tests/trial/mcap_read.mjs") + " " +
+                   quote(S2C_NPM_MCAP) + " " + quote(mcap) + " >" + quote(summary) + " 2>" + quote(err))
+                      .c_str());
+  ASSERT_EQ(rc, 0) << "node " << S2C_NODE << " on " << mcap << ":\n" << read_file(err);
+  const auto j = nlohmann::json::parse(read_file(summary));
 
   // The LCM log as LogReader reads it: what the MCAP must hold.
   comm::LogReader in(round.log_path);
