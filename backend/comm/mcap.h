@@ -20,6 +20,10 @@
 // Offset per group; Footer (with the CRC-32 of the summary, the offsets and
 // the footer's first fields); magic. Integers are little-endian; a string is
 // a u32 byte length and UTF-8; a map is a u32 byte length and its pairs.
+//
+// Library s2c_mcap (backend/comm/CMakeLists.txt), not s2c_comm: it needs
+// zlib, which the installed package does not name, so libs2c_mcap stays
+// inside s2c (this header is installed with the rest of backend/comm's).
 #pragma once
 
 #include <cstdint>
