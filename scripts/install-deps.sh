@@ -25,7 +25,8 @@ PACKAGES=(
   lintian
   # man pages made from --help at build time; numpy reads `s2c ckpt export`'s .npz (tests/app/test_ckpt)
   help2man python3-numpy
-  # the MCAP reference reader test (tests/trial: npm installs @mcap/core, node runs mcap_read.mjs)
+  # the reference-client tests: npm installs @mcap/core (tests/trial: mcap_read.mjs reads an
+  # exported round) and @foxglove/ws-protocol (tests/foxglove: foxglove_client.mjs), node runs them
   nodejs npm
   # DDS for the Go2 driver
   cyclonedds-dev cyclonedds-tools
@@ -39,17 +40,7 @@ PACKAGES=(
   g++-aarch64-linux-gnu qemu-user libssl-dev:arm64
   # `s2c foxglove` (backend/foxglove): websocketpp, header-only, over standalone asio
   libwebsocketpp-dev libasio-dev
-  # tests/foxglove: Foxglove's reference client (npm @foxglove/ws-protocol, installed by the test's setup) runs in node
-  nodejs npm
 )
-
-# A nodejs that bundles npm (NodeSource's, "Provides: npm") conflicts with
-# Debian's npm package: with it, npm is already there.
-if dpkg-query -W -f='${Provides}' nodejs 2>/dev/null | grep -qw npm; then
-  kept=()
-  for p in "${PACKAGES[@]}"; do [ "$p" = npm ] || kept+=("$p"); done
-  PACKAGES=("${kept[@]}")
-fi
 
 missing=()
 for p in "${PACKAGES[@]}"; do
