@@ -150,7 +150,7 @@ TEST(RobotCapabilities, EachRegisteredRobotSaysHowItIsDriven) {
     double a[12];
     EXPECT_EQ(m->velocity_action(meas, {0.5, 0}, 0, a), !m->joint_level()) << "only a joint-level robot cannot";
     // Hardware: only a robot with a low-level driver, which is joint-level.
-    if (m->runs_on_hardware()) EXPECT_TRUE(m->joint_level());
+    EXPECT_TRUE(!m->runs_on_hardware() || m->joint_level());
     // Standing angles: a model with legs poses them, a rigid body has none.
     double angle = 123;
     EXPECT_EQ(m->standing_joint_angle("FL_thigh_joint", angle), m->joint_dim() == 12);
