@@ -9,9 +9,7 @@
 
 namespace s2c::ui {
 
-int robot_player_of_role(const std::string& role) {
-  return (role == "defender" || role == "player1") ? 1 : 0;
-}
+int robot_player_of_role(const std::string& role) { return std::max(0, game::role_seat(role)); }
 
 SceneSpec scene_of_trial(const s2c_lcm::trial_state_t& m, const SceneSpec& dflt) {
   SceneSpec s = dflt;

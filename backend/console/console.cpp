@@ -26,17 +26,6 @@ using s2c_lcm::operator_cmd_t;
 using s2c_lcm::round_event_t;
 using s2c_lcm::trial_state_t;
 
-int role_seat(const std::string& role, game::Variant v) {
-  if (v == game::Variant::Asymmetric) {
-    if (role == "attacker") return 0;
-    if (role == "defender") return 1;
-  } else {
-    if (role == "player0") return 0;
-    if (role == "player1") return 1;
-  }
-  return -1;
-}
-
 namespace {
 
 bool finite_all(const float* v, int n) {

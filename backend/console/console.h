@@ -68,9 +68,7 @@ struct ConsoleSetup {
   bool twin = false;        // a simulated twin stands in for the hardware
 };
 
-// The seat a robot role plays (attacker/player0 -> 0, defender/player1 -> 1);
-// -1 when the role does not belong to the variant.
-int role_seat(const std::string& role, game::Variant v);
+using game::role_seat;  // the role -> seat rule of the game (backend/game/rules.h)
 
 struct ConsoleCounters {
   int64_t ticks = 0;

@@ -1,5 +1,6 @@
 #include "backend/foxglove/scene.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -120,12 +121,11 @@ const char* mode_name(int mode) {
   }
 }
 
-int robot_player(const std::string& role) { return (role == "defender" || role == "player1") ? 1 : 0; }
 
 Json scene_update(const s2c_lcm::trial_state_t& m, const SceneOptions& o) {
   game::Rules rules = o.rules;
   if (m.game == "symmetric" || m.game == "asymmetric") rules.variant = m.game;
-  const int robot = robot_player(m.robot_role);
+  const int robot = std::max(0, game::role_seat(m.robot_role));  // seat 0 when the role is unknown
   const int mode = m.filter.mode >= 0 && m.filter.mode <= 2 ? m.filter.mode : 0;
   const Rgba white{1, 1, 1, 1}, grey{0.75, 0.75, 0.75, 1};
 

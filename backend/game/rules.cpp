@@ -76,4 +76,20 @@ void Rules::validate(const std::string& where) const {
     throw_input(where, "game.episode_s", std::to_string(episode_s), "shorter than control_dt");
 }
 
+int role_seat(const std::string& role, Variant v) {
+  if (v == Variant::Asymmetric) {
+    if (role == "attacker") return 0;
+    if (role == "defender") return 1;
+  } else {
+    if (role == "player0") return 0;
+    if (role == "player1") return 1;
+  }
+  return -1;
+}
+
+int role_seat(const std::string& role) {
+  const int s = role_seat(role, Variant::Asymmetric);
+  return s >= 0 ? s : role_seat(role, Variant::Symmetric);
+}
+
 }  // namespace s2c::game

@@ -98,4 +98,13 @@ struct Rules {
   void validate(const std::string& where) const;
 };
 
+// The seat (0 or 1) a robot role plays in a variant: attacker 0 and defender 1
+// in the asymmetric game, player0 and player1 in the symmetric one; -1 for a
+// role that does not belong to the variant. The console, the twin, the UI and
+// the Foxglove scene all read roles through this rule.
+int role_seat(const std::string& role, Variant v);
+// The same for a reader that does not know the variant (a role names its
+// variant); -1 for an unknown role.
+int role_seat(const std::string& role);
+
 }  // namespace s2c::game

@@ -147,7 +147,7 @@ void Twin::handle_raw(const comm::RawMessage& m) {
     s2c_lcm::round_event_t e{};
     if (comm::decode(m.data, m.size, e) != comm::DecodeStatus::ok) return;
     if (e.kind == s2c_lcm::round_event_t::ARMED) {
-      int seat = console::role_seat(e.robot_role, s_.rules.kind());
+      int seat = game::role_seat(e.robot_role, s_.rules.kind());
       if (seat >= 0 && s_.twin.place_on_arm) pending_place_ = seat;
       pending_active_ = false;
     } else if (e.kind == s2c_lcm::round_event_t::STARTED) {

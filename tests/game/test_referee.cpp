@@ -259,3 +259,17 @@ TEST(Rules, SpawnPastOwnLineIsRejected) {
   r.asymmetric.attacker_spawn = {2.0, 0, 0};  // beyond target_x 1.9
   EXPECT_THROW(r.validate("x"), s2c::InputError);
 }
+
+// The role -> seat rule every reader of a robot role uses (console, twin, UI,
+// Foxglove scene).
+TEST(RoleSeat, RolesNameTheirVariantsSeats) {
+  EXPECT_EQ(role_seat("attacker", Variant::Asymmetric), 0);
+  EXPECT_EQ(role_seat("defender", Variant::Asymmetric), 1);
+  EXPECT_EQ(role_seat("player0", Variant::Symmetric), 0);
+  EXPECT_EQ(role_seat("player1", Variant::Symmetric), 1);
+  EXPECT_EQ(role_seat("player1", Variant::Asymmetric), -1) << "a role of the other variant";
+  EXPECT_EQ(role_seat("attacker", Variant::Symmetric), -1);
+  for (const char* r : {"attacker", "player0"}) EXPECT_EQ(role_seat(r), 0) << r;
+  for (const char* r : {"defender", "player1"}) EXPECT_EQ(role_seat(r), 1) << r;
+  for (const char* r : {"", "Attacker", "robot"}) EXPECT_EQ(role_seat(r), -1) << r;
+}
