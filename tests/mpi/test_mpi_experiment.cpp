@@ -3,7 +3,9 @@
 // and checkpoints as one process's; a rank whose item fails stops every rank
 // with one error naming the stage, the item and the rank, and the rerun
 // resumes from what finished; a killed rank ends the job, and the rerun
-// resumes too. Each run takes seconds (tiny-experiment.yaml).
+// resumes too. The same with trained best responses (experiment.exploit_budget):
+// two ranks train those of one process, and a failing one resumes. Each run
+// takes seconds (tiny-experiment.yaml).
 #include <gtest/gtest.h>
 
 #include <unistd.h>
@@ -26,18 +28,27 @@ std::string out_dir(const std::string& name) {
   return d;
 }
 
-std::string args(const std::string& out) {
-  return std::string("experiment --quiet --config ") + S2C_TINY_CONFIG + " --out " + out;
+// `extra`: more options (--set ...).
+std::string args(const std::string& out, const std::string& extra = "") {
+  return std::string("experiment --quiet --config ") + S2C_TINY_CONFIG + " --out " + out + extra;
 }
 
-Result one_process(const std::string& out) { return s2c::test::run(args(out)); }
+Result one_process(const std::string& out, const std::string& extra = "") {
+  return s2c::test::run(args(out, extra));
+}
 
 // Rank 1 works under OUT.scratch (a killed rank cannot remove its folder).
-Result two_ranks(const std::string& out, const std::string& env = "") {
+Result two_ranks(const std::string& out, const std::string& env = "", const std::string& extra = "") {
   fs::create_directories(out + ".scratch");
   // mpirun passes the environment it is started with to its ranks.
-  return s2c::test::run(args(out) + " --scratch " + out + ".scratch", env + (env.empty() ? "" : " ") + S2C_MPIRUN_NP2);
+  return s2c::test::run(args(out, extra) + " --scratch " + out + ".scratch",
+                        env + (env.empty() ? "" : " ") + S2C_MPIRUN_NP2);
 }
+
+// The tiny experiment with trained best responses (one iteration per seat,
+// four games per seat): three of them, one per pool member (S2C, ET, ET+f).
+const std::string kBestResponses =
+    " --set experiment.exploit_budget=1 --set experiment.exploit_games=4";
 
 void remove_runs(const std::string& a, const std::string& b) {
   fs::remove_all(a);
@@ -55,7 +66,8 @@ std::string report_numbers(const std::string& dir) {
     std::string line = md.substr(start, end - start);
     start = end + 1;
     if (line.rfind("| stage 1: ", 0) == 0 || line.rfind("| stage 2: ", 0) == 0 ||
-        line.rfind("| tournament: ", 0) == 0 || line.rfind("| report |", 0) == 0)
+        line.rfind("| tournament: ", 0) == 0 || line.rfind("| best responses: ", 0) == 0 ||
+        line.rfind("| report |", 0) == 0)
       continue;
     for (size_t p = line.find(dir); p != std::string::npos; p = line.find(dir, p)) line.replace(p, dir.size(), "OUT");
     out += line + "\n";
@@ -77,6 +89,41 @@ void expect_same_results(const std::string& a, const std::string& b) {
   const std::string ra = report_numbers(a);
   EXPECT_NE(ra.find("### Elo"), std::string::npos);
   EXPECT_EQ(ra, report_numbers(b));
+}
+
+// A text without its lines that contain `drop`, with `dir` written OUT.
+std::string without(const std::string& text, const std::string& drop, const std::string& dir) {
+  std::string out;
+  size_t start = 0;
+  while (start < text.size()) {
+    size_t end = text.find('\n', start);
+    if (end == std::string::npos) end = text.size();
+    std::string line = text.substr(start, end - start);
+    start = end + 1;
+    if (line.find(drop) != std::string::npos) continue;
+    for (size_t p = line.find(dir); p != std::string::npos; p = line.find(dir, p)) line.replace(p, dir.size(), "OUT");
+    out += line + "\n";
+  }
+  return out;
+}
+
+// The best responses of the tiny experiment: every member's games, the
+// exploiters' selected and final networks, exploit.json (but its seconds;
+// the paths are rank 0's run folder), the report's table of them.
+void expect_same_best_responses(const std::string& a, const std::string& b) {
+  for (const char* m : {"s2c", "et", "et+f"}) {
+    const std::string d = std::string("exploit/symmetric/") + m + "/seed1/";
+    for (const std::string f : {"games.csv", "seat0/selected.ckpt", "seat1/selected.ckpt", "seat0/final.ckpt",
+                                "seat1/final.ckpt", "seat1/checkpoints/index.csv"}) {
+      ASSERT_TRUE(fs::exists(a + "/" + d + f)) << d + f;
+      ASSERT_TRUE(fs::exists(b + "/" + d + f)) << d + f;
+      EXPECT_TRUE(read_file(a + "/" + d + f) == read_file(b + "/" + d + f)) << d + f << " differs";
+    }
+    const std::string ja = without(read_file(a + "/" + d + "exploit.json"), "\"seconds\"", a);
+    EXPECT_NE(ja.find("\"against\": \"OUT/stage2/symmetric/"), std::string::npos) << ja;
+    EXPECT_EQ(ja, without(read_file(b + "/" + d + "exploit.json"), "\"seconds\"", b)) << d;
+  }
+  EXPECT_EQ(read_file(a + "/report/exploit_symmetric.csv"), read_file(b + "/report/exploit_symmetric.csv"));
 }
 
 int count(const std::string& text, const std::string& what) {
@@ -144,4 +191,68 @@ TEST(MpiExperiment, AKilledRankEndsTheJobAndTheRerunResumes) {
   EXPECT_EQ(count(rerun.out, "(cached)"), 3) << rerun.out;  // stage 1 and both stage-2 runs
   expect_same_results(one, two);
   remove_runs(one, two);
+}
+
+// One process's experiment with best responses, shared by the tests below.
+class MpiBestResponses : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    ref_ = new std::string(out_dir("br_ref"));
+    Result r = one_process(*ref_, kBestResponses);
+    ASSERT_EQ(r.code, 0) << r.out;
+  }
+  static void TearDownTestSuite() {
+    fs::remove_all(*ref_);
+    delete ref_;
+  }
+  static std::string* ref_;
+};
+std::string* MpiBestResponses::ref_ = nullptr;
+
+TEST_F(MpiBestResponses, TwoRanksTrainTheBestResponsesOfOneProcess) {
+  const std::string two = out_dir("br_two");
+  Result r = two_ranks(two, "", kBestResponses);
+  ASSERT_EQ(r.code, 0) << r.out;
+  // The three best responses go round robin: S2C and ET+f to rank 0, ET to rank 1.
+  EXPECT_NE(r.out.find("best response, symmetric game, against S2C/s1 (rank 0)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("best response, symmetric game, against ET/s1 (rank 1)"), std::string::npos) << r.out;
+  expect_same_results(*ref_, two);
+  expect_same_best_responses(*ref_, two);
+  EXPECT_TRUE(fs::is_empty(two + ".scratch"));
+  // A rerun on two ranks is served from rank 0's cache.
+  Result again = two_ranks(two, "", kBestResponses);
+  ASSERT_EQ(again.code, 0) << again.out;
+  EXPECT_EQ(count(again.out, "(cached)"), 5) << again.out;  // stage 1, two stage-2 runs, tournament, best responses
+  EXPECT_EQ(count(again.out, "best response, symmetric game"), 0) << again.out;
+  expect_same_best_responses(*ref_, two);
+  fs::remove_all(two);
+  fs::remove_all(two + ".scratch");
+}
+
+TEST_F(MpiBestResponses, AFailingBestResponseStopsEveryRankWithOneErrorAndTheRerunResumes) {
+  const std::string two = out_dir("br_fail");
+  Result bad = two_ranks(two, "S2C_EXPERIMENT_FAULT='symmetric best response to ET/s1'", kBestResponses);
+  EXPECT_EQ(bad.code, 1) << bad.out;
+  const std::string line =
+      "s2c: failed: experiment: best responses failed: symmetric best response to ET/s1 (rank 1): "
+      "S2C_EXPERIMENT_FAULT names this item; the items that finished are saved, a rerun resumes";
+  EXPECT_EQ(count(bad.out, line), 1) << bad.out;
+  EXPECT_EQ(count(bad.out, "s2c: failed"), 1) << bad.out;
+  // Rank 0's two best responses finished and are in the cache; rank 1's is not; no report.
+  EXPECT_TRUE(fs::exists(two + "/exploit/symmetric/s2c/seed1/exploit.json"));
+  EXPECT_TRUE(fs::exists(two + "/exploit/symmetric/et+f/seed1/exploit.json"));
+  EXPECT_FALSE(fs::exists(two + "/exploit/symmetric/et/seed1/exploit.json"));
+  EXPECT_FALSE(fs::exists(two + "/report"));
+  // The rerun trains only ET's best response (the one item left: rank 0's);
+  // the results are one process's.
+  Result rerun = two_ranks(two, "", kBestResponses);
+  ASSERT_EQ(rerun.code, 0) << rerun.out;
+  EXPECT_EQ(count(rerun.out, "best response, symmetric game"), 1) << rerun.out;
+  EXPECT_NE(rerun.out.find("best response, symmetric game, against ET/s1 (rank 0)"), std::string::npos)
+      << rerun.out;
+  EXPECT_EQ(count(rerun.out, "(cached)"), 4) << rerun.out;  // stage 1, two stage-2 runs, tournament
+  expect_same_results(*ref_, two);
+  expect_same_best_responses(*ref_, two);
+  fs::remove_all(two);
+  fs::remove_all(two + ".scratch");
 }

@@ -240,7 +240,10 @@ class Experiment {
     make_dirs(dir_);
     if (uses_filter_) stage1();
     spread_stage2();
-    for (const auto& v : e_.variants) tournament_worker(v);
+    for (const auto& v : e_.variants) {
+      tournament_worker(v);
+      if (e_.exploit_budget > 0) best_responses(v);
+    }
     return res_;
   }
 
@@ -603,23 +606,34 @@ class Experiment {
     replace_dir_atomic(part, dir);
   }
 
-  std::vector<Entry> pool(const std::string& v) const {
+  // The pool of game `v` in its fixed order (every method, then every
+  // filtered variant, each per seed): names, filters and checkpoint paths
+  // only, so that every rank can list it without the checkpoints.
+  std::vector<Entry> pool_members(const std::string& v) const {
     std::vector<Entry> out;
-    auto load = [&](const std::string& method, int seed, bool filtered, const std::string& name) {
+    auto add = [&](const std::string& method, int seed, bool filtered, const std::string& name) {
       Entry e;
       e.id = {name, seed};
       e.filtered = filtered;
       e.checkpoint = run_dir(v, method, seed) + "/selected.ckpt";
+      out.push_back(std::move(e));
+    };
+    for (const auto& m : e_.methods)
+      for (int seed : e_.seeds) add(m, seed, safe::trains_behind_filter(m), m);
+    for (const auto& m : e_.filtered)
+      for (int seed : e_.seeds) add(m, seed, true, m + "+f");
+    return out;
+  }
+
+  // The pool with its networks loaded.
+  std::vector<Entry> pool(const std::string& v) const {
+    std::vector<Entry> out = pool_members(v);
+    for (Entry& e : out) {
       auto ck = nn::Checkpoint::load(e.checkpoint);
       for (int p = 0; p < 2; ++p)
         e.seat[size_t(p)] = std::make_shared<policy::TaskPolicy>(
             policy::TaskPolicy::load(ck, "seat" + std::to_string(p)));
-      out.push_back(std::move(e));
-    };
-    for (const auto& m : e_.methods)
-      for (int seed : e_.seeds) load(m, seed, safe::trains_behind_filter(m), m);
-    for (const auto& m : e_.filtered)
-      for (int seed : e_.seeds) load(m, seed, true, m + "+f");
+    }
     return out;
   }
 
@@ -1054,52 +1068,141 @@ class Experiment {
                                "are in unseen/" + v + "/games.csv"});
   }
 
-  // A trained best response (training/exploit) against every pool member,
-  // both seats, behind the member's filter when it is deployed with one.
-  // Each (member, seed) is a stage of its own (DIR/exploit/GAME/NAME/seedK,
-  // keyed by its inputs: resumed when interrupted). Rank 0 runs them all.
+  // A trained best response (training/exploit) against one pool member, both
+  // seats, behind the member's filter when it is deployed with one: a stage
+  // of its own (DIR/exploit/GAME/NAME/seedK, keyed by its inputs: resumed
+  // when interrupted). Needs the member's checkpoint (its hash is an input).
+  struct BestResponse {
+    exploit::ExploitSetup es;
+    std::string hash;
+  };
+
+  static std::string best_response_label(const std::string& v, const Entry& p) {
+    return v + " best response to " + eval::player_label(p.id);
+  }
+
+  std::string best_response_dir(const std::string& v, const Entry& p) const {
+    return dir_ + "/exploit/" + v + "/" + p.id.method + "/seed" + std::to_string(p.id.seed);
+  }
+
+  BestResponse best_response(const std::string& v, const Entry& p) const {
+    BestResponse b;
+    exploit::ExploitSetup& es = b.es;
+    es.rules = rules_for(v);
+    es.sim = s_.sim;
+    es.train = s_.train;
+    es.train.method = e_.exploit_method;
+    es.train.seed = p.id.seed;
+    es.train.filter.clear();
+    es.filter = s_.filter;
+    es.against = p.checkpoint;
+    es.against_filter = p.filtered ? filter_dir_ : std::string();
+    es.budget = e_.exploit_budget;
+    es.games = e_.exploit_games;
+    es.eval_seed = derive_seed(uint64_t(e_.tournament_seed), 1313);
+    es.parallel = e_.parallel_games;
+    std::string inputs = "exploit\n" + model_assets_hash() + yaml(es.rules) +
+                         sim_inputs(s_.sim, {s_.sim.player0, s_.sim.player1}) + train_yaml(es.train) + "against " +
+                         file_sha(p.checkpoint) + "\nbudget " + std::to_string(es.budget) + " games " +
+                         std::to_string(es.games) + " seed " + std::to_string(es.eval_seed) + "\n";
+    if (p.filtered || safe::trains_behind_filter(e_.exploit_method)) inputs += "filter " + filter_hash_ + "\n" + yaml(s_.filter);
+    if (p.filtered) inputs += "frozen behind the filter\n";
+    if (safe::trains_behind_filter(e_.exploit_method)) es.train.filter = filter_dir_;
+    es.out_dir = best_response_dir(v, p);
+    es.config_yaml = inputs;
+    es.resume = true;
+    b.hash = sha256_hex(inputs);
+    return b;
+  }
+
+  static bool best_response_done(const BestResponse& b, exploit::ExploitResult* r = nullptr) {
+    exploit::ExploitResult tmp;
+    return stage_matches(b.es.out_dir, b.hash) && exploit::read_result(b.es.out_dir, r ? *r : tmp);
+  }
+
+  static exploit::ExploitResult train_best_response(const std::string& v, const Entry& p, const BestResponse& b) {
+    prepare_stage(b.es.out_dir, b.hash);
+    std::fprintf(stderr, "experiment: best response, %s game, against %s%s\n", v.c_str(),
+                 eval::player_label(p.id).c_str(),
+                 dist::active() ? (" (rank " + std::to_string(dist::rank()) + ")").c_str() : "");
+    return exploit::run_exploit(b.es);
+  }
+
+  // Under MPI (every rank): the best responses that are not cached, spread
+  // over the ranks like the stage-2 runs. An item's input is the member's
+  // checkpoint and what rank 0 has of the item's folder (a partial one
+  // resumes); its result is the finished folder. Returns (rank 0) whether
+  // any ran.
+  bool spread_best_responses(const std::string& v) {
+    const std::vector<Entry> members = pool_members(v);
+    std::vector<std::string> labels;
+    for (const auto& p : members) labels.push_back(best_response_label(v, p));
+    std::vector<std::pair<size_t, Item>> todo;
+    on_root([&] {
+      for (size_t i = 0; i < members.size(); ++i) {
+        const BestResponse b = best_response(v, members[i]);
+        if (best_response_done(b)) continue;
+        prepare_stage(b.es.out_dir, b.hash);
+        const std::string ckpt = fs::relative(members[i].checkpoint, dir_).generic_string();
+        dist::Writer w;
+        w.str(ckpt).str(dist::pack_files(dir_, {ckpt})).str(dist::pack_dir(b.es.out_dir));
+        todo.push_back({i, Item{labels[i], w.bytes()}});
+      }
+      return std::string();
+    });
+    spread(
+        "best responses", todo, labels,
+        [&](size_t i, const std::string& input) {
+          const Entry& p = members[i];
+          if (root()) {
+            train_best_response(v, p, best_response(v, p));
+            return std::string();
+          }
+          dist::Reader r(input, "best response input");
+          const std::string ckpt = r.str(), ckpt_pack = r.str(), partial = r.str();
+          if (fs::relative(p.checkpoint, dir_).generic_string() != ckpt)
+            throw std::runtime_error("experiment: best response input names " + ckpt);
+          dist::unpack_dir(ckpt_pack, dir_);
+          const BestResponse b = best_response(v, p);
+          fs::remove_all(b.es.out_dir);
+          dist::unpack_dir(partial, b.es.out_dir);
+          train_best_response(v, p, b);
+          std::string pack = dist::pack_dir(b.es.out_dir);
+          fs::remove_all(b.es.out_dir);
+          return pack;
+        },
+        [&](size_t i, const std::string& result, double) {
+          if (result.empty()) return;  // rank 0's own: in place
+          const Entry& p = members[i];
+          const std::string dir = best_response_dir(v, p);
+          store_dir(result, dir);
+          // exploit.json names the frozen policy's files: rank 0's, not the rank's scratch copies.
+          auto j = nlohmann::json::parse(read_file(dir + "/exploit.json"));
+          j["against"] = p.checkpoint;
+          j["filter"] = p.filtered ? filter_dir_ : std::string();
+          write_file_atomic(dir + "/exploit.json", j.dump(2) + "\n");
+        });
+    return !todo.empty();
+  }
+
+  // The best responses of game `v` and their report section. Under MPI they
+  // are spread first; one process (or what remains) runs them here.
   void best_responses(const std::string& v) {
     auto t0 = Clock::now();
-    const game::Rules rules = rules_for(v);
     bool all_cached = true;
+    if (dist::active() && spread_best_responses(v)) all_cached = false;
+    if (!root()) return;
     struct Row {
       std::string name;
       int seed = 0;
       exploit::ExploitResult r;
     };
     std::vector<Row> rows;
-    for (const Entry& p : pool(v)) {
-      exploit::ExploitSetup es;
-      es.rules = rules;
-      es.sim = s_.sim;
-      es.train = s_.train;
-      es.train.method = e_.exploit_method;
-      es.train.seed = p.id.seed;
-      es.train.filter.clear();
-      es.filter = s_.filter;
-      es.against = p.checkpoint;
-      es.against_filter = p.filtered ? filter_dir_ : std::string();
-      es.budget = e_.exploit_budget;
-      es.games = e_.exploit_games;
-      es.eval_seed = derive_seed(uint64_t(e_.tournament_seed), 1313);
-      es.parallel = e_.parallel_games;
-      std::string inputs = "exploit\n" + model_assets_hash() + yaml(rules) +
-                           sim_inputs(s_.sim, {s_.sim.player0, s_.sim.player1}) + train_yaml(es.train) + "against " +
-                           file_sha(p.checkpoint) + "\nbudget " + std::to_string(es.budget) + " games " +
-                           std::to_string(es.games) + " seed " + std::to_string(es.eval_seed) + "\n";
-      if (p.filtered || safe::trains_behind_filter(e_.exploit_method)) inputs += "filter " + filter_hash_ + "\n" + yaml(s_.filter);
-      if (p.filtered) inputs += "frozen behind the filter\n";
-      if (safe::trains_behind_filter(e_.exploit_method)) es.train.filter = filter_dir_;
-      es.out_dir = dir_ + "/exploit/" + v + "/" + p.id.method + "/seed" + std::to_string(p.id.seed);
-      es.config_yaml = inputs;
-      const std::string hash = sha256_hex(inputs);
+    for (const Entry& p : pool_members(v)) {
+      const BestResponse b = best_response(v, p);
       Row row{p.id.method, p.id.seed, {}};
-      if (!(stage_matches(es.out_dir, hash) && exploit::read_result(es.out_dir, row.r))) {
-        prepare_stage(es.out_dir, hash);
-        es.resume = true;
-        std::fprintf(stderr, "experiment: best response, %s game, against %s\n", v.c_str(),
-                     eval::player_label(p.id).c_str());
-        row.r = exploit::run_exploit(es);
+      if (!best_response_done(b, &row.r)) {
+        row.r = train_best_response(v, p, b);
         all_cached = false;
       }
       rows.push_back(std::move(row));
