@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <map>
 #include <string>
 
 #include "backend/base/fileio.h"
@@ -49,6 +50,9 @@ Result two_ranks(const std::string& out, const std::string& env = "", const std:
 // four games per seat): three of them, one per pool member (S2C, ET, ET+f).
 const std::string kBestResponses =
     " --set experiment.exploit_budget=1 --set experiment.exploit_games=4";
+// The tiny experiment with an ablation that has a stage-1 filter of its own:
+// two syntheses (DIR/stage1, DIR/stage1-s2c-hull_margin).
+const std::string kTwoFilters = " --set experiment.ablations=[hull_margin]";
 
 void remove_runs(const std::string& a, const std::string& b) {
   fs::remove_all(a);
@@ -67,6 +71,7 @@ std::string report_numbers(const std::string& dir) {
     start = end + 1;
     if (line.rfind("| stage 1: ", 0) == 0 || line.rfind("| stage 2: ", 0) == 0 ||
         line.rfind("| tournament: ", 0) == 0 || line.rfind("| best responses: ", 0) == 0 ||
+        line.rfind("| ablations: ", 0) == 0 ||
         line.rfind("| report |", 0) == 0)
       continue;
     for (size_t p = line.find(dir); p != std::string::npos; p = line.find(dir, p)) line.replace(p, dir.size(), "OUT");
@@ -124,6 +129,23 @@ void expect_same_best_responses(const std::string& a, const std::string& b) {
     EXPECT_EQ(ja, without(read_file(b + "/" + d + "exploit.json"), "\"seconds\"", b)) << d;
   }
   EXPECT_EQ(read_file(a + "/report/exploit_symmetric.csv"), read_file(b + "/report/exploit_symmetric.csv"));
+}
+
+// One process's run of the tiny experiment with the options `extra`, made
+// once per test program (its folders go when the program exits).
+const std::string& reference(const std::string& extra) {
+  struct Refs {
+    std::map<std::string, std::string> dir;
+    ~Refs() {
+      for (const auto& [opts, d] : dir) fs::remove_all(d);
+    }
+  };
+  static Refs refs;
+  if (auto it = refs.dir.find(extra); it != refs.dir.end()) return it->second;
+  const std::string d = out_dir("ref" + std::to_string(refs.dir.size()));
+  Result r = one_process(d, extra);
+  EXPECT_EQ(r.code, 0) << r.out;
+  return refs.dir[extra] = d;
 }
 
 int count(const std::string& text, const std::string& what) {
@@ -193,43 +215,27 @@ TEST(MpiExperiment, AKilledRankEndsTheJobAndTheRerunResumes) {
   remove_runs(one, two);
 }
 
-// One process's experiment with best responses, shared by the tests below.
-class MpiBestResponses : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() {
-    ref_ = new std::string(out_dir("br_ref"));
-    Result r = one_process(*ref_, kBestResponses);
-    ASSERT_EQ(r.code, 0) << r.out;
-  }
-  static void TearDownTestSuite() {
-    fs::remove_all(*ref_);
-    delete ref_;
-  }
-  static std::string* ref_;
-};
-std::string* MpiBestResponses::ref_ = nullptr;
-
-TEST_F(MpiBestResponses, TwoRanksTrainTheBestResponsesOfOneProcess) {
+TEST(MpiBestResponses, TwoRanksTrainTheBestResponsesOfOneProcess) {
   const std::string two = out_dir("br_two");
   Result r = two_ranks(two, "", kBestResponses);
   ASSERT_EQ(r.code, 0) << r.out;
   // The three best responses go round robin: S2C and ET+f to rank 0, ET to rank 1.
   EXPECT_NE(r.out.find("best response, symmetric game, against S2C/s1 (rank 0)"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("best response, symmetric game, against ET/s1 (rank 1)"), std::string::npos) << r.out;
-  expect_same_results(*ref_, two);
-  expect_same_best_responses(*ref_, two);
+  expect_same_results(reference(kBestResponses), two);
+  expect_same_best_responses(reference(kBestResponses), two);
   EXPECT_TRUE(fs::is_empty(two + ".scratch"));
   // A rerun on two ranks is served from rank 0's cache.
   Result again = two_ranks(two, "", kBestResponses);
   ASSERT_EQ(again.code, 0) << again.out;
   EXPECT_EQ(count(again.out, "(cached)"), 5) << again.out;  // stage 1, two stage-2 runs, tournament, best responses
   EXPECT_EQ(count(again.out, "best response, symmetric game"), 0) << again.out;
-  expect_same_best_responses(*ref_, two);
+  expect_same_best_responses(reference(kBestResponses), two);
   fs::remove_all(two);
   fs::remove_all(two + ".scratch");
 }
 
-TEST_F(MpiBestResponses, AFailingBestResponseStopsEveryRankWithOneErrorAndTheRerunResumes) {
+TEST(MpiBestResponses, AFailingBestResponseStopsEveryRankWithOneErrorAndTheRerunResumes) {
   const std::string two = out_dir("br_fail");
   Result bad = two_ranks(two, "S2C_EXPERIMENT_FAULT='symmetric best response to ET/s1'", kBestResponses);
   EXPECT_EQ(bad.code, 1) << bad.out;
@@ -251,8 +257,58 @@ TEST_F(MpiBestResponses, AFailingBestResponseStopsEveryRankWithOneErrorAndTheRer
   EXPECT_NE(rerun.out.find("best response, symmetric game, against ET/s1 (rank 0)"), std::string::npos)
       << rerun.out;
   EXPECT_EQ(count(rerun.out, "(cached)"), 4) << rerun.out;  // stage 1, two stage-2 runs, tournament
-  expect_same_results(*ref_, two);
-  expect_same_best_responses(*ref_, two);
+  expect_same_results(reference(kBestResponses), two);
+  expect_same_best_responses(reference(kBestResponses), two);
+  fs::remove_all(two);
+  fs::remove_all(two + ".scratch");
+}
+
+// The two filters, the ablation's run and its games, the report's numbers.
+void expect_same_filters(const std::string& a, const std::string& b) {
+  expect_same_results(a, b);
+  for (const char* f : {"stage1/filter/filter.yaml", "stage1/synth.csv", "stage1-s2c-hull_margin/filter/networks.ckpt",
+                        "stage1-s2c-hull_margin/filter/filter.yaml", "stage1-s2c-hull_margin/synth.csv",
+                        "stage2/symmetric/s2c-hull_margin/seed1/selected.ckpt", "ablations/symmetric/games.csv",
+                        "report/ablations_symmetric.csv"}) {
+    ASSERT_TRUE(fs::exists(a + "/" + f)) << f;
+    ASSERT_TRUE(fs::exists(b + "/" + f)) << f;
+    EXPECT_TRUE(read_file(a + "/" + f) == read_file(b + "/" + f)) << f << " differs";
+  }
+  EXPECT_NE(read_file(a + "/stage1/filter/networks.ckpt"), read_file(a + "/stage1-s2c-hull_margin/filter/networks.ckpt"));
+}
+
+TEST(MpiStage1, TwoRanksSynthesizeTheTwoFiltersOfOneProcessAtOnce) {
+  const std::string two = out_dir("s1_two");
+  Result r = two_ranks(two, "", kTwoFilters);
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("stage 1, synthesizing the safety filter (rank 0)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("stage 1, synthesizing the safety filter (s2c-hull_margin) (rank 1)"), std::string::npos)
+      << r.out;
+  expect_same_filters(reference(kTwoFilters), two);
+  EXPECT_TRUE(fs::is_empty(two + ".scratch"));
+  fs::remove_all(two);
+  fs::remove_all(two + ".scratch");
+}
+
+TEST(MpiStage1, AFailingSynthesisStopsEveryRankWithOneErrorAndTheRerunResumes) {
+  const std::string two = out_dir("s1_fail");
+  Result bad = two_ranks(two, "S2C_EXPERIMENT_FAULT='filter synthesis (s2c-hull_margin)'", kTwoFilters);
+  EXPECT_EQ(bad.code, 1) << bad.out;
+  const std::string line =
+      "s2c: failed: experiment: stage 1 failed: filter synthesis (s2c-hull_margin) (rank 1): "
+      "S2C_EXPERIMENT_FAULT names this item; the items that finished are saved, a rerun resumes";
+  EXPECT_EQ(count(bad.out, line), 1) << bad.out;
+  EXPECT_EQ(count(bad.out, "s2c: failed"), 1) << bad.out;
+  EXPECT_TRUE(fs::exists(two + "/stage1/synthesis.json"));
+  EXPECT_FALSE(fs::exists(two + "/stage1-s2c-hull_margin/synthesis.json"));
+  EXPECT_FALSE(fs::exists(two + "/stage2"));
+  // The rerun synthesizes only the ablation's filter (the one item left: rank 0's).
+  Result rerun = two_ranks(two, "", kTwoFilters);
+  ASSERT_EQ(rerun.code, 0) << rerun.out;
+  EXPECT_EQ(count(rerun.out, "synthesizing the safety filter"), 1) << rerun.out;
+  EXPECT_NE(rerun.out.find("synthesizing the safety filter (s2c-hull_margin) (rank 0)"), std::string::npos)
+      << rerun.out;
+  expect_same_filters(reference(kTwoFilters), two);
   fs::remove_all(two);
   fs::remove_all(two + ".scratch");
 }

@@ -400,54 +400,134 @@ class Experiment {
     return r;
   }
 
-  // Stage 1, and a stage 1 of its own (DIR/stage1-ID) for each ablation that
-  // changes the synthesis section.
-  void stage1() {
-    stage1_one("stage1", s_.synthesis, "", filter_dir_, filter_hash_);
-    for (const auto& a : ablations_)
-      if (a.own_filter()) {
-        auto& f = ablation_filter_[a.id];
-        stage1_one("stage1-" + a.id, ablation_target(a).synthesis, " (" + a.id + ")", f.first, f.second);
-      }
-  }
-
-  void stage1_one(const std::string& sub, const synthesis::SynthesisConfig& cfg, const std::string& what,
-                  std::string& fdir, std::string& fhash) {
-    // Rank 0 synthesizes (or finds it cached); the filter folder reaches every rank.
-    std::string pack = on_root([&] {
-      stage1_root(sub, cfg, what, fdir, fhash);
-      return dist::active() ? dist::pack_dir(fdir) : std::string();
-    });
-    if (root()) return;
-    fdir = dir_ + "/" + sub + "/filter";
-    dist::unpack_dir(pack, fdir);
-    fhash = file_sha(fdir + "/networks.ckpt");
-  }
-
-  void stage1_root(const std::string& sub, const synthesis::SynthesisConfig& cfg, const std::string& what,
-                   std::string& fdir, std::string& fhash) {
-    auto t0 = Clock::now();
-    const std::string dir = dir_ + "/" + sub;
+  // One stage-1 synthesis: the experiment's filter (DIR/stage1), or that of
+  // an ablation that changes the synthesis section (DIR/stage1-ID). Every
+  // game uses the one filter: it is synthesized on the first game's rules.
+  struct Synthesis {
+    std::string sub, what;  // folder under DIR; "" or " (ID)" in messages
     synthesis::SynthesisSetup ss;
+    std::string hash;
+    std::string *filter_dir = nullptr, *filter_hash = nullptr;  // where its filter goes
+    std::string label() const { return "filter synthesis" + what; }
+  };
+
+  Synthesis synthesis_item(const std::string& sub, const synthesis::SynthesisConfig& cfg, const std::string& what,
+                           std::string& fdir, std::string& fhash) const {
+    Synthesis y;
+    y.sub = sub;
+    y.what = what;
+    y.filter_dir = &fdir;
+    y.filter_hash = &fhash;
+    synthesis::SynthesisSetup& ss = y.ss;
     ss.rules = rules_for(e_.variants.front());
     ss.sim = s_.sim;
     ss.cfg = cfg;
-    ss.out_dir = dir;
+    ss.out_dir = dir_ + "/" + sub;
     ss.config_yaml = "stage 1\n" + model_assets_hash() + yaml(ss.rules) +
                      sim_inputs(ss.sim, {ss.sim.player0, ss.sim.player1,
                                          ss.cfg.opponent_model.empty() ? ss.sim.player1 : ss.cfg.opponent_model}) +
                      synthesis::without_new_defaults(yaml(ss.cfg));  // synthesis.shards: 1 left out
-    const std::string hash = sha256_hex(ss.config_yaml);
-    bool cached = stage_matches(dir, hash) && file_exists(dir + "/synthesis.json");
-    if (!cached) {
-      prepare_stage(dir, hash);
-      ss.resume = file_exists(dir + "/state.ckpt");
-      std::fprintf(stderr, "experiment: stage 1, synthesizing the safety filter%s\n", what.c_str());
-      synthesis::synthesize(ss);
+    y.hash = sha256_hex(ss.config_yaml);
+    return y;
+  }
+
+  // The experiment's filter, then each ablation's own, in that order.
+  std::vector<Synthesis> syntheses() {
+    std::vector<Synthesis> out{synthesis_item("stage1", s_.synthesis, "", filter_dir_, filter_hash_)};
+    for (const auto& a : ablations_)
+      if (a.own_filter()) {
+        auto& f = ablation_filter_[a.id];
+        out.push_back(synthesis_item("stage1-" + a.id, ablation_target(a).synthesis, " (" + a.id + ")", f.first,
+                                     f.second));
+      }
+    return out;
+  }
+
+  static bool synthesis_done(const Synthesis& y) {
+    return stage_matches(y.ss.out_dir, y.hash) && file_exists(y.ss.out_dir + "/synthesis.json");
+  }
+
+  static void synthesize_one(Synthesis y) {
+    prepare_stage(y.ss.out_dir, y.hash);
+    y.ss.resume = file_exists(y.ss.out_dir + "/state.ckpt");
+    std::fprintf(stderr, "experiment: stage 1, synthesizing the safety filter%s%s\n", y.what.c_str(),
+                 dist::active() ? (" (rank " + std::to_string(dist::rank()) + ")").c_str() : "");
+    synthesis::synthesize(y.ss);
+  }
+
+  // Stage 1 (every rank). Under MPI the syntheses that are not cached go
+  // round robin to the ranks like the stage-2 runs (a partial folder travels
+  // to the rank that resumes it, the finished one back without its resume
+  // state, state.ckpt); then every filter folder reaches every rank.
+  void stage1() {
+    const std::vector<Synthesis> items = syntheses();
+    std::map<size_t, double> spread_seconds;  // the items some rank did in this run
+    if (dist::active()) {
+      std::vector<std::string> labels;
+      for (const auto& y : items) labels.push_back(y.label());
+      std::vector<std::pair<size_t, Item>> todo;
+      on_root([&] {
+        for (size_t i = 0; i < items.size(); ++i) {
+          const Synthesis& y = items[i];
+          if (synthesis_done(y)) continue;
+          prepare_stage(y.ss.out_dir, y.hash);
+          Item it{y.label(), {}};
+          if (file_exists(y.ss.out_dir + "/state.ckpt")) it.input = dist::pack_dir(y.ss.out_dir);
+          todo.push_back({i, std::move(it)});
+        }
+        return std::string();
+      });
+      spread(
+          "stage 1", todo, labels,
+          [&](size_t i, const std::string& input) {
+            const Synthesis& y = items[i];
+            if (root()) {
+              synthesize_one(y);
+              return std::string();
+            }
+            fs::remove_all(y.ss.out_dir);
+            if (!input.empty()) dist::unpack_dir(input, y.ss.out_dir);
+            synthesize_one(y);
+            std::string pack = dist::pack_dir(y.ss.out_dir, {"state.ckpt"});
+            fs::remove_all(y.ss.out_dir);
+            return pack;
+          },
+          [&](size_t i, const std::string& result, double seconds) {
+            if (!result.empty()) store_dir(result, items[i].ss.out_dir);
+            spread_seconds[i] = seconds;
+          });
     }
-    fdir = dir + "/filter";
-    fhash = file_sha(fdir + "/networks.ckpt");
-    res_.stages.push_back({"stage 1: filter synthesis" + what, since(t0), cached});
+    if (root())
+      for (size_t i = 0; i < items.size(); ++i) {
+        const Synthesis& y = items[i];
+        auto t0 = Clock::now();
+        bool cached = synthesis_done(y);
+        double seconds = 0;
+        if (auto it = spread_seconds.find(i); it != spread_seconds.end()) {
+          cached = false;
+          seconds = it->second;
+        } else if (!cached) {
+          synthesize_one(y);
+        }
+        *y.filter_dir = y.ss.out_dir + "/filter";
+        *y.filter_hash = file_sha(*y.filter_dir + "/networks.ckpt");
+        res_.stages.push_back({"stage 1: " + y.label(), seconds + since(t0), cached});
+      }
+    if (!dist::active()) return;
+    // Every filter folder reaches every rank.
+    const std::string packs = on_root([&] {
+      dist::Writer w;
+      for (const auto& y : items) w.str(dist::pack_dir(*y.filter_dir));
+      return w.bytes();
+    });
+    if (root()) return;
+    dist::Reader r(packs, "filters from rank 0");
+    for (const auto& y : items) {
+      *y.filter_dir = y.ss.out_dir + "/filter";
+      fs::remove_all(*y.filter_dir);
+      dist::unpack_dir(r.str(), *y.filter_dir);
+      *y.filter_hash = file_sha(*y.filter_dir + "/networks.ckpt");
+    }
   }
 
   // A full S2C run's settings, and an ablation's (training/experiment/ablations.h).
