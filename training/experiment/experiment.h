@@ -16,12 +16,14 @@
 //
 // Under MPI (`mpirun -np K s2c experiment ...`, backend/dist) every rank runs
 // this with the same setup. Rank 0 owns DIR and the cache; the independent
-// items of a stage (the stage-2 runs of every game, the tournament's (pair,
-// seat) cells) that are not cached go round robin to the ranks in a fixed
-// order, and their results travel to rank 0 as bytes (no shared filesystem:
-// a rank works in a folder of its own under `scratch`). Every item is seeded
-// by what it is, never by the rank that runs it, so DIR's results are those
-// of one process. Stage 1 and the report run on rank 0. An item that fails
+// items of a stage (the stage-1 syntheses: the filter and each ablation's
+// own; the stage-2 runs of every game; the tournament's (pair, seat) cells;
+// the trained best responses, one per pool member) that are not cached go
+// round robin to the ranks in a fixed order, and their results travel to
+// rank 0 as bytes (no shared filesystem: a rank works in a folder of its own
+// under `scratch`). Every item is seeded by what it is, never by the rank
+// that runs it, so DIR's results are those of one process. The ablation,
+// transfer and unseen games and the report run on rank 0. An item that fails
 // stops every rank with one error naming the stage, the item and the rank;
 // the items that finished are in the cache, and a rerun (any K) resumes.
 #pragma once
