@@ -54,10 +54,15 @@ const std::string kBestResponses =
 // two syntheses (DIR/stage1, DIR/stage1-s2c-hull_margin).
 const std::string kTwoFilters = " --set experiment.ablations=[hull_margin]";
 
-void remove_runs(const std::string& a, const std::string& b) {
-  fs::remove_all(a);
-  fs::remove_all(b);
-  fs::remove_all(b + ".scratch");
+// A two-rank run folder and its scratch folder.
+void remove_run(const std::string& two) {
+  fs::remove_all(two);
+  fs::remove_all(two + ".scratch");
+}
+
+void remove_runs(const std::string& one, const std::string& two) {
+  fs::remove_all(one);
+  remove_run(two);
 }
 
 // The report without what may differ: the run folder's name and the time table.
@@ -154,6 +159,18 @@ int count(const std::string& text, const std::string& what) {
   return n;
 }
 
+// A run that S2C_EXPERIMENT_FAULT stopped in `item` of `stage` on `rank`:
+// exit code 1 and rank 0's one line (the other rank leaves quietly).
+void expect_fault_line(const Result& bad, const std::string& stage, const std::string& item, int rank) {
+  EXPECT_EQ(bad.code, 1) << bad.out;
+  const std::string line = "s2c: failed: experiment: " + stage + " failed: " + item + " (rank " +
+                           std::to_string(rank) +
+                           "): S2C_EXPERIMENT_FAULT names this item; the items that finished are saved, a rerun "
+                           "resumes";
+  EXPECT_EQ(count(bad.out, line), 1) << bad.out;
+  EXPECT_EQ(count(bad.out, "s2c: failed"), 1) << bad.out;
+}
+
 }  // namespace
 
 TEST(MpiExperiment, TwoRanksGiveTheGamesEloAndCheckpointsOfOneProcess) {
@@ -182,12 +199,7 @@ TEST(MpiExperiment, AFailingRankStopsEveryRankWithOneErrorAndTheRerunResumes) {
   ASSERT_EQ(one_process(one).code, 0);
   // Two stage-2 runs to do: s2c goes to rank 0, et to rank 1, which fails.
   Result bad = two_ranks(two, "S2C_EXPERIMENT_FAULT='symmetric et seed 1'");
-  EXPECT_EQ(bad.code, 1) << bad.out;
-  const std::string line =
-      "s2c: failed: experiment: stage 2 failed: symmetric et seed 1 (rank 1): S2C_EXPERIMENT_FAULT names this item; "
-      "the items that finished are saved, a rerun resumes";
-  EXPECT_EQ(count(bad.out, line), 1) << bad.out;
-  EXPECT_EQ(count(bad.out, "s2c: failed"), 1) << bad.out;  // rank 1 leaves quietly
+  expect_fault_line(bad, "stage 2", "symmetric et seed 1", 1);
   // Rank 0's run finished and is in the cache; the failed one is not.
   EXPECT_TRUE(fs::exists(two + "/stage2/symmetric/s2c/seed1/train.json"));
   EXPECT_FALSE(fs::exists(two + "/stage2/symmetric/et/seed1/train.json"));
@@ -231,19 +243,13 @@ TEST(MpiBestResponses, TwoRanksTrainTheBestResponsesOfOneProcess) {
   EXPECT_EQ(count(again.out, "(cached)"), 5) << again.out;  // stage 1, two stage-2 runs, tournament, best responses
   EXPECT_EQ(count(again.out, "best response, symmetric game"), 0) << again.out;
   expect_same_best_responses(reference(kBestResponses), two);
-  fs::remove_all(two);
-  fs::remove_all(two + ".scratch");
+  remove_run(two);
 }
 
 TEST(MpiBestResponses, AFailingBestResponseStopsEveryRankWithOneErrorAndTheRerunResumes) {
   const std::string two = out_dir("br_fail");
   Result bad = two_ranks(two, "S2C_EXPERIMENT_FAULT='symmetric best response to ET/s1'", kBestResponses);
-  EXPECT_EQ(bad.code, 1) << bad.out;
-  const std::string line =
-      "s2c: failed: experiment: best responses failed: symmetric best response to ET/s1 (rank 1): "
-      "S2C_EXPERIMENT_FAULT names this item; the items that finished are saved, a rerun resumes";
-  EXPECT_EQ(count(bad.out, line), 1) << bad.out;
-  EXPECT_EQ(count(bad.out, "s2c: failed"), 1) << bad.out;
+  expect_fault_line(bad, "best responses", "symmetric best response to ET/s1", 1);
   // Rank 0's two best responses finished and are in the cache; rank 1's is not; no report.
   EXPECT_TRUE(fs::exists(two + "/exploit/symmetric/s2c/seed1/exploit.json"));
   EXPECT_TRUE(fs::exists(two + "/exploit/symmetric/et+f/seed1/exploit.json"));
@@ -259,22 +265,24 @@ TEST(MpiBestResponses, AFailingBestResponseStopsEveryRankWithOneErrorAndTheRerun
   EXPECT_EQ(count(rerun.out, "(cached)"), 4) << rerun.out;  // stage 1, two stage-2 runs, tournament
   expect_same_results(reference(kBestResponses), two);
   expect_same_best_responses(reference(kBestResponses), two);
-  fs::remove_all(two);
-  fs::remove_all(two + ".scratch");
+  remove_run(two);
 }
 
 // The two filters, the ablation's run and its games, the report's numbers.
 void expect_same_filters(const std::string& a, const std::string& b) {
   expect_same_results(a, b);
-  for (const char* f : {"stage1/filter/filter.yaml", "stage1/synth.csv", "stage1-s2c-hull_margin/filter/networks.ckpt",
-                        "stage1-s2c-hull_margin/filter/filter.yaml", "stage1-s2c-hull_margin/synth.csv",
+  for (const char* f : {"stage1/filter/filter.yaml", "stage1/synth.csv",
+                        "stage1-s2c-hull_margin/filter/networks.ckpt", "stage1-s2c-hull_margin/filter/filter.yaml",
+                        "stage1-s2c-hull_margin/synth.csv",
                         "stage2/symmetric/s2c-hull_margin/seed1/selected.ckpt", "ablations/symmetric/games.csv",
                         "report/ablations_symmetric.csv"}) {
     ASSERT_TRUE(fs::exists(a + "/" + f)) << f;
     ASSERT_TRUE(fs::exists(b + "/" + f)) << f;
     EXPECT_TRUE(read_file(a + "/" + f) == read_file(b + "/" + f)) << f << " differs";
   }
-  EXPECT_NE(read_file(a + "/stage1/filter/networks.ckpt"), read_file(a + "/stage1-s2c-hull_margin/filter/networks.ckpt"));
+  // (Two different filters: the ablation's is not a copy of the experiment's.)
+  EXPECT_NE(read_file(a + "/stage1/filter/networks.ckpt"),
+            read_file(a + "/stage1-s2c-hull_margin/filter/networks.ckpt"));
 }
 
 TEST(MpiStage1, TwoRanksSynthesizeTheTwoFiltersOfOneProcessAtOnce) {
@@ -286,19 +294,13 @@ TEST(MpiStage1, TwoRanksSynthesizeTheTwoFiltersOfOneProcessAtOnce) {
       << r.out;
   expect_same_filters(reference(kTwoFilters), two);
   EXPECT_TRUE(fs::is_empty(two + ".scratch"));
-  fs::remove_all(two);
-  fs::remove_all(two + ".scratch");
+  remove_run(two);
 }
 
 TEST(MpiStage1, AFailingSynthesisStopsEveryRankWithOneErrorAndTheRerunResumes) {
   const std::string two = out_dir("s1_fail");
   Result bad = two_ranks(two, "S2C_EXPERIMENT_FAULT='filter synthesis (s2c-hull_margin)'", kTwoFilters);
-  EXPECT_EQ(bad.code, 1) << bad.out;
-  const std::string line =
-      "s2c: failed: experiment: stage 1 failed: filter synthesis (s2c-hull_margin) (rank 1): "
-      "S2C_EXPERIMENT_FAULT names this item; the items that finished are saved, a rerun resumes";
-  EXPECT_EQ(count(bad.out, line), 1) << bad.out;
-  EXPECT_EQ(count(bad.out, "s2c: failed"), 1) << bad.out;
+  expect_fault_line(bad, "stage 1", "filter synthesis (s2c-hull_margin)", 1);
   EXPECT_TRUE(fs::exists(two + "/stage1/synthesis.json"));
   EXPECT_FALSE(fs::exists(two + "/stage1-s2c-hull_margin/synthesis.json"));
   EXPECT_FALSE(fs::exists(two + "/stage2"));
@@ -309,6 +311,5 @@ TEST(MpiStage1, AFailingSynthesisStopsEveryRankWithOneErrorAndTheRerunResumes) {
   EXPECT_NE(rerun.out.find("synthesizing the safety filter (s2c-hull_margin) (rank 0)"), std::string::npos)
       << rerun.out;
   expect_same_filters(reference(kTwoFilters), two);
-  fs::remove_all(two);
-  fs::remove_all(two + ".scratch");
+  remove_run(two);
 }

@@ -394,6 +394,50 @@ class Experiment {
     if (input_error) throw InputError(status);
     throw std::runtime_error(status);
   }
+  // What a rank other than 0 needs to do a folder item (spread_folders): the
+  // files `files` (paths relative to DIR) it reads, and with `partial` what
+  // rank 0 has of the item's folder `dir`, to resume.
+  std::string folder_input(const std::string& dir, bool partial, const std::vector<std::string>& files = {}) const {
+    dist::Writer w;
+    w.str(files.empty() ? std::string() : dist::pack_files(dir_, files));
+    w.str(partial ? dist::pack_dir(dir) : std::string());
+    return w.bytes();
+  }
+
+  // spread() for a stage whose items are folders (a synthesis, a stage-2 run,
+  // a best response): `run(i)` does item i in its folder `dir(i)` under this
+  // rank's DIR. A rank other than 0 first writes the item's input there
+  // (folder_input) and sends the finished folder back, less the files `skip`;
+  // rank 0 stores it in its folder, whole or not at all, then calls
+  // `stored(i, seconds, from_other_rank)`.
+  template <class Dir, class Run, class Stored>
+  void spread_folders(const std::string& stage, const std::vector<std::pair<size_t, Item>>& todo,
+                      const std::vector<std::string>& labels, Dir&& dir, Run&& run, Stored&& stored,
+                      const std::vector<std::string>& skip = {}) {
+    spread(
+        stage, todo, labels,
+        [&](size_t i, const std::string& input) {
+          if (root()) {
+            run(i);
+            return std::string();
+          }
+          const std::string d = dir(i);
+          dist::Reader r(input, "input of " + labels[i]);
+          const std::string files = r.str(), partial = r.str();
+          if (!files.empty()) dist::unpack_dir(files, dir_);
+          fs::remove_all(d);
+          if (!partial.empty()) dist::unpack_dir(partial, d);
+          run(i);
+          std::string pack = dist::pack_dir(d, skip);
+          fs::remove_all(d);
+          return pack;
+        },
+        [&](size_t i, const std::string& result, double seconds) {
+          if (!result.empty()) store_dir(result, dir(i));  // rank 0's own items are in place
+          stored(i, seconds, !result.empty());
+        });
+  }
+
   game::Rules rules_for(const std::string& variant) const {
     game::Rules r = s_.game;
     r.variant = variant;
@@ -471,31 +515,15 @@ class Experiment {
           const Synthesis& y = items[i];
           if (synthesis_done(y)) continue;
           prepare_stage(y.ss.out_dir, y.hash);
-          Item it{y.label(), {}};
-          if (file_exists(y.ss.out_dir + "/state.ckpt")) it.input = dist::pack_dir(y.ss.out_dir);
-          todo.push_back({i, std::move(it)});
+          todo.push_back(
+              {i, Item{y.label(), folder_input(y.ss.out_dir, file_exists(y.ss.out_dir + "/state.ckpt"))}});
         }
         return std::string();
       });
-      spread(
-          "stage 1", todo, labels,
-          [&](size_t i, const std::string& input) {
-            const Synthesis& y = items[i];
-            if (root()) {
-              synthesize_one(y);
-              return std::string();
-            }
-            fs::remove_all(y.ss.out_dir);
-            if (!input.empty()) dist::unpack_dir(input, y.ss.out_dir);
-            synthesize_one(y);
-            std::string pack = dist::pack_dir(y.ss.out_dir, {"state.ckpt"});
-            fs::remove_all(y.ss.out_dir);
-            return pack;
-          },
-          [&](size_t i, const std::string& result, double seconds) {
-            if (!result.empty()) store_dir(result, items[i].ss.out_dir);
-            spread_seconds[i] = seconds;
-          });
+      spread_folders(
+          "stage 1", todo, labels, [&](size_t i) { return items[i].ss.out_dir; },
+          [&](size_t i) { synthesize_one(items[i]); },
+          [&](size_t i, double seconds, bool) { spread_seconds[i] = seconds; }, {"state.ckpt"});
     }
     if (root())
       for (size_t i = 0; i < items.size(); ++i) {
@@ -650,31 +678,12 @@ class Experiment {
       for (size_t i = 0; i < runs.size(); ++i) {
         const Run& r = runs[i];
         if (run_done(r)) continue;
-        Item it;
-        it.label = r.label;
-        if (stage_matches(r.dir, r.hash) && file_exists(r.dir + "/state.ckpt")) it.input = dist::pack_dir(r.dir);
-        todo.push_back({i, std::move(it)});
+        const bool partial = stage_matches(r.dir, r.hash) && file_exists(r.dir + "/state.ckpt");
+        todo.push_back({i, Item{r.label, folder_input(r.dir, partial)}});
       }
-    spread(
-        "stage 2", todo, labels,
-        [&](size_t i, const std::string& input) {
-          const Run& r = runs[i];
-          if (root()) {
-            train_run(r);
-            return std::string();
-          }
-          fs::remove_all(r.dir);
-          if (!input.empty()) dist::unpack_dir(input, r.dir);
-          train_run(r);
-          std::string pack = dist::pack_dir(r.dir);
-          fs::remove_all(r.dir);
-          return pack;
-        },
-        [&](size_t i, const std::string& result, double seconds) {
-          const Run& r = runs[i];
-          if (!result.empty()) store_dir(result, r.dir);  // rank 0's own runs are in place
-          spread_seconds_[r.dir] = seconds;
-        });
+    spread_folders(
+        "stage 2", todo, labels, [&](size_t i) { return runs[i].dir; }, [&](size_t i) { train_run(runs[i]); },
+        [&](size_t i, double seconds, bool) { spread_seconds_[runs[i].dir] = seconds; });
   }
 
   // Rank 0: a folder that came as a pack replaces `dir` at once.
@@ -1224,38 +1233,17 @@ class Experiment {
         if (best_response_done(b)) continue;
         prepare_stage(b.es.out_dir, b.hash);
         const std::string ckpt = fs::relative(members[i].checkpoint, dir_).generic_string();
-        dist::Writer w;
-        w.str(ckpt).str(dist::pack_files(dir_, {ckpt})).str(dist::pack_dir(b.es.out_dir));
-        todo.push_back({i, Item{labels[i], w.bytes()}});
+        todo.push_back({i, Item{labels[i], folder_input(b.es.out_dir, true, {ckpt})}});
       }
       return std::string();
     });
-    spread(
-        "best responses", todo, labels,
-        [&](size_t i, const std::string& input) {
-          const Entry& p = members[i];
-          if (root()) {
-            train_best_response(v, p, best_response(v, p));
-            return std::string();
-          }
-          dist::Reader r(input, "best response input");
-          const std::string ckpt = r.str(), ckpt_pack = r.str(), partial = r.str();
-          if (fs::relative(p.checkpoint, dir_).generic_string() != ckpt)
-            throw std::runtime_error("experiment: best response input names " + ckpt);
-          dist::unpack_dir(ckpt_pack, dir_);
-          const BestResponse b = best_response(v, p);
-          fs::remove_all(b.es.out_dir);
-          dist::unpack_dir(partial, b.es.out_dir);
-          train_best_response(v, p, b);
-          std::string pack = dist::pack_dir(b.es.out_dir);
-          fs::remove_all(b.es.out_dir);
-          return pack;
-        },
-        [&](size_t i, const std::string& result, double) {
-          if (result.empty()) return;  // rank 0's own: in place
+    spread_folders(
+        "best responses", todo, labels, [&](size_t i) { return best_response_dir(v, members[i]); },
+        [&](size_t i) { train_best_response(v, members[i], best_response(v, members[i])); },
+        [&](size_t i, double, bool from_other_rank) {
+          if (!from_other_rank) return;
           const Entry& p = members[i];
           const std::string dir = best_response_dir(v, p);
-          store_dir(result, dir);
           // exploit.json names the frozen policy's files: rank 0's, not the rank's scratch copies.
           auto j = nlohmann::json::parse(read_file(dir + "/exploit.json"));
           j["against"] = p.checkpoint;
