@@ -171,6 +171,17 @@ void expect_fault_line(const Result& bad, const std::string& stage, const std::s
   EXPECT_EQ(count(bad.out, "s2c: failed"), 1) << bad.out;
 }
 
+// The two-rank rerun of a stopped run: it succeeds and does one item of the
+// stopped stage (whose lines hold `kind`), the one left: `done`, on rank 0.
+Result rerun_one_item(const std::string& two, const std::string& extra, const std::string& kind,
+                      const std::string& done) {
+  Result r = two_ranks(two, "", extra);
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_EQ(count(r.out, kind), 1) << r.out;
+  EXPECT_NE(r.out.find(done + " (rank 0)"), std::string::npos) << r.out;
+  return r;
+}
+
 }  // namespace
 
 TEST(MpiExperiment, TwoRanksGiveTheGamesEloAndCheckpointsOfOneProcess) {
@@ -257,11 +268,8 @@ TEST(MpiBestResponses, AFailingBestResponseStopsEveryRankWithOneErrorAndTheRerun
   EXPECT_FALSE(fs::exists(two + "/report"));
   // The rerun trains only ET's best response (the one item left: rank 0's);
   // the results are one process's.
-  Result rerun = two_ranks(two, "", kBestResponses);
-  ASSERT_EQ(rerun.code, 0) << rerun.out;
-  EXPECT_EQ(count(rerun.out, "best response, symmetric game"), 1) << rerun.out;
-  EXPECT_NE(rerun.out.find("best response, symmetric game, against ET/s1 (rank 0)"), std::string::npos)
-      << rerun.out;
+  Result rerun = rerun_one_item(two, kBestResponses, "best response, symmetric game",
+                                "best response, symmetric game, against ET/s1");
   EXPECT_EQ(count(rerun.out, "(cached)"), 4) << rerun.out;  // stage 1, two stage-2 runs, tournament
   expect_same_results(reference(kBestResponses), two);
   expect_same_best_responses(reference(kBestResponses), two);
@@ -305,11 +313,9 @@ TEST(MpiStage1, AFailingSynthesisStopsEveryRankWithOneErrorAndTheRerunResumes) {
   EXPECT_FALSE(fs::exists(two + "/stage1-s2c-hull_margin/synthesis.json"));
   EXPECT_FALSE(fs::exists(two + "/stage2"));
   // The rerun synthesizes only the ablation's filter (the one item left: rank 0's).
-  Result rerun = two_ranks(two, "", kTwoFilters);
-  ASSERT_EQ(rerun.code, 0) << rerun.out;
-  EXPECT_EQ(count(rerun.out, "synthesizing the safety filter"), 1) << rerun.out;
-  EXPECT_NE(rerun.out.find("synthesizing the safety filter (s2c-hull_margin) (rank 0)"), std::string::npos)
-      << rerun.out;
+  Result rerun = rerun_one_item(two, kTwoFilters, "synthesizing the safety filter",
+                                "synthesizing the safety filter (s2c-hull_margin)");
+  EXPECT_EQ(count(rerun.out, "(cached)"), 1) << rerun.out;  // the experiment's filter
   expect_same_filters(reference(kTwoFilters), two);
   remove_run(two);
 }
