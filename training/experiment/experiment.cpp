@@ -1,6 +1,7 @@
 #include "training/experiment/experiment.h"
 
 #include <algorithm>
+#include <atomic>
 #include <csignal>
 #include <cstdlib>
 #include <chrono>
@@ -8,6 +9,7 @@
 #include <filesystem>
 #include <map>
 #include <sstream>
+#include <thread>
 #include <tuple>
 
 #include <unistd.h>
@@ -111,6 +113,21 @@ std::string sim_inputs(const sim::SimConfig& sc, std::vector<std::string> models
 // Message tags between rank 0 and the other ranks (backend/dist).
 constexpr int kTagWork = 11;    // rank 0 -> rank r: the inputs of r's work items
 constexpr int kTagResult = 12;  // rank r -> rank 0: one finished (or failed) item
+constexpr int kTagGo = 13;      // rank 0 -> rank r: a broadcast follows
+
+// A broadcast from rank 0 (every rank calls it). The other ranks first wait
+// for rank 0's word polling with pauses: blocked in MPI they would spin a
+// core, which rank 0's threads need while it works alone (a rank-0 stage,
+// rank 0's share of the items).
+void root_broadcast(std::string& bytes) {
+  if (dist::rank() == 0) {
+    for (int r = 1; r < dist::size(); ++r) dist::send(r, kTagGo, std::string());
+  } else {
+    while (!dist::waiting(kTagGo)) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    dist::recv(0, kTagGo);
+  }
+  dist::broadcast(bytes);
+}
 
 // Tests of the failure path (tests/mpi): S2C_EXPERIMENT_FAULT=LABEL makes the
 // rank that runs the distributed item LABEL (e.g. "symmetric et seed 1") fail
@@ -258,13 +275,13 @@ class Experiment {
       } catch (const std::exception& e) {
         if (dist::active()) {
           msg = "0" + std::string(e.what());
-          dist::broadcast(msg);
+          root_broadcast(msg);
           dist::stop_together();
         }
         throw;
       }
     }
-    dist::broadcast(msg);
+    root_broadcast(msg);
     if (msg.empty() || msg[0] != '1') {
       dist::stop_together();
       throw dist::Stopped("experiment: rank " + std::to_string(dist::rank()) + " stops: rank 0 failed: " +
@@ -299,7 +316,7 @@ class Experiment {
       for (const auto& t : todo) w.u64(t.first);
       plan = w.bytes();
     }
-    dist::broadcast(plan);
+    root_broadcast(plan);
     dist::Reader pr(plan, "plan of " + stage);
     std::vector<size_t> ids(size_t(pr.u64()));
     for (auto& id : ids) {
@@ -349,32 +366,79 @@ class Experiment {
         failures.push_back({k, 0, std::string("saving its result: ") + e.what()});
       }
     };
-    for (size_t k = 0; k < ids.size(); ++k) {
-      if (owner(k) != me) continue;
-      auto t0 = Clock::now();
+    // One of this rank's items: its result (or error) and how long it took.
+    struct Outcome {
+      bool ok = true, input = false;
       std::string out;
-      bool ok = true;
+      double seconds = 0;
+    };
+    auto run_item = [&](size_t k) {
+      auto t0 = Clock::now();
+      Outcome o;
       try {
         fault_hook(labels[ids[k]]);
-        out = work(ids[k], inputs[k]);
+        o.out = work(ids[k], inputs[k]);
       } catch (const std::exception& e) {
-        ok = false;
-        out = e.what();
-        if (root()) failures.push_back({k, 0, out, dynamic_cast<const InputError*>(&e) != nullptr});
+        o.ok = false;
+        o.out = e.what();
+        o.input = dynamic_cast<const InputError*>(&e) != nullptr;
       }
       inputs[k].clear();
-      if (root()) {
-        if (ok) save(ids[k], out, since(t0));
-        // Store what the others finished meanwhile.
-        while (got < remote && dist::waiting(kTagResult)) receive(dist::kAnySource);
-      } else {
+      o.seconds = since(t0);
+      return o;
+    };
+    std::vector<size_t> mine;
+    for (size_t k = 0; k < ids.size(); ++k)
+      if (owner(k) == me) mine.push_back(k);
+    if (root()) {
+      // Rank 0 does its items on a thread of its own while this one (the
+      // only one that calls MPI) stores the other ranks' results as they
+      // come: a rank's result, a large folder, leaves it only when rank 0
+      // receives it, so waiting for rank 0's item would stall that rank.
+      // It polls, with pauses, rather than block in MPI, which spins a core.
+      std::vector<Outcome> outcomes(mine.size());
+      std::atomic<size_t> own_done{0};
+      std::thread own([&] {
+        for (size_t n = 0; n < mine.size(); ++n) {
+          outcomes[n] = run_item(mine[n]);
+          ++own_done;
+        }
+      });
+      struct Join {
+        std::thread& t;
+        ~Join() { t.join(); }
+      } join{own};
+      size_t saved = 0;
+      while (saved < mine.size() || got < remote) {
+        bool idle = true;
+        for (; saved < own_done.load(); ++saved, idle = false) {
+          Outcome& o = outcomes[saved];
+          const size_t k = mine[saved];
+          if (!o.ok) {
+            failures.push_back({k, 0, o.out, o.input});
+          } else {
+            try {
+              save(ids[k], o.out, o.seconds);
+            } catch (const std::exception& e) {
+              failures.push_back({k, 0, std::string("saving its result: ") + e.what()});
+            }
+          }
+          o.out.clear();
+        }
+        if (got < remote && dist::waiting(kTagResult)) {
+          receive(dist::kAnySource);
+          idle = false;
+        }
+        if (idle) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      }
+    } else {
+      for (size_t k : mine) {
+        const Outcome o = run_item(k);
         dist::Writer w;
-        w.u64(k).u64(ok ? 1 : 0).f64(since(t0)).str(out);
+        w.u64(k).u64(o.ok ? 1 : 0).f64(o.seconds).str(o.out);
         dist::send(0, kTagResult, w.bytes());
       }
     }
-    if (root())
-      while (got < remote) receive(dist::kAnySource);
     // The outcome reaches every rank.
     std::string status;
     bool input_error = false;
@@ -387,7 +451,7 @@ class Experiment {
       if (failures.size() > 1) status += " (and " + std::to_string(failures.size() - 1) + " more item(s))";
       status += "; the items that finished are saved, a rerun resumes";
     }
-    dist::broadcast(status);
+    root_broadcast(status);
     if (status.empty()) return;
     dist::stop_together();
     if (!root()) throw dist::Stopped(status);
