@@ -13,7 +13,8 @@ add_test(NAME mpi_dist_np2
          COMMAND ${S2C_MPIRUN} ${MPIEXEC_NUMPROC_FLAG} 2 $<TARGET_FILE:test_dist> --gtest_filter=DistRanks.*)
 set_tests_properties(mpi_dist_np2 PROPERTIES LABELS mpi TIMEOUT 120)
 
-# `s2c experiment` on two ranks: the same games and Elo as one process; a
+# `s2c experiment` on two ranks: the same games and Elo, trained best responses
+# and stage-1 filters (two, with the hull_margin ablation) as one process; a
 # failing or killed rank stops the run, and the rerun resumes.
 s2c_add_test(test_mpi_experiment SOURCES test_mpi_experiment.cpp LIBS s2c_base LABELS "e2e;mpi" TIMEOUT 300)
 string(REPLACE ";" " " S2C_MPIRUN_LINE "${S2C_MPIRUN} ${MPIEXEC_NUMPROC_FLAG} 2")
