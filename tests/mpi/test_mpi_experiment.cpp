@@ -3,12 +3,15 @@
 // and checkpoints as one process's; a rank whose item fails stops every rank
 // with one error naming the stage, the item and the rank, and the rerun
 // resumes from what finished; a killed rank ends the job, and the rerun
-// resumes too. Each run takes seconds (tiny-experiment.yaml).
+// resumes too. The same with trained best responses (experiment.exploit_budget):
+// two ranks train those of one process, and a failing one resumes. Each run
+// takes seconds (tiny-experiment.yaml).
 #include <gtest/gtest.h>
 
 #include <unistd.h>
 
 #include <filesystem>
+#include <map>
 #include <string>
 
 #include "backend/base/fileio.h"
@@ -26,23 +29,40 @@ std::string out_dir(const std::string& name) {
   return d;
 }
 
-std::string args(const std::string& out) {
-  return std::string("experiment --quiet --config ") + S2C_TINY_CONFIG + " --out " + out;
+// `extra`: more options (--set ...).
+std::string args(const std::string& out, const std::string& extra = "") {
+  return std::string("experiment --quiet --config ") + S2C_TINY_CONFIG + " --out " + out + extra;
 }
 
-Result one_process(const std::string& out) { return s2c::test::run(args(out)); }
+Result one_process(const std::string& out, const std::string& extra = "") {
+  return s2c::test::run(args(out, extra));
+}
 
 // Rank 1 works under OUT.scratch (a killed rank cannot remove its folder).
-Result two_ranks(const std::string& out, const std::string& env = "") {
+Result two_ranks(const std::string& out, const std::string& env = "", const std::string& extra = "") {
   fs::create_directories(out + ".scratch");
   // mpirun passes the environment it is started with to its ranks.
-  return s2c::test::run(args(out) + " --scratch " + out + ".scratch", env + (env.empty() ? "" : " ") + S2C_MPIRUN_NP2);
+  return s2c::test::run(args(out, extra) + " --scratch " + out + ".scratch",
+                        env + (env.empty() ? "" : " ") + S2C_MPIRUN_NP2);
 }
 
-void remove_runs(const std::string& a, const std::string& b) {
-  fs::remove_all(a);
-  fs::remove_all(b);
-  fs::remove_all(b + ".scratch");
+// The tiny experiment with trained best responses (one iteration per seat,
+// four games per seat): three of them, one per pool member (S2C, ET, ET+f).
+const std::string kBestResponses =
+    " --set experiment.exploit_budget=1 --set experiment.exploit_games=4";
+// The tiny experiment with an ablation that has a stage-1 filter of its own:
+// two syntheses (DIR/stage1, DIR/stage1-s2c-hull_margin).
+const std::string kTwoFilters = " --set experiment.ablations=[hull_margin]";
+
+// A two-rank run folder and its scratch folder.
+void remove_run(const std::string& two) {
+  fs::remove_all(two);
+  fs::remove_all(two + ".scratch");
+}
+
+void remove_runs(const std::string& one, const std::string& two) {
+  fs::remove_all(one);
+  remove_run(two);
 }
 
 // The report without what may differ: the run folder's name and the time table.
@@ -55,7 +75,9 @@ std::string report_numbers(const std::string& dir) {
     std::string line = md.substr(start, end - start);
     start = end + 1;
     if (line.rfind("| stage 1: ", 0) == 0 || line.rfind("| stage 2: ", 0) == 0 ||
-        line.rfind("| tournament: ", 0) == 0 || line.rfind("| report |", 0) == 0)
+        line.rfind("| tournament: ", 0) == 0 || line.rfind("| best responses: ", 0) == 0 ||
+        line.rfind("| ablations: ", 0) == 0 ||
+        line.rfind("| report |", 0) == 0)
       continue;
     for (size_t p = line.find(dir); p != std::string::npos; p = line.find(dir, p)) line.replace(p, dir.size(), "OUT");
     out += line + "\n";
@@ -79,10 +101,85 @@ void expect_same_results(const std::string& a, const std::string& b) {
   EXPECT_EQ(ra, report_numbers(b));
 }
 
+// A text without its lines that contain `drop`, with `dir` written OUT.
+std::string without(const std::string& text, const std::string& drop, const std::string& dir) {
+  std::string out;
+  size_t start = 0;
+  while (start < text.size()) {
+    size_t end = text.find('\n', start);
+    if (end == std::string::npos) end = text.size();
+    std::string line = text.substr(start, end - start);
+    start = end + 1;
+    if (line.find(drop) != std::string::npos) continue;
+    for (size_t p = line.find(dir); p != std::string::npos; p = line.find(dir, p)) line.replace(p, dir.size(), "OUT");
+    out += line + "\n";
+  }
+  return out;
+}
+
+// The best responses of the tiny experiment: every member's games, the
+// exploiters' selected and final networks, exploit.json (but its seconds;
+// the paths are rank 0's run folder), the report's table of them.
+void expect_same_best_responses(const std::string& a, const std::string& b) {
+  for (const char* m : {"s2c", "et", "et+f"}) {
+    const std::string d = std::string("exploit/symmetric/") + m + "/seed1/";
+    for (const std::string f : {"games.csv", "seat0/selected.ckpt", "seat1/selected.ckpt", "seat0/final.ckpt",
+                                "seat1/final.ckpt", "seat1/checkpoints/index.csv"}) {
+      ASSERT_TRUE(fs::exists(a + "/" + d + f)) << d + f;
+      ASSERT_TRUE(fs::exists(b + "/" + d + f)) << d + f;
+      EXPECT_TRUE(read_file(a + "/" + d + f) == read_file(b + "/" + d + f)) << d + f << " differs";
+    }
+    const std::string ja = without(read_file(a + "/" + d + "exploit.json"), "\"seconds\"", a);
+    EXPECT_NE(ja.find("\"against\": \"OUT/stage2/symmetric/"), std::string::npos) << ja;
+    EXPECT_EQ(ja, without(read_file(b + "/" + d + "exploit.json"), "\"seconds\"", b)) << d;
+  }
+  EXPECT_EQ(read_file(a + "/report/exploit_symmetric.csv"), read_file(b + "/report/exploit_symmetric.csv"));
+}
+
+// One process's run of the tiny experiment with the options `extra`, made
+// once per test program (its folders go when the program exits).
+const std::string& reference(const std::string& extra) {
+  struct Refs {
+    std::map<std::string, std::string> dir;
+    ~Refs() {
+      for (const auto& [opts, d] : dir) fs::remove_all(d);
+    }
+  };
+  static Refs refs;
+  if (auto it = refs.dir.find(extra); it != refs.dir.end()) return it->second;
+  const std::string d = out_dir("ref" + std::to_string(refs.dir.size()));
+  Result r = one_process(d, extra);
+  EXPECT_EQ(r.code, 0) << r.out;
+  return refs.dir[extra] = d;
+}
+
 int count(const std::string& text, const std::string& what) {
   int n = 0;
   for (size_t p = text.find(what); p != std::string::npos; p = text.find(what, p + 1)) ++n;
   return n;
+}
+
+// A run that S2C_EXPERIMENT_FAULT stopped in `item` of `stage` on `rank`:
+// exit code 1 and rank 0's one line (the other rank leaves quietly).
+void expect_fault_line(const Result& bad, const std::string& stage, const std::string& item, int rank) {
+  EXPECT_EQ(bad.code, 1) << bad.out;
+  const std::string line = "s2c: failed: experiment: " + stage + " failed: " + item + " (rank " +
+                           std::to_string(rank) +
+                           "): S2C_EXPERIMENT_FAULT names this item; the items that finished are saved, a rerun "
+                           "resumes";
+  EXPECT_EQ(count(bad.out, line), 1) << bad.out;
+  EXPECT_EQ(count(bad.out, "s2c: failed"), 1) << bad.out;
+}
+
+// The two-rank rerun of a stopped run: it succeeds and does one item of the
+// stopped stage (whose lines hold `kind`), the one left: `done`, on rank 0.
+Result rerun_one_item(const std::string& two, const std::string& extra, const std::string& kind,
+                      const std::string& done) {
+  Result r = two_ranks(two, "", extra);
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_EQ(count(r.out, kind), 1) << r.out;
+  EXPECT_NE(r.out.find(done + " (rank 0)"), std::string::npos) << r.out;
+  return r;
 }
 
 }  // namespace
@@ -113,12 +210,7 @@ TEST(MpiExperiment, AFailingRankStopsEveryRankWithOneErrorAndTheRerunResumes) {
   ASSERT_EQ(one_process(one).code, 0);
   // Two stage-2 runs to do: s2c goes to rank 0, et to rank 1, which fails.
   Result bad = two_ranks(two, "S2C_EXPERIMENT_FAULT='symmetric et seed 1'");
-  EXPECT_EQ(bad.code, 1) << bad.out;
-  const std::string line =
-      "s2c: failed: experiment: stage 2 failed: symmetric et seed 1 (rank 1): S2C_EXPERIMENT_FAULT names this item; "
-      "the items that finished are saved, a rerun resumes";
-  EXPECT_EQ(count(bad.out, line), 1) << bad.out;
-  EXPECT_EQ(count(bad.out, "s2c: failed"), 1) << bad.out;  // rank 1 leaves quietly
+  expect_fault_line(bad, "stage 2", "symmetric et seed 1", 1);
   // Rank 0's run finished and is in the cache; the failed one is not.
   EXPECT_TRUE(fs::exists(two + "/stage2/symmetric/s2c/seed1/train.json"));
   EXPECT_FALSE(fs::exists(two + "/stage2/symmetric/et/seed1/train.json"));
@@ -144,4 +236,86 @@ TEST(MpiExperiment, AKilledRankEndsTheJobAndTheRerunResumes) {
   EXPECT_EQ(count(rerun.out, "(cached)"), 3) << rerun.out;  // stage 1 and both stage-2 runs
   expect_same_results(one, two);
   remove_runs(one, two);
+}
+
+TEST(MpiBestResponses, TwoRanksTrainTheBestResponsesOfOneProcess) {
+  const std::string two = out_dir("br_two");
+  Result r = two_ranks(two, "", kBestResponses);
+  ASSERT_EQ(r.code, 0) << r.out;
+  // The three best responses go round robin: S2C and ET+f to rank 0, ET to rank 1.
+  EXPECT_NE(r.out.find("best response, symmetric game, against S2C/s1 (rank 0)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("best response, symmetric game, against ET/s1 (rank 1)"), std::string::npos) << r.out;
+  expect_same_results(reference(kBestResponses), two);
+  expect_same_best_responses(reference(kBestResponses), two);
+  EXPECT_TRUE(fs::is_empty(two + ".scratch"));
+  // A rerun on two ranks is served from rank 0's cache.
+  Result again = two_ranks(two, "", kBestResponses);
+  ASSERT_EQ(again.code, 0) << again.out;
+  EXPECT_EQ(count(again.out, "(cached)"), 5) << again.out;  // stage 1, two stage-2 runs, tournament, best responses
+  EXPECT_EQ(count(again.out, "best response, symmetric game"), 0) << again.out;
+  expect_same_best_responses(reference(kBestResponses), two);
+  remove_run(two);
+}
+
+TEST(MpiBestResponses, AFailingBestResponseStopsEveryRankWithOneErrorAndTheRerunResumes) {
+  const std::string two = out_dir("br_fail");
+  Result bad = two_ranks(two, "S2C_EXPERIMENT_FAULT='symmetric best response to ET/s1'", kBestResponses);
+  expect_fault_line(bad, "best responses", "symmetric best response to ET/s1", 1);
+  // Rank 0's two best responses finished and are in the cache; rank 1's is not; no report.
+  EXPECT_TRUE(fs::exists(two + "/exploit/symmetric/s2c/seed1/exploit.json"));
+  EXPECT_TRUE(fs::exists(two + "/exploit/symmetric/et+f/seed1/exploit.json"));
+  EXPECT_FALSE(fs::exists(two + "/exploit/symmetric/et/seed1/exploit.json"));
+  EXPECT_FALSE(fs::exists(two + "/report"));
+  // The rerun trains only ET's best response (the one item left: rank 0's);
+  // the results are one process's.
+  Result rerun = rerun_one_item(two, kBestResponses, "best response, symmetric game",
+                                "best response, symmetric game, against ET/s1");
+  EXPECT_EQ(count(rerun.out, "(cached)"), 4) << rerun.out;  // stage 1, two stage-2 runs, tournament
+  expect_same_results(reference(kBestResponses), two);
+  expect_same_best_responses(reference(kBestResponses), two);
+  remove_run(two);
+}
+
+// The two filters, the ablation's run and its games, the report's numbers.
+void expect_same_filters(const std::string& a, const std::string& b) {
+  expect_same_results(a, b);
+  for (const char* f : {"stage1/filter/filter.yaml", "stage1/synth.csv",
+                        "stage1-s2c-hull_margin/filter/networks.ckpt", "stage1-s2c-hull_margin/filter/filter.yaml",
+                        "stage1-s2c-hull_margin/synth.csv",
+                        "stage2/symmetric/s2c-hull_margin/seed1/selected.ckpt", "ablations/symmetric/games.csv",
+                        "report/ablations_symmetric.csv"}) {
+    ASSERT_TRUE(fs::exists(a + "/" + f)) << f;
+    ASSERT_TRUE(fs::exists(b + "/" + f)) << f;
+    EXPECT_TRUE(read_file(a + "/" + f) == read_file(b + "/" + f)) << f << " differs";
+  }
+  // (Two different filters: the ablation's is not a copy of the experiment's.)
+  EXPECT_NE(read_file(a + "/stage1/filter/networks.ckpt"),
+            read_file(a + "/stage1-s2c-hull_margin/filter/networks.ckpt"));
+}
+
+TEST(MpiStage1, TwoRanksSynthesizeTheTwoFiltersOfOneProcessAtOnce) {
+  const std::string two = out_dir("s1_two");
+  Result r = two_ranks(two, "", kTwoFilters);
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("stage 1, synthesizing the safety filter (rank 0)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("stage 1, synthesizing the safety filter (s2c-hull_margin) (rank 1)"), std::string::npos)
+      << r.out;
+  expect_same_filters(reference(kTwoFilters), two);
+  EXPECT_TRUE(fs::is_empty(two + ".scratch"));
+  remove_run(two);
+}
+
+TEST(MpiStage1, AFailingSynthesisStopsEveryRankWithOneErrorAndTheRerunResumes) {
+  const std::string two = out_dir("s1_fail");
+  Result bad = two_ranks(two, "S2C_EXPERIMENT_FAULT='filter synthesis (s2c-hull_margin)'", kTwoFilters);
+  expect_fault_line(bad, "stage 1", "filter synthesis (s2c-hull_margin)", 1);
+  EXPECT_TRUE(fs::exists(two + "/stage1/synthesis.json"));
+  EXPECT_FALSE(fs::exists(two + "/stage1-s2c-hull_margin/synthesis.json"));
+  EXPECT_FALSE(fs::exists(two + "/stage2"));
+  // The rerun synthesizes only the ablation's filter (the one item left: rank 0's).
+  Result rerun = rerun_one_item(two, kTwoFilters, "synthesizing the safety filter",
+                                "synthesizing the safety filter (s2c-hull_margin)");
+  EXPECT_EQ(count(rerun.out, "(cached)"), 1) << rerun.out;  // the experiment's filter
+  expect_same_filters(reference(kTwoFilters), two);
+  remove_run(two);
 }

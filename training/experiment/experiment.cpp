@@ -1,6 +1,7 @@
 #include "training/experiment/experiment.h"
 
 #include <algorithm>
+#include <atomic>
 #include <csignal>
 #include <cstdlib>
 #include <chrono>
@@ -8,6 +9,7 @@
 #include <filesystem>
 #include <map>
 #include <sstream>
+#include <thread>
 #include <tuple>
 
 #include <unistd.h>
@@ -111,6 +113,21 @@ std::string sim_inputs(const sim::SimConfig& sc, std::vector<std::string> models
 // Message tags between rank 0 and the other ranks (backend/dist).
 constexpr int kTagWork = 11;    // rank 0 -> rank r: the inputs of r's work items
 constexpr int kTagResult = 12;  // rank r -> rank 0: one finished (or failed) item
+constexpr int kTagGo = 13;      // rank 0 -> rank r: a broadcast follows
+
+// A broadcast from rank 0 (every rank calls it). The other ranks first wait
+// for rank 0's word polling with pauses: blocked in MPI they would spin a
+// core, which rank 0's threads need while it works alone (a rank-0 stage,
+// rank 0's share of the items).
+void root_broadcast(std::string& bytes) {
+  if (dist::rank() == 0) {
+    for (int r = 1; r < dist::size(); ++r) dist::send(r, kTagGo, std::string());
+  } else {
+    while (!dist::waiting(kTagGo)) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    dist::recv(0, kTagGo);
+  }
+  dist::broadcast(bytes);
+}
 
 // Tests of the failure path (tests/mpi): S2C_EXPERIMENT_FAULT=LABEL makes the
 // rank that runs the distributed item LABEL (e.g. "symmetric et seed 1") fail
@@ -240,7 +257,10 @@ class Experiment {
     make_dirs(dir_);
     if (uses_filter_) stage1();
     spread_stage2();
-    for (const auto& v : e_.variants) tournament_worker(v);
+    for (const auto& v : e_.variants) {
+      tournament_worker(v);
+      if (e_.exploit_budget > 0) best_responses(v);
+    }
     return res_;
   }
 
@@ -255,13 +275,13 @@ class Experiment {
       } catch (const std::exception& e) {
         if (dist::active()) {
           msg = "0" + std::string(e.what());
-          dist::broadcast(msg);
+          root_broadcast(msg);
           dist::stop_together();
         }
         throw;
       }
     }
-    dist::broadcast(msg);
+    root_broadcast(msg);
     if (msg.empty() || msg[0] != '1') {
       dist::stop_together();
       throw dist::Stopped("experiment: rank " + std::to_string(dist::rank()) + " stops: rank 0 failed: " +
@@ -296,7 +316,7 @@ class Experiment {
       for (const auto& t : todo) w.u64(t.first);
       plan = w.bytes();
     }
-    dist::broadcast(plan);
+    root_broadcast(plan);
     dist::Reader pr(plan, "plan of " + stage);
     std::vector<size_t> ids(size_t(pr.u64()));
     for (auto& id : ids) {
@@ -346,32 +366,79 @@ class Experiment {
         failures.push_back({k, 0, std::string("saving its result: ") + e.what()});
       }
     };
-    for (size_t k = 0; k < ids.size(); ++k) {
-      if (owner(k) != me) continue;
-      auto t0 = Clock::now();
+    // One of this rank's items: its result (or error) and how long it took.
+    struct Outcome {
+      bool ok = true, input = false;
       std::string out;
-      bool ok = true;
+      double seconds = 0;
+    };
+    auto run_item = [&](size_t k) {
+      auto t0 = Clock::now();
+      Outcome o;
       try {
         fault_hook(labels[ids[k]]);
-        out = work(ids[k], inputs[k]);
+        o.out = work(ids[k], inputs[k]);
       } catch (const std::exception& e) {
-        ok = false;
-        out = e.what();
-        if (root()) failures.push_back({k, 0, out, dynamic_cast<const InputError*>(&e) != nullptr});
+        o.ok = false;
+        o.out = e.what();
+        o.input = dynamic_cast<const InputError*>(&e) != nullptr;
       }
       inputs[k].clear();
-      if (root()) {
-        if (ok) save(ids[k], out, since(t0));
-        // Store what the others finished meanwhile.
-        while (got < remote && dist::waiting(kTagResult)) receive(dist::kAnySource);
-      } else {
+      o.seconds = since(t0);
+      return o;
+    };
+    std::vector<size_t> mine;
+    for (size_t k = 0; k < ids.size(); ++k)
+      if (owner(k) == me) mine.push_back(k);
+    if (root()) {
+      // Rank 0 does its items on a thread of its own while this one (the
+      // only one that calls MPI) stores the other ranks' results as they
+      // come: a rank's result, a large folder, leaves it only when rank 0
+      // receives it, so waiting for rank 0's item would stall that rank.
+      // It polls, with pauses, rather than block in MPI, which spins a core.
+      std::vector<Outcome> outcomes(mine.size());
+      std::atomic<size_t> own_done{0};
+      std::thread own([&] {
+        for (size_t n = 0; n < mine.size(); ++n) {
+          outcomes[n] = run_item(mine[n]);
+          ++own_done;
+        }
+      });
+      struct Join {
+        std::thread& t;
+        ~Join() { t.join(); }
+      } join{own};
+      size_t saved = 0;
+      while (saved < mine.size() || got < remote) {
+        bool idle = true;
+        for (; saved < own_done.load(); ++saved, idle = false) {
+          Outcome& o = outcomes[saved];
+          const size_t k = mine[saved];
+          if (!o.ok) {
+            failures.push_back({k, 0, o.out, o.input});
+          } else {
+            try {
+              save(ids[k], o.out, o.seconds);
+            } catch (const std::exception& e) {
+              failures.push_back({k, 0, std::string("saving its result: ") + e.what()});
+            }
+          }
+          o.out.clear();
+        }
+        if (got < remote && dist::waiting(kTagResult)) {
+          receive(dist::kAnySource);
+          idle = false;
+        }
+        if (idle) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      }
+    } else {
+      for (size_t k : mine) {
+        const Outcome o = run_item(k);
         dist::Writer w;
-        w.u64(k).u64(ok ? 1 : 0).f64(since(t0)).str(out);
+        w.u64(k).u64(o.ok ? 1 : 0).f64(o.seconds).str(o.out);
         dist::send(0, kTagResult, w.bytes());
       }
     }
-    if (root())
-      while (got < remote) receive(dist::kAnySource);
     // The outcome reaches every rank.
     std::string status;
     bool input_error = false;
@@ -384,67 +451,175 @@ class Experiment {
       if (failures.size() > 1) status += " (and " + std::to_string(failures.size() - 1) + " more item(s))";
       status += "; the items that finished are saved, a rerun resumes";
     }
-    dist::broadcast(status);
+    root_broadcast(status);
     if (status.empty()) return;
     dist::stop_together();
     if (!root()) throw dist::Stopped(status);
     if (input_error) throw InputError(status);
     throw std::runtime_error(status);
   }
+  // What a rank other than 0 needs to do a folder item (spread_folders): the
+  // files `files` (paths relative to DIR) it reads, and with `partial` what
+  // rank 0 has of the item's folder `dir`, to resume.
+  std::string folder_input(const std::string& dir, bool partial, const std::vector<std::string>& files = {}) const {
+    dist::Writer w;
+    w.str(files.empty() ? std::string() : dist::pack_files(dir_, files));
+    w.str(partial ? dist::pack_dir(dir) : std::string());
+    return w.bytes();
+  }
+
+  // spread() for a stage whose items are folders (a synthesis, a stage-2 run,
+  // a best response): `run(i)` does item i in its folder `dir(i)` under this
+  // rank's DIR. A rank other than 0 first writes the item's input there
+  // (folder_input) and sends the finished folder back, less the files `skip`;
+  // rank 0 stores it in its folder, whole or not at all, then calls
+  // `stored(i, seconds, from_other_rank)`.
+  template <class Dir, class Run, class Stored>
+  void spread_folders(const std::string& stage, const std::vector<std::pair<size_t, Item>>& todo,
+                      const std::vector<std::string>& labels, Dir&& dir, Run&& run, Stored&& stored,
+                      const std::vector<std::string>& skip = {}) {
+    spread(
+        stage, todo, labels,
+        [&](size_t i, const std::string& input) {
+          if (root()) {
+            run(i);
+            return std::string();
+          }
+          const std::string d = dir(i);
+          dist::Reader r(input, "input of " + labels[i]);
+          const std::string files = r.str(), partial = r.str();
+          if (!files.empty()) dist::unpack_dir(files, dir_);
+          fs::remove_all(d);
+          if (!partial.empty()) dist::unpack_dir(partial, d);
+          run(i);
+          std::string pack = dist::pack_dir(d, skip);
+          fs::remove_all(d);
+          return pack;
+        },
+        [&](size_t i, const std::string& result, double seconds) {
+          if (!result.empty()) store_dir(result, dir(i));  // rank 0's own items are in place
+          stored(i, seconds, !result.empty());
+        });
+  }
+
   game::Rules rules_for(const std::string& variant) const {
     game::Rules r = s_.game;
     r.variant = variant;
     return r;
   }
 
-  // Stage 1, and a stage 1 of its own (DIR/stage1-ID) for each ablation that
-  // changes the synthesis section.
-  void stage1() {
-    stage1_one("stage1", s_.synthesis, "", filter_dir_, filter_hash_);
-    for (const auto& a : ablations_)
-      if (a.own_filter()) {
-        auto& f = ablation_filter_[a.id];
-        stage1_one("stage1-" + a.id, ablation_target(a).synthesis, " (" + a.id + ")", f.first, f.second);
-      }
-  }
-
-  void stage1_one(const std::string& sub, const synthesis::SynthesisConfig& cfg, const std::string& what,
-                  std::string& fdir, std::string& fhash) {
-    // Rank 0 synthesizes (or finds it cached); the filter folder reaches every rank.
-    std::string pack = on_root([&] {
-      stage1_root(sub, cfg, what, fdir, fhash);
-      return dist::active() ? dist::pack_dir(fdir) : std::string();
-    });
-    if (root()) return;
-    fdir = dir_ + "/" + sub + "/filter";
-    dist::unpack_dir(pack, fdir);
-    fhash = file_sha(fdir + "/networks.ckpt");
-  }
-
-  void stage1_root(const std::string& sub, const synthesis::SynthesisConfig& cfg, const std::string& what,
-                   std::string& fdir, std::string& fhash) {
-    auto t0 = Clock::now();
-    const std::string dir = dir_ + "/" + sub;
+  // One stage-1 synthesis: the experiment's filter (DIR/stage1), or that of
+  // an ablation that changes the synthesis section (DIR/stage1-ID). Every
+  // game uses the one filter: it is synthesized on the first game's rules.
+  struct Synthesis {
+    std::string sub, what;  // folder under DIR; "" or " (ID)" in messages
     synthesis::SynthesisSetup ss;
+    std::string hash;
+    std::string *filter_dir = nullptr, *filter_hash = nullptr;  // where its filter goes
+    std::string label() const { return "filter synthesis" + what; }
+  };
+
+  Synthesis synthesis_item(const std::string& sub, const synthesis::SynthesisConfig& cfg, const std::string& what,
+                           std::string& fdir, std::string& fhash) const {
+    Synthesis y;
+    y.sub = sub;
+    y.what = what;
+    y.filter_dir = &fdir;
+    y.filter_hash = &fhash;
+    synthesis::SynthesisSetup& ss = y.ss;
     ss.rules = rules_for(e_.variants.front());
     ss.sim = s_.sim;
     ss.cfg = cfg;
-    ss.out_dir = dir;
+    ss.out_dir = dir_ + "/" + sub;
     ss.config_yaml = "stage 1\n" + model_assets_hash() + yaml(ss.rules) +
                      sim_inputs(ss.sim, {ss.sim.player0, ss.sim.player1,
                                          ss.cfg.opponent_model.empty() ? ss.sim.player1 : ss.cfg.opponent_model}) +
                      synthesis::without_new_defaults(yaml(ss.cfg));  // synthesis.shards: 1 left out
-    const std::string hash = sha256_hex(ss.config_yaml);
-    bool cached = stage_matches(dir, hash) && file_exists(dir + "/synthesis.json");
-    if (!cached) {
-      prepare_stage(dir, hash);
-      ss.resume = file_exists(dir + "/state.ckpt");
-      std::fprintf(stderr, "experiment: stage 1, synthesizing the safety filter%s\n", what.c_str());
-      synthesis::synthesize(ss);
+    y.hash = sha256_hex(ss.config_yaml);
+    return y;
+  }
+
+  // The experiment's filter, then each ablation's own, in that order.
+  std::vector<Synthesis> syntheses() {
+    std::vector<Synthesis> out{synthesis_item("stage1", s_.synthesis, "", filter_dir_, filter_hash_)};
+    for (const auto& a : ablations_)
+      if (a.own_filter()) {
+        auto& f = ablation_filter_[a.id];
+        out.push_back(synthesis_item("stage1-" + a.id, ablation_target(a).synthesis, " (" + a.id + ")", f.first,
+                                     f.second));
+      }
+    return out;
+  }
+
+  static bool synthesis_done(const Synthesis& y) {
+    return stage_matches(y.ss.out_dir, y.hash) && file_exists(y.ss.out_dir + "/synthesis.json");
+  }
+
+  static void synthesize_one(Synthesis y) {
+    prepare_stage(y.ss.out_dir, y.hash);
+    y.ss.resume = file_exists(y.ss.out_dir + "/state.ckpt");
+    std::fprintf(stderr, "experiment: stage 1, synthesizing the safety filter%s%s\n", y.what.c_str(),
+                 dist::active() ? (" (rank " + std::to_string(dist::rank()) + ")").c_str() : "");
+    synthesis::synthesize(y.ss);
+  }
+
+  // Stage 1 (every rank). Under MPI the syntheses that are not cached go
+  // round robin to the ranks like the stage-2 runs (a partial folder travels
+  // to the rank that resumes it, the finished one back without its resume
+  // state, state.ckpt); then every filter folder reaches every rank.
+  void stage1() {
+    const std::vector<Synthesis> items = syntheses();
+    std::map<size_t, double> spread_seconds;  // the items some rank did in this run
+    if (dist::active()) {
+      std::vector<std::string> labels;
+      for (const auto& y : items) labels.push_back(y.label());
+      std::vector<std::pair<size_t, Item>> todo;
+      on_root([&] {
+        for (size_t i = 0; i < items.size(); ++i) {
+          const Synthesis& y = items[i];
+          if (synthesis_done(y)) continue;
+          prepare_stage(y.ss.out_dir, y.hash);
+          todo.push_back(
+              {i, Item{y.label(), folder_input(y.ss.out_dir, file_exists(y.ss.out_dir + "/state.ckpt"))}});
+        }
+        return std::string();
+      });
+      spread_folders(
+          "stage 1", todo, labels, [&](size_t i) { return items[i].ss.out_dir; },
+          [&](size_t i) { synthesize_one(items[i]); },
+          [&](size_t i, double seconds, bool) { spread_seconds[i] = seconds; }, {"state.ckpt"});
     }
-    fdir = dir + "/filter";
-    fhash = file_sha(fdir + "/networks.ckpt");
-    res_.stages.push_back({"stage 1: filter synthesis" + what, since(t0), cached});
+    if (root())
+      for (size_t i = 0; i < items.size(); ++i) {
+        const Synthesis& y = items[i];
+        auto t0 = Clock::now();
+        bool cached = synthesis_done(y);
+        double seconds = 0;
+        if (auto it = spread_seconds.find(i); it != spread_seconds.end()) {
+          cached = false;
+          seconds = it->second;
+        } else if (!cached) {
+          synthesize_one(y);
+        }
+        *y.filter_dir = y.ss.out_dir + "/filter";
+        *y.filter_hash = file_sha(*y.filter_dir + "/networks.ckpt");
+        res_.stages.push_back({"stage 1: " + y.label(), seconds + since(t0), cached});
+      }
+    if (!dist::active()) return;
+    // Every filter folder reaches every rank.
+    const std::string packs = on_root([&] {
+      dist::Writer w;
+      for (const auto& y : items) w.str(dist::pack_dir(*y.filter_dir));
+      return w.bytes();
+    });
+    if (root()) return;
+    dist::Reader r(packs, "filters from rank 0");
+    for (const auto& y : items) {
+      *y.filter_dir = y.ss.out_dir + "/filter";
+      fs::remove_all(*y.filter_dir);
+      dist::unpack_dir(r.str(), *y.filter_dir);
+      *y.filter_hash = file_sha(*y.filter_dir + "/networks.ckpt");
+    }
   }
 
   // A full S2C run's settings, and an ablation's (training/experiment/ablations.h).
@@ -567,31 +742,12 @@ class Experiment {
       for (size_t i = 0; i < runs.size(); ++i) {
         const Run& r = runs[i];
         if (run_done(r)) continue;
-        Item it;
-        it.label = r.label;
-        if (stage_matches(r.dir, r.hash) && file_exists(r.dir + "/state.ckpt")) it.input = dist::pack_dir(r.dir);
-        todo.push_back({i, std::move(it)});
+        const bool partial = stage_matches(r.dir, r.hash) && file_exists(r.dir + "/state.ckpt");
+        todo.push_back({i, Item{r.label, folder_input(r.dir, partial)}});
       }
-    spread(
-        "stage 2", todo, labels,
-        [&](size_t i, const std::string& input) {
-          const Run& r = runs[i];
-          if (root()) {
-            train_run(r);
-            return std::string();
-          }
-          fs::remove_all(r.dir);
-          if (!input.empty()) dist::unpack_dir(input, r.dir);
-          train_run(r);
-          std::string pack = dist::pack_dir(r.dir);
-          fs::remove_all(r.dir);
-          return pack;
-        },
-        [&](size_t i, const std::string& result, double seconds) {
-          const Run& r = runs[i];
-          if (!result.empty()) store_dir(result, r.dir);  // rank 0's own runs are in place
-          spread_seconds_[r.dir] = seconds;
-        });
+    spread_folders(
+        "stage 2", todo, labels, [&](size_t i) { return runs[i].dir; }, [&](size_t i) { train_run(runs[i]); },
+        [&](size_t i, double seconds, bool) { spread_seconds_[runs[i].dir] = seconds; });
   }
 
   // Rank 0: a folder that came as a pack replaces `dir` at once.
@@ -603,23 +759,34 @@ class Experiment {
     replace_dir_atomic(part, dir);
   }
 
-  std::vector<Entry> pool(const std::string& v) const {
+  // The pool of game `v` in its fixed order (every method, then every
+  // filtered variant, each per seed): names, filters and checkpoint paths
+  // only, so that every rank can list it without the checkpoints.
+  std::vector<Entry> pool_members(const std::string& v) const {
     std::vector<Entry> out;
-    auto load = [&](const std::string& method, int seed, bool filtered, const std::string& name) {
+    auto add = [&](const std::string& method, int seed, bool filtered, const std::string& name) {
       Entry e;
       e.id = {name, seed};
       e.filtered = filtered;
       e.checkpoint = run_dir(v, method, seed) + "/selected.ckpt";
+      out.push_back(std::move(e));
+    };
+    for (const auto& m : e_.methods)
+      for (int seed : e_.seeds) add(m, seed, safe::trains_behind_filter(m), m);
+    for (const auto& m : e_.filtered)
+      for (int seed : e_.seeds) add(m, seed, true, m + "+f");
+    return out;
+  }
+
+  // The pool with its networks loaded.
+  std::vector<Entry> pool(const std::string& v) const {
+    std::vector<Entry> out = pool_members(v);
+    for (Entry& e : out) {
       auto ck = nn::Checkpoint::load(e.checkpoint);
       for (int p = 0; p < 2; ++p)
         e.seat[size_t(p)] = std::make_shared<policy::TaskPolicy>(
             policy::TaskPolicy::load(ck, "seat" + std::to_string(p)));
-      out.push_back(std::move(e));
-    };
-    for (const auto& m : e_.methods)
-      for (int seed : e_.seeds) load(m, seed, safe::trains_behind_filter(m), m);
-    for (const auto& m : e_.filtered)
-      for (int seed : e_.seeds) load(m, seed, true, m + "+f");
+    }
     return out;
   }
 
@@ -1054,52 +1221,120 @@ class Experiment {
                                "are in unseen/" + v + "/games.csv"});
   }
 
-  // A trained best response (training/exploit) against every pool member,
-  // both seats, behind the member's filter when it is deployed with one.
-  // Each (member, seed) is a stage of its own (DIR/exploit/GAME/NAME/seedK,
-  // keyed by its inputs: resumed when interrupted). Rank 0 runs them all.
+  // A trained best response (training/exploit) against one pool member, both
+  // seats, behind the member's filter when it is deployed with one: a stage
+  // of its own (DIR/exploit/GAME/NAME/seedK, keyed by its inputs: resumed
+  // when interrupted). Needs the member's checkpoint (its hash is an input).
+  struct BestResponse {
+    exploit::ExploitSetup es;
+    std::string hash;
+  };
+
+  static std::string best_response_label(const std::string& v, const Entry& p) {
+    return v + " best response to " + eval::player_label(p.id);
+  }
+
+  std::string best_response_dir(const std::string& v, const Entry& p) const {
+    return dir_ + "/exploit/" + v + "/" + p.id.method + "/seed" + std::to_string(p.id.seed);
+  }
+
+  BestResponse best_response(const std::string& v, const Entry& p) const {
+    BestResponse b;
+    exploit::ExploitSetup& es = b.es;
+    es.rules = rules_for(v);
+    es.sim = s_.sim;
+    es.train = s_.train;
+    es.train.method = e_.exploit_method;
+    es.train.seed = p.id.seed;
+    es.train.filter.clear();
+    es.filter = s_.filter;
+    es.against = p.checkpoint;
+    es.against_filter = p.filtered ? filter_dir_ : std::string();
+    es.budget = e_.exploit_budget;
+    es.games = e_.exploit_games;
+    es.eval_seed = derive_seed(uint64_t(e_.tournament_seed), 1313);
+    es.parallel = e_.parallel_games;
+    std::string inputs = "exploit\n" + model_assets_hash() + yaml(es.rules) +
+                         sim_inputs(s_.sim, {s_.sim.player0, s_.sim.player1}) + train_yaml(es.train) + "against " +
+                         file_sha(p.checkpoint) + "\nbudget " + std::to_string(es.budget) + " games " +
+                         std::to_string(es.games) + " seed " + std::to_string(es.eval_seed) + "\n";
+    if (p.filtered || safe::trains_behind_filter(e_.exploit_method)) inputs += "filter " + filter_hash_ + "\n" + yaml(s_.filter);
+    if (p.filtered) inputs += "frozen behind the filter\n";
+    if (safe::trains_behind_filter(e_.exploit_method)) es.train.filter = filter_dir_;
+    es.out_dir = best_response_dir(v, p);
+    es.config_yaml = inputs;
+    es.resume = true;
+    b.hash = sha256_hex(inputs);
+    return b;
+  }
+
+  static bool best_response_done(const BestResponse& b, exploit::ExploitResult* r = nullptr) {
+    exploit::ExploitResult tmp;
+    return stage_matches(b.es.out_dir, b.hash) && exploit::read_result(b.es.out_dir, r ? *r : tmp);
+  }
+
+  static exploit::ExploitResult train_best_response(const std::string& v, const Entry& p, const BestResponse& b) {
+    prepare_stage(b.es.out_dir, b.hash);
+    std::fprintf(stderr, "experiment: best response, %s game, against %s%s\n", v.c_str(),
+                 eval::player_label(p.id).c_str(),
+                 dist::active() ? (" (rank " + std::to_string(dist::rank()) + ")").c_str() : "");
+    return exploit::run_exploit(b.es);
+  }
+
+  // Under MPI (every rank): the best responses that are not cached, spread
+  // over the ranks like the stage-2 runs. An item's input is the member's
+  // checkpoint and what rank 0 has of the item's folder (a partial one
+  // resumes); its result is the finished folder. Returns (rank 0) whether
+  // any ran.
+  bool spread_best_responses(const std::string& v) {
+    const std::vector<Entry> members = pool_members(v);
+    std::vector<std::string> labels;
+    for (const auto& p : members) labels.push_back(best_response_label(v, p));
+    std::vector<std::pair<size_t, Item>> todo;
+    on_root([&] {
+      for (size_t i = 0; i < members.size(); ++i) {
+        const BestResponse b = best_response(v, members[i]);
+        if (best_response_done(b)) continue;
+        prepare_stage(b.es.out_dir, b.hash);
+        const std::string ckpt = fs::relative(members[i].checkpoint, dir_).generic_string();
+        todo.push_back({i, Item{labels[i], folder_input(b.es.out_dir, true, {ckpt})}});
+      }
+      return std::string();
+    });
+    spread_folders(
+        "best responses", todo, labels, [&](size_t i) { return best_response_dir(v, members[i]); },
+        [&](size_t i) { train_best_response(v, members[i], best_response(v, members[i])); },
+        [&](size_t i, double, bool from_other_rank) {
+          if (!from_other_rank) return;
+          const Entry& p = members[i];
+          const std::string dir = best_response_dir(v, p);
+          // exploit.json names the frozen policy's files: rank 0's, not the rank's scratch copies.
+          auto j = nlohmann::json::parse(read_file(dir + "/exploit.json"));
+          j["against"] = p.checkpoint;
+          j["filter"] = p.filtered ? filter_dir_ : std::string();
+          write_file_atomic(dir + "/exploit.json", j.dump(2) + "\n");
+        });
+    return !todo.empty();
+  }
+
+  // The best responses of game `v` and their report section. Under MPI they
+  // are spread first; one process (or what remains) runs them here.
   void best_responses(const std::string& v) {
     auto t0 = Clock::now();
-    const game::Rules rules = rules_for(v);
     bool all_cached = true;
+    if (dist::active() && spread_best_responses(v)) all_cached = false;
+    if (!root()) return;
     struct Row {
       std::string name;
       int seed = 0;
       exploit::ExploitResult r;
     };
     std::vector<Row> rows;
-    for (const Entry& p : pool(v)) {
-      exploit::ExploitSetup es;
-      es.rules = rules;
-      es.sim = s_.sim;
-      es.train = s_.train;
-      es.train.method = e_.exploit_method;
-      es.train.seed = p.id.seed;
-      es.train.filter.clear();
-      es.filter = s_.filter;
-      es.against = p.checkpoint;
-      es.against_filter = p.filtered ? filter_dir_ : std::string();
-      es.budget = e_.exploit_budget;
-      es.games = e_.exploit_games;
-      es.eval_seed = derive_seed(uint64_t(e_.tournament_seed), 1313);
-      es.parallel = e_.parallel_games;
-      std::string inputs = "exploit\n" + model_assets_hash() + yaml(rules) +
-                           sim_inputs(s_.sim, {s_.sim.player0, s_.sim.player1}) + train_yaml(es.train) + "against " +
-                           file_sha(p.checkpoint) + "\nbudget " + std::to_string(es.budget) + " games " +
-                           std::to_string(es.games) + " seed " + std::to_string(es.eval_seed) + "\n";
-      if (p.filtered || safe::trains_behind_filter(e_.exploit_method)) inputs += "filter " + filter_hash_ + "\n" + yaml(s_.filter);
-      if (p.filtered) inputs += "frozen behind the filter\n";
-      if (safe::trains_behind_filter(e_.exploit_method)) es.train.filter = filter_dir_;
-      es.out_dir = dir_ + "/exploit/" + v + "/" + p.id.method + "/seed" + std::to_string(p.id.seed);
-      es.config_yaml = inputs;
-      const std::string hash = sha256_hex(inputs);
+    for (const Entry& p : pool_members(v)) {
+      const BestResponse b = best_response(v, p);
       Row row{p.id.method, p.id.seed, {}};
-      if (!(stage_matches(es.out_dir, hash) && exploit::read_result(es.out_dir, row.r))) {
-        prepare_stage(es.out_dir, hash);
-        es.resume = true;
-        std::fprintf(stderr, "experiment: best response, %s game, against %s\n", v.c_str(),
-                     eval::player_label(p.id).c_str());
-        row.r = exploit::run_exploit(es);
+      if (!best_response_done(b, &row.r)) {
+        row.r = train_best_response(v, p, b);
         all_cached = false;
       }
       rows.push_back(std::move(row));
