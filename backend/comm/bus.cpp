@@ -24,6 +24,7 @@ std::string channel_type(const std::string& ch) {
   if (ch == channel::kRobotState) return "robot_state_t";
   if (ch == channel::kRobotCmd) return "robot_cmd_t";
   if (ch == channel::kTrackerPose) return "tracker_pose_t";
+  if (ch == channel::kBusClients) return "bus_clients_t";
   return "";
 }
 

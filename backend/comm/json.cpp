@@ -58,6 +58,30 @@ void fields(s2c_lcm::link_health_t& m, V& v) {
   v("rejected", m.rejected);
 }
 template <class V>
+void fields(s2c_lcm::bus_client_t& m, V& v) {
+  v("id", m.id);
+  v("peer", m.peer);
+  v("connected_utime", m.connected_utime);
+  v("nchannel", m.nchannel);
+  v("channels", m.channels);
+  v("queue_bytes", m.queue_bytes);
+  v("queue_limit", m.queue_limit);
+  v("sent", m.sent);
+  v("refused", m.refused);
+  v("lag_ms", m.lag_ms);
+}
+template <class V>
+void fields(s2c_lcm::bus_clients_t& m, V& v) {
+  v("utime", m.utime);
+  v("server", m.server);
+  v("listen", m.listen);
+  v("accepted", m.accepted);
+  v("dropped_slow", m.dropped_slow);
+  v("dropped_bad", m.dropped_bad);
+  v("nclient", m.nclient);
+  v("clients", m.clients);
+}
+template <class V>
 void fields(s2c_lcm::trial_state_t& m, V& v) {
   v("utime", m.utime);
   v("session_id", m.session_id);
@@ -436,7 +460,8 @@ const std::vector<Entry>& table() {
       entry<s2c_lcm::trial_state_t>(),   entry<s2c_lcm::round_event_t>(),  entry<s2c_lcm::console_status_t>(),
       entry<s2c_lcm::operator_cmd_t>(),  entry<s2c_lcm::robot_state_t>(),  entry<s2c_lcm::robot_cmd_t>(),
       entry<s2c_lcm::tracker_pose_t>(),  entry<s2c_lcm::player_state_t>(), entry<s2c_lcm::filter_record_t>(),
-      entry<s2c_lcm::link_health_t>(),   entry<s2c_lcm::job_status_t>(),
+      entry<s2c_lcm::link_health_t>(),   entry<s2c_lcm::job_status_t>(),    entry<s2c_lcm::bus_clients_t>(),
+      entry<s2c_lcm::bus_client_t>(),
   };
   return t;
 }
@@ -494,6 +519,8 @@ Json to_json(const s2c_lcm::player_state_t& m) { return message_json(m); }
 Json to_json(const s2c_lcm::filter_record_t& m) { return message_json(m); }
 Json to_json(const s2c_lcm::link_health_t& m) { return message_json(m); }
 Json to_json(const s2c_lcm::job_status_t& m) { return message_json(m); }
+Json to_json(const s2c_lcm::bus_clients_t& m) { return message_json(m); }
+Json to_json(const s2c_lcm::bus_client_t& m) { return message_json(m); }
 
 std::vector<uint8_t> from_json(const Json& j, const std::string& type) {
   const Entry& e = find(type);

@@ -69,6 +69,8 @@ Json to_json(const s2c_lcm::player_state_t& m);
 Json to_json(const s2c_lcm::filter_record_t& m);
 Json to_json(const s2c_lcm::link_health_t& m);
 Json to_json(const s2c_lcm::job_status_t& m);
+Json to_json(const s2c_lcm::bus_clients_t& m);
+Json to_json(const s2c_lcm::bus_client_t& m);
 
 // The encoded message of `type` that `j` describes (every field required, no
 // others, each of its kind and range). Throws InputError naming the field.

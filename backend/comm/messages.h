@@ -13,6 +13,8 @@
 #include <vector>
 
 #include "backend/base/text.h"
+#include "s2c_lcm/bus_client_t.hpp"
+#include "s2c_lcm/bus_clients_t.hpp"
 #include "s2c_lcm/console_status_t.hpp"
 #include "s2c_lcm/filter_record_t.hpp"
 #include "s2c_lcm/job_status_t.hpp"
@@ -36,7 +38,12 @@ inline constexpr const char* kOperatorCmd = "OPERATOR_CMD";      // operator_cmd
 inline constexpr const char* kRobotState = "ROBOT_STATE";        // robot_state_t, robot or twin
 inline constexpr const char* kRobotCmd = "ROBOT_CMD";            // robot_cmd_t, console
 inline constexpr const char* kTrackerPose = "TRACKER_POSE";      // tracker_pose_t, tracker bridge or twin
+inline constexpr const char* kBusClients = "BUS_CLIENTS";        // bus_clients_t, s2c lcm relay / s2c foxglove, 1 Hz
 }  // namespace channel
+
+// A remote client (bus_clients_t) whose lag passes this is marked "!" by
+// `s2c lcm spy` and the UI's link-health panel: at 50 Hz, 25 states behind.
+inline constexpr float kBusClientLagWarnMs = 500;
 
 // The message type name ("trial_state_t") carried on a known channel, or ""
 // for a channel outside the vocabulary. Lets a log reader pick the decoder.
@@ -76,6 +83,11 @@ inline void sync_lengths(s2c_lcm::console_status_t& m) {
   m.njob = detail::len16(m.jobs, "jobs");
 }
 inline void sync_lengths(s2c_lcm::operator_cmd_t& m) { m.nhmac = detail::len16(m.hmac, "hmac"); }
+inline void sync_lengths(s2c_lcm::bus_client_t& m) { m.nchannel = detail::len16(m.channels, "channels"); }
+inline void sync_lengths(s2c_lcm::bus_clients_t& m) {
+  for (auto& c : m.clients) sync_lengths(c);
+  m.nclient = detail::len16(m.clients, "clients");
+}
 // Types without variable arrays: nothing to do.
 template <class T>
 void sync_lengths(T&) {}
@@ -92,6 +104,15 @@ inline bool lengths_consistent(const s2c_lcm::console_status_t& m) {
 }
 inline bool lengths_consistent(const s2c_lcm::operator_cmd_t& m) {
   return m.nhmac >= 0 && static_cast<size_t>(m.nhmac) == m.hmac.size();
+}
+inline bool lengths_consistent(const s2c_lcm::bus_client_t& m) {
+  return m.nchannel >= 0 && static_cast<size_t>(m.nchannel) == m.channels.size();
+}
+inline bool lengths_consistent(const s2c_lcm::bus_clients_t& m) {
+  if (m.nclient < 0 || static_cast<size_t>(m.nclient) != m.clients.size()) return false;
+  for (const auto& c : m.clients)
+    if (!lengths_consistent(c)) return false;
+  return true;
 }
 template <class T>
 bool lengths_consistent(const T&) {
@@ -131,6 +152,18 @@ inline bool texts_valid(const s2c_lcm::console_status_t& m) {
     if (!texts_valid(l)) return false;
   for (const auto& j : m.jobs)
     if (!texts_valid(j)) return false;
+  return true;
+}
+inline bool texts_valid(const s2c_lcm::bus_client_t& m) {
+  if (!valid_text(m.peer)) return false;
+  for (const auto& s : m.channels)
+    if (!valid_text(s)) return false;
+  return true;
+}
+inline bool texts_valid(const s2c_lcm::bus_clients_t& m) {
+  if (!(valid_text(m.server) && valid_text(m.listen))) return false;
+  for (const auto& c : m.clients)
+    if (!texts_valid(c)) return false;
   return true;
 }
 // Types without strings (robot_state_t, robot_cmd_t, player_state_t,

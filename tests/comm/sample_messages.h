@@ -192,4 +192,34 @@ inline s2c_lcm::tracker_pose_t sample_tracker_pose() {
   return m;
 }
 
+inline s2c_lcm::bus_clients_t sample_bus_clients() {
+  s2c_lcm::bus_clients_t m{};
+  m.utime = 1717171721000000;
+  m.server = "relay";
+  m.listen = "127.0.0.1:7700";
+  m.accepted = 3;
+  m.dropped_slow = 1;
+  m.dropped_bad = 0;
+  s2c_lcm::bus_client_t a{};
+  a.id = 2;
+  a.peer = "127.0.0.1:50312";
+  a.connected_utime = 1717171700000000;
+  a.channels = {"TRIAL_STATE", "CONSOLE_STATUS"};
+  a.nchannel = 2;
+  a.queue_bytes = 4096;
+  a.queue_limit = 4 << 20;
+  a.sent = 1234;
+  a.refused = 1;
+  a.lag_ms = 12.5f;
+  s2c_lcm::bus_client_t b{};
+  b.id = 3;
+  b.peer = "127.0.0.1:50400";
+  b.connected_utime = 1717171710000000;
+  b.nchannel = 0;
+  b.queue_limit = 4 << 20;
+  m.clients = {a, b};
+  m.nclient = 2;
+  return m;
+}
+
 }  // namespace s2c::comm::testing

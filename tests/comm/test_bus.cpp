@@ -96,6 +96,12 @@ TEST(Bus, EveryMessageTypeRoundTripsOverMemq) {
   roundtrip(bus, "TEST_FILTER", sample_trial_state().filter);
   roundtrip(bus, "TEST_LINK", sample_console_status().links[0]);
   roundtrip(bus, "TEST_JOB", sample_console_status().jobs[0]);
+
+  auto bc = roundtrip(bus, channel::kBusClients, sample_bus_clients());
+  ASSERT_EQ(bc.clients.size(), 2u);
+  EXPECT_EQ(bc.clients[0].channels[1], "CONSOLE_STATUS");
+  EXPECT_FLOAT_EQ(bc.clients[0].lag_ms, 12.5f);
+  EXPECT_TRUE(bc.clients[1].channels.empty());
 }
 
 TEST(Bus, MalformedBuffersAreRejectedAndCounted) {
@@ -428,6 +434,7 @@ TEST(LinkMonitor, RateAndAgeOverTheLastSecond) {
 TEST(Messages, ChannelTypesAndFingerprints) {
   EXPECT_EQ(channel_type(channel::kTrialState), "trial_state_t");
   EXPECT_EQ(channel_type(channel::kTrackerPose), "tracker_pose_t");
+  EXPECT_EQ(channel_type(channel::kBusClients), "bus_clients_t");
   EXPECT_EQ(channel_type("SOMETHING_ELSE"), "");
   auto b = encode(sample_robot_state());
   EXPECT_EQ(fingerprint_of(b.data(), b.size()), s2c_lcm::robot_state_t::getHash());

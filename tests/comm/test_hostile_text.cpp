@@ -99,7 +99,28 @@ TEST(HostileText, EveryStringFieldIsCheckedAtDecode) {
     console_status_t out{};
     EXPECT_EQ(decode(buf.data(), buf.size(), out), DecodeStatus::bad_text);
   }
+  using s2c_lcm::bus_clients_t;
+  for (auto f : {&bus_clients_t::server, &bus_clients_t::listen})
+    expect_refused(sample_bus_clients(), f, "bus_clients_t");
+  for (auto mutate : std::vector<std::function<void(bus_clients_t&, const std::string&)>>{
+           [](bus_clients_t& m, const std::string& t) { m.clients[0].peer = t; },
+           [](bus_clients_t& m, const std::string& t) { m.clients[0].channels[1] = t; }}) {
+    auto m = sample_bus_clients();
+    mutate(m, "QQQQQQQQ");
+    auto buf = encode(m);
+    const std::string marker(8, 'Q');
+    auto it = std::search(buf.begin(), buf.end(), marker.begin(), marker.end());
+    ASSERT_NE(it, buf.end());
+    std::copy(kNul.begin(), kNul.end(), it);
+    bus_clients_t out{};
+    EXPECT_EQ(decode(buf.data(), buf.size(), out), DecodeStatus::bad_text);
+  }
   // The good samples still decode.
+  {
+    auto b = encode(sample_bus_clients());
+    bus_clients_t out{};
+    EXPECT_EQ(decode(b.data(), b.size(), out), DecodeStatus::ok);
+  }
   auto good = encode(sample_operator_cmd());
   s2c_lcm::operator_cmd_t out{};
   EXPECT_EQ(decode(good.data(), good.size(), out), DecodeStatus::ok);

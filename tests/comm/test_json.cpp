@@ -46,6 +46,8 @@ std::vector<Sample> samples() {
       {"filter_record_t", encode(sample_trial_state().filter)},
       {"link_health_t", encode(sample_link())},
       {"job_status_t", encode(sample_job())},
+      {"bus_clients_t", encode(sample_bus_clients())},
+      {"bus_client_t", encode(sample_bus_clients().clients[0])},
   };
 }
 

@@ -76,6 +76,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const uint8_t* p = data + 1;
   const size_t n = size - 1;
   (void)comm::fingerprint_of(p, n);
+  check_type<s2c_lcm::bus_client_t>(p, n);
+  check_type<s2c_lcm::bus_clients_t>(p, n);
   check_type<s2c_lcm::console_status_t>(p, n);
   check_type<s2c_lcm::filter_record_t>(p, n);
   check_type<s2c_lcm::job_status_t>(p, n);

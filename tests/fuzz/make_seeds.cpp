@@ -111,6 +111,15 @@ void lcm_seeds() {
   lcm("player_state", 7, enc(ts.robot));
   lcm("link_health", 7, enc(lh));
   lcm("job_status", 7, enc(js));
+  s2c_lcm::bus_clients_t bc{};
+  bc.server = "relay";
+  bc.listen = "127.0.0.1:7700";
+  s2c_lcm::bus_client_t cl{};
+  cl.peer = "127.0.0.1:50000";
+  cl.channels = {"TRIAL_STATE"};
+  cl.lag_ms = 12;
+  bc.clients = {cl};
+  lcm("bus_clients", 7, enc(bc));
 }
 
 // -------------------------------------------------------------- console
@@ -345,7 +354,8 @@ std::string fingerprint() {
 void dicts() {
   const fs::path dir = out_root.parent_path();
   std::string lcm = "# LCM fingerprints (big-endian, the first 8 bytes of every message)\n";
-  lcm += fingerprint<s2c_lcm::console_status_t>() + fingerprint<s2c_lcm::filter_record_t>() +
+  lcm += fingerprint<s2c_lcm::bus_client_t>() + fingerprint<s2c_lcm::bus_clients_t>() +
+         fingerprint<s2c_lcm::console_status_t>() + fingerprint<s2c_lcm::filter_record_t>() +
          fingerprint<s2c_lcm::job_status_t>() + fingerprint<s2c_lcm::link_health_t>() +
          fingerprint<s2c_lcm::operator_cmd_t>() + fingerprint<s2c_lcm::player_state_t>() +
          fingerprint<s2c_lcm::robot_cmd_t>() + fingerprint<s2c_lcm::robot_state_t>() +
