@@ -39,6 +39,12 @@ namespace {
 constexpr uint32_t kMaxChannelBytes = 4096;
 constexpr size_t kReadChunk = 64 * 1024;
 
+int64_t wall_us() {
+  return std::chrono::duration_cast<std::chrono::microseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
 int64_t mono_us() {
   return std::chrono::duration_cast<std::chrono::microseconds>(
              std::chrono::steady_clock::now().time_since_epoch())
@@ -102,6 +108,7 @@ struct Relay::Core {
     // I/O thread only.
     std::string in;             // bytes read, not yet parsed
     bool greeted = false;       // handshake received (and answered)
+    int64_t accepted_us = 0;    // mono_us() at accept: the handshake deadline counts from it
     std::deque<std::shared_ptr<const Frame>> sending;  // taken from `queue`
     size_t offset = 0;          // bytes of sending.front() written
     std::set<std::string> refused_channels;
@@ -110,6 +117,8 @@ struct Relay::Core {
     std::unordered_map<std::string, bool> match_cache;  // channel -> any sub matches
     std::deque<std::shared_ptr<const Frame>> queue;
     int64_t queued_bytes = 0;   // queue + sending, not yet written
+    bool ready = false;         // `greeted`, for other threads
+    int64_t oldest_us = 0;      // queued_us of the oldest message not yet written (0: none)
     std::string drop_reason;    // set by the bus handler: the I/O thread closes it
     RelayClientInfo info;
   };
@@ -119,6 +128,7 @@ struct Relay::Core {
   std::unordered_map<std::string, bool> allow_cache;
   RelayStats st;
   int64_t next_id = 1;
+  bool status_due = false;  // I/O thread: a client came or went, publish BUS_CLIENTS now
 
   void log(const std::string& line) const {
     if (o.log) {
@@ -187,6 +197,7 @@ struct Relay::Core {
           } else {
             c->queue.push_back(frame);
             c->queued_bytes += n;
+            if (c->oldest_us == 0) c->oldest_us = t0;
             ++st.forwarded;
             st.forwarded_bytes += n;
           }
@@ -210,6 +221,7 @@ struct Relay::Core {
       if (c->greeted) --st.clients;
       ++(st.*counter);
     }
+    if (c->greeted) status_due = true;
     ::close(c->fd);
     c->fd = -1;
     log("client " + std::to_string(c->id) + " (" + c->peer + ") " + why);
@@ -231,11 +243,13 @@ struct Relay::Core {
       auto c = std::make_shared<Client>();
       c->fd = fd;
       c->peer = peer_name(a);
+      c->accepted_us = mono_us();
       {
         std::lock_guard<std::mutex> l(mu);
         c->id = next_id++;
         c->info.id = c->id;
         c->info.peer = c->peer;
+        c->info.connected_utime = wall_us();
         ++st.accepted;
         clients.push_back(c);
       }
@@ -303,7 +317,9 @@ struct Relay::Core {
         {
           std::lock_guard<std::mutex> l(mu);
           ++st.clients;
+          c->ready = true;
         }
+        status_due = true;
         continue;
       }
       if (avail < 8) break;
@@ -384,6 +400,52 @@ struct Relay::Core {
     return true;
   }
 
+  // queued_us of the first message (not the handshake answer) not yet
+  // written, 0 when none: `sending` first, then `queue`.
+  static int64_t oldest_message_locked(const Client& c) {
+    for (const auto& f : c.sending)
+      if (f->message) return f->queued_us;
+    for (const auto& f : c.queue)
+      if (f->message) return f->queued_us;
+    return 0;
+  }
+
+  // The status message (any thread).
+  s2c_lcm::bus_clients_t status() const {
+    s2c_lcm::bus_clients_t m{};
+    m.utime = wall_us();
+    m.server = "relay";
+    m.listen = peer_name(bound);
+    const int64_t now = mono_us();
+    std::lock_guard<std::mutex> l(mu);
+    m.accepted = st.accepted;
+    m.dropped_slow = st.dropped_slow;
+    m.dropped_bad = st.dropped_bad;
+    for (const auto& c : clients) {
+      if (!c->ready) continue;
+      s2c_lcm::bus_client_t b{};
+      b.id = c->id;
+      b.peer = c->peer;
+      b.connected_utime = c->info.connected_utime;
+      b.channels = c->info.subscriptions;
+      b.queue_bytes = c->queued_bytes;
+      b.queue_limit = o.queue_bytes;
+      b.sent = c->info.sent;
+      b.refused = c->info.refused;
+      b.lag_ms = c->oldest_us > 0 ? float(double(now - c->oldest_us) / 1000.0) : 0.f;
+      m.clients.push_back(std::move(b));
+    }
+    sync_lengths(m);
+    return m;
+  }
+
+  void publish_status() {
+    const auto m = status();
+    const bool ok = bus->publish(channel::kBusClients, m);
+    std::lock_guard<std::mutex> l(mu);
+    if (ok) ++st.status_published;
+  }
+
   // Writes what it can without blocking. Returns false when the client is gone.
   bool write_client(const std::shared_ptr<Client>& c) {
     {
@@ -433,6 +495,7 @@ struct Relay::Core {
     }
     if (written > 0) {
       std::lock_guard<std::mutex> l(mu);
+      c->oldest_us = oldest_message_locked(*c);
       c->queued_bytes -= written;
       c->info.sent += done;
       st.sent += done;
@@ -447,6 +510,7 @@ struct Relay::Core {
   void run() {
     std::vector<pollfd> fds;
     std::vector<std::shared_ptr<Client>> order;
+    int64_t next_status = mono_us();
     while (!stopping.load()) {
       fds.clear();
       order.clear();
@@ -467,6 +531,19 @@ struct Relay::Core {
         }
       }
       for (auto& [c, why] : to_drop) close_client(c, "dropped: " + why, &RelayStats::dropped_slow);
+      const int64_t now = mono_us();
+      for (size_t i = 0; i < order.size(); ++i) {
+        const auto& c = order[i];
+        if (c->greeted || now - c->accepted_us < o.handshake_ms * 1000) continue;
+        close_client(c, "dropped: no tcpq handshake within " + std::to_string(o.handshake_ms) + " ms",
+                     &RelayStats::dropped_bad);
+        fds[i + 2].fd = -1;  // poll() skips it
+      }
+      if (o.status_ms > 0 && (status_due || now >= next_status)) {
+        status_due = false;
+        next_status = now + o.status_ms * 1000;
+        publish_status();
+      }
       const int r = ::poll(fds.data(), nfds_t(fds.size()), 200);
       if (r < 0) {
         if (errno == EINTR) continue;
@@ -531,6 +608,10 @@ Relay::Relay(Bus& bus, RelayOptions options) : core_(std::make_shared<Core>()), 
     throw_input(k.o.where_queue, "queue-bytes", std::to_string(k.o.queue_bytes), "expected 1024..17179869184 bytes");
   if (k.o.max_message_bytes < 1 || k.o.max_message_bytes > (int64_t(1) << 30))
     throw_input("relay", "max_message_bytes", std::to_string(k.o.max_message_bytes), "expected 1..1073741824");
+  if (k.o.handshake_ms < 100 || k.o.handshake_ms > 600000)
+    throw_input("relay", "handshake_ms", std::to_string(k.o.handshake_ms), "expected 100..600000");
+  if (k.o.status_ms < 0 || k.o.status_ms > 3600000)
+    throw_input("relay", "status_ms", std::to_string(k.o.status_ms), "expected 0..3600000");
   if (k.o.allow.empty()) throw_input(k.o.where_allow, "allow", "", "expected at least one channel pattern");
   for (const auto& a : k.o.allow) {
     if (a.empty()) throw_input(k.o.where_allow, "allow", a, "expected a channel pattern (a regular expression)");
@@ -599,6 +680,8 @@ uint16_t Relay::port() const { return ntohs(core_->bound.sin_port); }
 
 std::string Relay::address() const { return peer_name(core_->bound); }
 
+s2c_lcm::bus_clients_t Relay::bus_clients() const { return core_->status(); }
+
 RelayStats Relay::stats() const {
   std::lock_guard<std::mutex> l(core_->mu);
   return core_->st;
@@ -610,6 +693,7 @@ std::vector<RelayClientInfo> Relay::clients() const {
   for (const auto& c : core_->clients) {
     RelayClientInfo i = c->info;
     i.queued_bytes = c->queued_bytes;
+    i.lag_us = c->oldest_us > 0 ? mono_us() - c->oldest_us : 0;
     v.push_back(std::move(i));
   }
   return v;

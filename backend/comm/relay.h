@@ -33,7 +33,15 @@
 // message to each matching client's queue (bounded by queue_bytes) and wakes
 // the relay's thread, which writes to non-blocking sockets under poll(). A
 // client whose queue would pass queue_bytes (stalled, or too slow for what it
-// subscribed to) is dropped and logged; the others are not delayed.
+// subscribed to) is dropped and logged; the others are not delayed. A client
+// that connects and does not complete the handshake within handshake_ms is
+// closed (dropped_bad); it never holds up the others.
+//
+// Who is connected: every status_ms, and when a client completes its
+// handshake or goes, the relay publishes a bus_clients_t on BUS_CLIENTS
+// (server "relay"; per client its peer, patterns, queue, messages sent and
+// lag: the age of the oldest message still queued for it). `s2c lcm spy` and
+// the UI's link-health panel show it (docs/UI.md).
 #pragma once
 
 #include <cstdint>
@@ -41,6 +49,8 @@
 #include <memory>
 #include <string>
 #include <vector>
+
+#include "backend/comm/messages.h"
 
 namespace s2c::comm {
 
@@ -59,6 +69,11 @@ struct RelayOptions {
   std::vector<std::string> allow = relay_default_allow();
   int64_t queue_bytes = int64_t(4) << 20;          // per client, bytes waiting to be written
   int64_t max_message_bytes = int64_t(16) << 20;   // a bigger frame from a client drops it
+  // A client that has not sent its handshake this long after connecting is
+  // closed (100..600000 ms).
+  int64_t handshake_ms = 5000;
+  // Period of the BUS_CLIENTS status message (0: never, also not on events).
+  int64_t status_ms = 1000;
   // One line per event (a client connects, is dropped, is refused a channel).
   // Default: stderr, prefixed "s2c lcm relay: ".
   std::function<void(const std::string&)> log;
@@ -70,7 +85,8 @@ struct RelayStats {
   int64_t clients = 0;           // connected now (handshake done)
   int64_t accepted = 0;          // connections accepted so far
   int64_t dropped_slow = 0;      // dropped: queue over queue_bytes
-  int64_t dropped_bad = 0;       // dropped: bad magic, bad frame, too large
+  int64_t dropped_bad = 0;       // dropped: bad magic, bad frame, too large, no handshake in time
+  int64_t status_published = 0;  // BUS_CLIENTS messages published
   int64_t disconnected = 0;      // closed by the client
   int64_t bus_messages = 0;      // seen on the bus (any channel)
   int64_t forwarded = 0;         // message copies queued for clients
@@ -89,6 +105,8 @@ struct RelayClientInfo {
   int64_t queued_bytes = 0;                // waiting to be written
   int64_t sent = 0, published = 0, refused = 0;
   int64_t last_lag_us = 0, max_lag_us = 0;  // bus handler to the last byte written
+  int64_t connected_utime = 0;              // wall clock at accept (us since the Unix epoch)
+  int64_t lag_us = 0;  // age now of the oldest message still queued for it (0: none queued)
 };
 
 class Relay {
@@ -104,7 +122,9 @@ class Relay {
   uint16_t port() const;        // the bound port (the real one when 0 was asked)
   std::string address() const;  // "HOST:PORT" bound
   RelayStats stats() const;
-  std::vector<RelayClientInfo> clients() const;
+  std::vector<RelayClientInfo> clients() const;  // handshake done
+  // The BUS_CLIENTS message as it would be published now.
+  s2c_lcm::bus_clients_t bus_clients() const;
   // Closes every client and the listening socket (also done by the destructor).
   void stop();
 

@@ -2,7 +2,9 @@
 // process, with liblcm's own tcpq client (lcm::LCM("tcpq://127.0.0.1:PORT"))
 // and raw sockets on loopback: both directions, per-client channel filters,
 // the allow list, no echo without a subscription, a stalled client dropped
-// without delaying a healthy one or the bus, bad handshakes, bad options.
+// without delaying a healthy one or the bus, bad handshakes, a client that
+// never completes its handshake closed in time, the BUS_CLIENTS status
+// (queue and lag per client), bad options.
 #include <arpa/inet.h>
 #include <gtest/gtest.h>
 #include <netinet/in.h>
@@ -15,6 +17,7 @@
 #include <functional>
 #include <lcm/lcm-cpp.hpp>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -413,6 +416,166 @@ TEST(Relay, StalledClientIsDroppedWithoutDelayingOthers) {
   bool logged = false;
   for (const auto& l : lines) logged = logged || l.find("queue full") != std::string::npos;
   EXPECT_TRUE(logged) << "the drop is logged";
+  bus.stop_receive_thread();
+}
+
+// BUS_CLIENTS reports as the bus hears them.
+struct Reports {
+  std::mutex mu;
+  std::vector<s2c_lcm::bus_clients_t> got;
+  explicit Reports(comm::Bus& bus) {
+    bus.subscribe<s2c_lcm::bus_clients_t>(comm::channel::kBusClients,
+                                          [this](const s2c_lcm::bus_clients_t& m, const comm::MessageInfo&) {
+                                            std::lock_guard<std::mutex> l(mu);
+                                            got.push_back(m);
+                                          });
+  }
+  // The first report after `from` (an index into got) that satisfies pred.
+  std::optional<s2c_lcm::bus_clients_t> wait(size_t from, const std::function<bool(const s2c_lcm::bus_clients_t&)>& pred,
+                                             double timeout_s = 10) {
+    std::optional<s2c_lcm::bus_clients_t> out;
+    wait_until(
+        [&] {
+          std::lock_guard<std::mutex> l(mu);
+          for (size_t i = from; i < got.size() && !out; ++i)
+            if (pred(got[i])) out = got[i];
+          return out.has_value();
+        },
+        timeout_s);
+    return out;
+  }
+  size_t size() {
+    std::lock_guard<std::mutex> l(mu);
+    return got.size();
+  }
+};
+
+const s2c_lcm::bus_client_t* client_with(const s2c_lcm::bus_clients_t& m, const std::string& channel) {
+  for (const auto& c : m.clients)
+    if (c.channels.size() == 1 && c.channels[0] == channel) return &c;
+  return nullptr;
+}
+
+// A client that stops reading: its queue and lag in the status grow while
+// the healthy client's stay at zero.
+TEST(Relay, StatusReportsEachClientsQueueAndLag) {
+  comm::Bus bus("memq://");
+  Reports reports(bus);
+  RelayOptions o = quiet({"DATA", "TRIAL_STATE"});
+  o.queue_bytes = 64 << 20;
+  o.status_ms = 100;
+  const int64_t t0 = std::chrono::duration_cast<std::chrono::microseconds>(
+                         std::chrono::system_clock::now().time_since_epoch())
+                         .count();
+  Relay relay(bus, o);
+  bus.start_receive_thread();
+  RawClient stalled(relay.port(), 4096);
+  stalled.hello();
+  stalled.subscribe("DATA");
+  Remote healthy(relay.port());
+  healthy.subscribe("TRIAL_STATE");
+  healthy.start();
+  ASSERT_TRUE(subscribed(relay, 2));
+  publish(bus, "TRIAL_STATE", "state");
+  ASSERT_TRUE(wait_until([&] { return healthy.count("TRIAL_STATE") == 1; }));
+  // 8 MiB for the stalled client: more than its socket's kernel buffers take.
+  for (int i = 0; i < 512; ++i) publish(bus, "DATA", std::string(16 * 1024, 'x'));
+  const int64_t published_us = now_us();
+  auto stuck = [&](const s2c_lcm::bus_clients_t& m) {
+    const auto* c = client_with(m, "DATA");
+    return c && c->queue_bytes > 0 && c->lag_ms >= 300;
+  };
+  auto r = reports.wait(0, stuck);
+  ASSERT_TRUE(r.has_value()) << "no report with the stalled client 300 ms behind";
+  EXPECT_GE(double(now_us() - published_us) / 1000.0, 300.0);
+  EXPECT_EQ(r->server, "relay");
+  EXPECT_EQ(r->listen, relay.address());
+  ASSERT_EQ(r->clients.size(), 2u);
+  const auto* s = client_with(*r, "DATA");
+  const auto* h = client_with(*r, "TRIAL_STATE");
+  ASSERT_TRUE(s && h);
+  EXPECT_EQ(s->queue_limit, o.queue_bytes);
+  EXPECT_LE(s->queue_bytes, 512 * (16 * 1024 + 16));
+  EXPECT_LT(s->sent, 512);
+  EXPECT_EQ(h->queue_bytes, 0);
+  EXPECT_EQ(h->lag_ms, 0.f) << "nothing queued for the healthy client";
+  EXPECT_EQ(h->sent, 1);
+  EXPECT_EQ(h->peer.rfind("127.0.0.1:", 0), 0u) << h->peer;
+  EXPECT_GE(h->connected_utime, t0);
+  EXPECT_LE(h->connected_utime, r->utime);
+  EXPECT_GE(r->accepted, 2);
+  // The lag keeps growing while the client does not read.
+  const size_t n = reports.size();
+  auto later = reports.wait(n, [&](const s2c_lcm::bus_clients_t& m) {
+    const auto* c = client_with(m, "DATA");
+    return c && c->lag_ms > s->lag_ms + 150;
+  });
+  EXPECT_TRUE(later.has_value());
+  // Relay::clients() says the same.
+  bool found = false;
+  for (const auto& c : relay.clients())
+    if (!c.subscriptions.empty() && c.subscriptions[0] == "DATA") {
+      found = true;
+      EXPECT_GT(c.lag_us, 300000);
+    }
+  EXPECT_TRUE(found);
+  bus.stop_receive_thread();
+}
+
+// With a long period, a report still comes when a client completes its
+// handshake and when it goes.
+TEST(Relay, StatusIsPublishedWhenAClientComesAndGoes) {
+  comm::Bus bus("memq://");
+  Reports reports(bus);
+  RelayOptions o = quiet();
+  o.status_ms = 3600000;
+  Relay relay(bus, o);
+  bus.start_receive_thread();
+  auto none = reports.wait(0, [](const s2c_lcm::bus_clients_t& m) { return m.clients.empty(); });
+  ASSERT_TRUE(none.has_value()) << "the first report, at start";
+  size_t n = reports.size();
+  {
+    Remote c(relay.port());
+    c.subscribe("TRIAL_STATE");
+    c.start();
+    auto one = reports.wait(n, [](const s2c_lcm::bus_clients_t& m) { return m.clients.size() == 1; }, 3);
+    ASSERT_TRUE(one.has_value()) << "a report when the client connected";
+    EXPECT_EQ(one->accepted, 1);
+    n = reports.size();
+  }
+  auto gone = reports.wait(n, [](const s2c_lcm::bus_clients_t& m) { return m.clients.empty(); }, 3);
+  EXPECT_TRUE(gone.has_value()) << "a report when it went";
+  bus.stop_receive_thread();
+}
+
+// A client that connects and never sends its handshake is closed after
+// handshake_ms; meanwhile another client connects and is served, and a
+// client that did its handshake is not closed for staying quiet.
+TEST(Relay, ClientWithoutAHandshakeIsClosedInTimeWithoutBlockingOthers) {
+  comm::Bus bus("memq://");
+  RelayOptions o = quiet();
+  o.handshake_ms = 400;
+  Relay relay(bus, o);
+  bus.start_receive_thread();
+  const int64_t t0 = now_us();
+  RawClient silent(relay.port());
+  Remote good(relay.port());
+  good.subscribe("TRIAL_STATE");
+  good.start();
+  ASSERT_TRUE(subscribed(relay, 1));
+  publish(bus, "TRIAL_STATE", "served meanwhile");
+  ASSERT_TRUE(wait_until([&] { return good.count("TRIAL_STATE") == 1; }));
+  EXPECT_EQ(relay.bus_clients().clients.size(), 1u) << "a client is listed once its handshake is done";
+  EXPECT_EQ(silent.read_n(1, 5000), "") << "closed";
+  const double closed_ms = double(now_us() - t0) / 1000.0;
+  EXPECT_GE(closed_ms, 390.0);
+  EXPECT_LT(closed_ms, 3000.0);
+  ASSERT_TRUE(wait_until([&] { return relay.stats().dropped_bad == 1; }));
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // past the deadline for the good one too
+  publish(bus, "TRIAL_STATE", "still served");
+  ASSERT_TRUE(wait_until([&] { return good.count("TRIAL_STATE") == 2; }));
+  EXPECT_EQ(relay.stats().clients, 1);
+  EXPECT_EQ(relay.stats().dropped_bad, 1);
   bus.stop_receive_thread();
 }
 
