@@ -44,7 +44,7 @@ const std::vector<std::string>& known_channels() {
   static const std::vector<std::string> v = {
       comm::channel::kTrialState, comm::channel::kRoundEvent, comm::channel::kConsoleStatus,
       comm::channel::kOperatorCmd, comm::channel::kRobotState, comm::channel::kRobotCmd,
-      comm::channel::kTrackerPose};
+      comm::channel::kTrackerPose, comm::channel::kBusClients};
   return v;
 }
 
@@ -170,6 +170,22 @@ struct Channel {
   std::string last_error;
 };
 
+// BUS_CLIENTS: the latest report of each bus server ("relay 127.0.0.1:7700").
+struct RemoteClients {
+  struct Report {
+    int64_t recv_us = 0;
+    s2c_lcm::bus_clients_t m{};
+  };
+  std::map<std::string, Report> by_server;
+
+  void add(const Msg& m) {
+    Report r;
+    if (comm::decode(m.data, m.size, r.m) != comm::DecodeStatus::ok) return;
+    r.recv_us = m.utime;
+    by_server[r.m.server + " " + r.m.listen] = std::move(r);
+  }
+};
+
 class Accounting {
  public:
   explicit Accounting(bool track_streams) : track_(track_streams) {}
@@ -183,6 +199,7 @@ class Accounting {
     c.bytes += int64_t(m.size);
     c.last_size = int64_t(m.size);
     c.last_us = m.utime;
+    if (m.channel == comm::channel::kBusClients) remote_.add(m);
     comm::Json j;
     if (type.empty()) {
       ++c.errors;
@@ -216,6 +233,7 @@ class Accounting {
 
   std::map<std::string, Channel>& channels() { return channels_; }
   const std::map<std::string, Stream>& streams() const { return streams_; }
+  const RemoteClients& remote() const { return remote_; }
 
   static std::string counter_of(const std::string& type) {
     if (type == "robot_cmd_t") return "seq";
@@ -228,6 +246,7 @@ class Accounting {
   bool track_;
   std::map<std::string, Channel> channels_;
   std::map<std::string, Stream> streams_;
+  RemoteClients remote_;
 };
 
 std::string fmt(const char* f, double v) {
@@ -237,6 +256,32 @@ std::string fmt(const char* f, double v) {
 }
 
 // ---- spy ---------------------------------------------------------------------
+
+// The "remote clients" table under the channel table: one row per client of
+// each bus server heard on BUS_CLIENTS ("!" after a lag over
+// comm::kBusClientLagWarnMs), then the server's totals and the report's age.
+void print_remote_clients(const RemoteClients& rc, int64_t now_us) {
+  if (rc.by_server.empty()) return;
+  std::printf("\nremote clients (%s)\n", comm::channel::kBusClients);
+  std::printf("%-24s %-21s %6s %8s %10s %8s %7s %9s  %s\n", "SERVER", "PEER", "ID", "UP_S", "QUEUE_B", "SENT",
+              "REFUSED", "LAG_MS", "CHANNELS");
+  for (const auto& [name, r] : rc.by_server) {
+    if (r.m.clients.empty()) std::printf("%-24s (no clients)\n", name.c_str());
+    for (const auto& c : r.m.clients) {
+      std::string chans;
+      for (const auto& ch : c.channels) chans += (chans.empty() ? "" : ",") + ch;
+      const bool late = c.lag_ms > comm::kBusClientLagWarnMs;
+      std::printf("%-24s %-21s %6lld %8s %10lld %8lld %7lld %9s  %s\n", name.c_str(), c.peer.c_str(),
+                  (long long)c.id, fmt("%.0f", double(r.m.utime - c.connected_utime) * 1e-6).c_str(),
+                  (long long)c.queue_bytes, (long long)c.sent, (long long)c.refused,
+                  (fmt("%.1f", c.lag_ms) + (late ? " !" : "")).c_str(), chans.empty() ? "-" : chans.c_str());
+    }
+    std::printf("  %s: %lld accepted, %lld dropped slow, %lld dropped bad, queue limit %lld bytes; report %s ms old\n",
+                name.c_str(), (long long)r.m.accepted, (long long)r.m.dropped_slow, (long long)r.m.dropped_bad,
+                (long long)(r.m.clients.empty() ? 0 : r.m.clients[0].queue_limit),
+                fmt("%.0f", double(now_us - r.recv_us) / 1000.0).c_str());
+  }
+}
 
 void print_spy_table(Accounting& acc, double rate_window_s, int64_t now_us, const std::string& title) {
   std::printf("%s\n", title.c_str());
@@ -252,6 +297,7 @@ void print_spy_table(Accounting& acc, double rate_window_s, int64_t now_us, cons
   }
   for (auto& [name, c] : acc.channels())
     if (c.errors > 0) std::printf("  %s: last error: %s\n", name.c_str(), c.last_error.c_str());
+  print_remote_clients(acc.remote(), now_us);
   std::fflush(stdout);
 }
 
@@ -441,18 +487,22 @@ void add_lcm_command(CLI::App& app) {
     c->add_option("--log", o.log, "read this .lcmlog (a recorded round) instead of the bus")->excludes(url);
   };
 
-  auto* spy = cmd->add_subcommand("spy", "Live table per channel: type, rate, age, size, count, decode errors");
+  auto* spy = cmd->add_subcommand("spy", "Live table per channel: type, rate, age, size, count, decode errors; "
+                                         "the remote clients of bus servers (BUS_CLIENTS)");
   source(spy);
   spy->add_option("--interval", o.interval, "seconds between tables")->capture_default_str();
   spy->add_option("--seconds", o.seconds, "stop after this many seconds (default: Ctrl-C; 2 with --once)");
   spy->add_flag("--once", o.once, "print one table after --seconds, for scripts");
   spy->footer("On a terminal the table is redrawn in place; otherwise (a pipe, a file) each table is printed\n"
-              "after the previous one. On a log: one table for the whole log.");
+              "after the previous one. On a log: one table for the whole log. When `s2c lcm relay` or\n"
+              "`s2c foxglove` run on the bus, a \"remote clients\" table follows from their BUS_CLIENTS\n"
+              "reports: peer, time connected, queued bytes, messages sent, refused, lag (age of the oldest\n"
+              "message still queued for it; \"!\" past 500 ms) and what it subscribed to.");
   spy->callback([] { run_spy(o); });
 
   auto* echo = cmd->add_subcommand("echo", "Each message of one channel as one JSON line on stdout");
   echo->add_option("CHANNEL", o.channel, "TRIAL_STATE, ROUND_EVENT, CONSOLE_STATUS, OPERATOR_CMD, ROBOT_STATE, "
-                                         "ROBOT_CMD or TRACKER_POSE")
+                                         "ROBOT_CMD, TRACKER_POSE or BUS_CLIENTS")
       ->required();
   source(echo);
   echo->add_option("--count", o.count, "stop after this many messages (0: no limit)")->capture_default_str();

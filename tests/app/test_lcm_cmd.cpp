@@ -199,6 +199,74 @@ TEST_F(LcmCmd, SpyPrintsATableOnAPipe) {
   EXPECT_NE(st.out.find("(no messages)"), std::string::npos) << st.out;
 }
 
+// BUS_CLIENTS (a bus server's remote clients): spy prints a "remote
+// clients" table under the channel table, the lagging client marked; echo
+// prints the message as JSON.
+TEST_F(LcmCmd, SpyAndEchoShowTheRemoteClientsOfBusServers) {
+  const std::string log = (dir_ / "clients.lcmlog").string();
+  {
+    LogWriter w(log);
+    auto m = sample_bus_clients();  // client 2 lag 12.5 ms, client 3 idle
+    m.clients[1].lag_ms = 750;
+    w.write(channel::kBusClients, m.utime, m);
+    auto f = sample_bus_clients();
+    f.server = "foxglove";
+    f.listen = "127.0.0.1:8765";
+    f.clients.clear();
+    w.write(channel::kBusClients, m.utime + 500000, f);
+    w.close();
+  }
+  auto r = run("lcm spy --log " + log);
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto lines = split_lines(r.out);
+  size_t table = lines.size();
+  for (size_t i = 0; i < lines.size(); ++i)
+    if (lines[i].rfind("remote clients (BUS_CLIENTS)", 0) == 0) table = i;
+  ASSERT_LT(table + 1, lines.size()) << r.out;
+  bool channel_row = false;
+  for (size_t i = 0; i < table; ++i) channel_row = channel_row || lines[i].rfind("BUS_CLIENTS ", 0) == 0;
+  EXPECT_TRUE(channel_row) << "the channel table comes first: " << r.out;
+  std::vector<std::vector<std::string>> rows;
+  for (size_t i = table + 2; i < lines.size(); ++i) {
+    std::istringstream in(lines[i]);
+    std::vector<std::string> f;
+    for (std::string w; in >> w;) f.push_back(w);
+    rows.push_back(f);
+  }
+  // SERVER(2 words) PEER ID UP_S QUEUE_B SENT REFUSED LAG_MS [!] CHANNELS
+  ASSERT_GE(rows.size(), 4u) << r.out;
+  EXPECT_EQ(rows[0][0], "foxglove");
+  EXPECT_EQ(rows[0][2], "(no") << "a server without clients says so: " << r.out;
+  const auto& a = rows[2];  // relay's first client
+  ASSERT_EQ(a.size(), 10u) << r.out;
+  EXPECT_EQ(a[0] + " " + a[1], "relay 127.0.0.1:7700");
+  EXPECT_EQ(a[2], "127.0.0.1:50312");
+  EXPECT_EQ(a[3], "2");
+  EXPECT_EQ(a[4], "21") << "connected 21 s before the report";
+  EXPECT_EQ(a[5], "4096");
+  EXPECT_EQ(a[6], "1234");
+  EXPECT_EQ(a[7], "1");
+  EXPECT_EQ(a[8], "12.5");
+  EXPECT_EQ(a[9], "TRIAL_STATE,CONSOLE_STATUS");
+  const auto& b = rows[3];
+  ASSERT_EQ(b.size(), 11u) << r.out;
+  EXPECT_EQ(b[8], "750.0");
+  EXPECT_EQ(b[9], "!") << "lag over 500 ms is marked";
+  EXPECT_EQ(b[10], "-") << "no subscriptions";
+  EXPECT_NE(r.out.find("relay 127.0.0.1:7700: 3 accepted, 1 dropped slow, 0 dropped bad"), std::string::npos) << r.out;
+
+  auto e = run("lcm echo BUS_CLIENTS --log " + log);
+  ASSERT_EQ(e.code, 0) << e.out;
+  const auto j = split_lines(e.out);
+  ASSERT_EQ(j.size(), 2u) << e.out;
+  auto back = from_json(Json::parse(j[0]), "bus_clients_t");
+  s2c_lcm::bus_clients_t m{};
+  ASSERT_EQ(decode(back.data(), back.size(), m), DecodeStatus::ok);
+  EXPECT_EQ(m.clients.size(), 2u);
+  EXPECT_FLOAT_EQ(m.clients[1].lag_ms, 750.f);
+  EXPECT_NE(j[1].find("\"server\":\"foxglove\""), std::string::npos) << j[1];
+}
+
 TEST_F(LcmCmd, BadInputIsOneLineAndExitTwo) {
   for (const std::string& args :
        {"lcm echo NO_SUCH_CHANNEL --log " + log_, std::string("lcm spy --url bogus://x --once"),
