@@ -97,6 +97,17 @@ void LiveState::on_round_event(const s2c_lcm::round_event_t& m, int64_t now_us) 
     last_round_ = m.round_id;
 }
 
+void LiveState::on_bus_clients(const s2c_lcm::bus_clients_t& m, int64_t now_us) {
+  bus_clients_[m.server + " " + m.listen] = {now_us, m};
+}
+
+std::vector<s2c_lcm::bus_clients_t> LiveState::bus_clients(int64_t now_us, int64_t max_age_us) const {
+  std::vector<s2c_lcm::bus_clients_t> out;
+  for (const auto& [key, r] : bus_clients_)
+    if (now_us - r.first <= max_age_us) out.push_back(r.second);
+  return out;
+}
+
 void LiveState::attach(comm::Bus& bus) {
   subs_.push_back(bus.subscribe<s2c_lcm::trial_state_t>(
       comm::channel::kTrialState, [this](const s2c_lcm::trial_state_t& m, const comm::MessageInfo&) {
@@ -110,6 +121,10 @@ void LiveState::attach(comm::Bus& bus) {
   subs_.push_back(bus.subscribe<s2c_lcm::round_event_t>(
       comm::channel::kRoundEvent, [this](const s2c_lcm::round_event_t& m, const comm::MessageInfo&) {
         on_round_event(m, comm::Bus::monotonic_us());
+      }));
+  subs_.push_back(bus.subscribe<s2c_lcm::bus_clients_t>(
+      comm::channel::kBusClients, [this](const s2c_lcm::bus_clients_t& m, const comm::MessageInfo&) {
+        on_bus_clients(m, comm::Bus::monotonic_us());
       }));
 }
 

@@ -9,6 +9,7 @@
 
 #include <cstdint>
 #include <deque>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -47,8 +48,10 @@ class LiveState {
   void on_trial_state(const s2c_lcm::trial_state_t& m, int64_t now_us);
   void on_console_status(const s2c_lcm::console_status_t& m, int64_t now_us);
   void on_round_event(const s2c_lcm::round_event_t& m, int64_t now_us);
+  // A bus server's report of its remote clients (BUS_CLIENTS).
+  void on_bus_clients(const s2c_lcm::bus_clients_t& m, int64_t now_us);
 
-  // Subscribes TRIAL_STATE, CONSOLE_STATUS and ROUND_EVENT on `bus`; the
+  // Subscribes TRIAL_STATE, CONSOLE_STATUS, ROUND_EVENT and BUS_CLIENTS on `bus`; the
   // handlers run when the owner calls bus.drain()/handle().
   void attach(comm::Bus& bus);
   void detach(comm::Bus& bus);
@@ -83,6 +86,9 @@ class LiveState {
   std::vector<s2c_lcm::link_health_t> ui_links(int64_t now_us) const {
     return links_.snapshot(now_us);
   }
+  // The latest BUS_CLIENTS report of each server (by "server listen") heard
+  // within `max_age_us` of `now_us`: a server that stopped reporting drops out.
+  std::vector<s2c_lcm::bus_clients_t> bus_clients(int64_t now_us, int64_t max_age_us = 5'000'000) const;
   int64_t trial_states() const { return n_trial_; }
   int64_t last_message_us() const { return last_us_; }
 
@@ -101,6 +107,7 @@ class LiveState {
   double latest_t_ = 0;
   int64_t n_trial_ = 0, last_us_ = 0;
   comm::LinkMonitor links_;
+  std::map<std::string, std::pair<int64_t, s2c_lcm::bus_clients_t>> bus_clients_;  // key -> (received, report)
   std::vector<comm::Bus::SubscriptionId> subs_;
 };
 

@@ -456,6 +456,14 @@ void Renderer::draw_overlays(const LiveState& live, mjrRect vp, const FrameInfo&
         row(fmt("Job %d", j.job_id),
             fmt("%s %s %3.0f%%", j.kind.c_str(), j.state.c_str(), 100.0 * j.progress));
     }
+    // Remote clients of bus servers (BUS_CLIENTS): lag = age of the oldest
+    // message still queued for the client; "!" past comm::kBusClientLagWarnMs.
+    for (const auto& b : live.bus_clients(info.now_us)) {
+      if (b.clients.empty()) row(b.server, "no remote clients");
+      for (const auto& c : b.clients)
+        row(c.peer, fmt("%s lag %4.0f ms%s", b.server.c_str(), c.lag_ms,
+                        c.lag_ms > comm::kBusClientLagWarnMs ? " !" : ""));
+    }
     mjr_overlay(mjFONT_NORMAL, mjGRID_TOPRIGHT, vp, titles.c_str(), values.c_str(), &con_);
   }
 

@@ -119,13 +119,33 @@ TEST(UiLiveState, LinkHealthOfTheUisInputs) {
   EXPECT_TRUE(found);
 }
 
+TEST(UiLiveState, RemoteClientsPerServerUntilItStopsReporting) {
+  LiveState live;
+  EXPECT_TRUE(live.bus_clients(0).empty());
+  live.on_bus_clients(test::bus_clients(2), 1'000'000);
+  live.on_bus_clients(test::bus_clients(1, "foxglove"), 1'500'000);
+  live.on_bus_clients(test::bus_clients(3), 2'000'000);  // the relay's newer report replaces its older one
+  auto now = live.bus_clients(2'000'000);
+  ASSERT_EQ(now.size(), 2u);
+  size_t relay_clients = 0;
+  for (const auto& b : now)
+    if (b.server == "relay") relay_clients = b.clients.size();
+  EXPECT_EQ(relay_clients, 3u);
+  auto later = live.bus_clients(1'500'000 + 5'000'001);
+  ASSERT_EQ(later.size(), 1u) << "the foxglove server's report is over 5 s old";
+  EXPECT_EQ(later[0].server, "relay");
+}
+
 TEST(UiLiveState, AttachedToABusOverMemq) {
   comm::Bus bus("memq://");
   LiveState live;
   live.attach(bus);
   bus.publish(comm::channel::kTrialState, test::trial(0.5f, 0.25f, 1, 0));
   bus.publish(comm::channel::kConsoleStatus, test::status(9));
+  bus.publish(comm::channel::kBusClients, test::bus_clients(2));
   bus.drain();
+  ASSERT_EQ(live.bus_clients(comm::Bus::monotonic_us()).size(), 1u);
+  EXPECT_EQ(live.bus_clients(comm::Bus::monotonic_us())[0].clients[1].peer, "127.0.0.1:50001");
   ASSERT_TRUE(live.has_trial());
   EXPECT_FLOAT_EQ(live.trial().robot.position[0], 0.5f);
   EXPECT_EQ(live.status().session_id, 9);

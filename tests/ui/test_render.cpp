@@ -212,6 +212,52 @@ TEST(UiRender, OverlaysAreDrawnOverTheField) {
   EXPECT_GT(differs(20, H - 90, 300, H - 10), 10.0);
 }
 
+// The link-health panel (top right) grows by a row per remote client of a
+// bus server (BUS_CLIENTS), and a lagging client's row ends in a " !" where
+// an on-time client's row ends with "ms".
+TEST(UiRender, LinkPanelListsRemoteClientsAndMarksTheLaggingOne) {
+  Frame f;
+  f.live.on_trial_state(test::trial(-1.0f, 0.3f, 1.0f, -0.4f), 1);
+  f.draw();
+  const auto without = f.rgb;
+  f.live.on_bus_clients(test::bus_clients(4), 1);  // lags 100, 900, 100, 900 ms
+  f.draw();
+  // The lines of text in the panel's value column (the top right corner,
+  // clear of the field's white lines and the human): bands of rows holding
+  // light (text) pixels, each with its rightmost text column.
+  struct Band {
+    int top, bottom, right;
+  };
+  auto bands = [&](const std::vector<unsigned char>& img) {
+    std::vector<Band> out;
+    bool open = false;
+    for (int r = 0; r < H / 3; ++r) {
+      int right = -1;
+      for (int c = W - 180; c < W; ++c) {
+        auto p = test::at(img, W, H, c, r);
+        if (p.r > 170 && p.g > 170 && p.b > 170) right = c;
+      }
+      if (right < 0) {
+        open = false;
+        continue;
+      }
+      if (!open) out.push_back({r, r, right});
+      open = true;
+      out.back().bottom = r;
+      out.back().right = std::max(out.back().right, right);
+    }
+    return out;
+  };
+  const auto before = bands(without), after = bands(f.rgb);
+  ASSERT_FALSE(before.empty());
+  ASSERT_EQ(after.size(), before.size() + 4) << "a line per remote client";
+  const Band* n = &after[before.size()];  // the four new lines, top to bottom
+  EXPECT_GT(n[0].top, before.back().bottom);
+  EXPECT_GT(n[1].right, n[0].right + 4) << "900 ms: marked";
+  EXPECT_GT(n[3].right, n[2].right + 4) << "900 ms: marked";
+  EXPECT_EQ(n[0].right, n[2].right) << "both 100 ms: same text, unmarked";
+}
+
 TEST(UiRender, Go2IsPosedFromJointPositions) {
   test::gl();
   game::Rules rules;

@@ -63,6 +63,23 @@ inline s2c_lcm::trial_state_t trial(float rx, float ry, float hx, float hy, int8
   return m;
 }
 
+// A bus server's report with `n` clients, lags 100, 900, 100, ... ms.
+inline s2c_lcm::bus_clients_t bus_clients(int n, const std::string& server = "relay") {
+  s2c_lcm::bus_clients_t m{};
+  m.server = server;
+  m.listen = "127.0.0.1:7700";
+  for (int i = 0; i < n; ++i) {
+    s2c_lcm::bus_client_t c{};
+    c.id = i + 1;
+    c.peer = "127.0.0.1:" + std::to_string(50000 + i);
+    c.channels = {"TRIAL_STATE"};
+    c.queue_limit = 4 << 20;
+    c.lag_ms = i % 2 == 1 ? 900.f : 100.f;
+    m.clients.push_back(c);
+  }
+  return m;
+}
+
 inline s2c_lcm::console_status_t status(int64_t session = 42) {
   s2c_lcm::console_status_t s{};
   s.utime = 1'700'000'000'000'000;
