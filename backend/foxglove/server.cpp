@@ -4,11 +4,14 @@
 
 #include <atomic>
 #include <chrono>
+#include <condition_variable>
 #include <cstdio>
+#include <deque>
 #include <map>
 #include <mutex>
 #include <set>
 #include <system_error>
+#include <thread>
 
 #include "backend/base/error.h"
 #include "backend/comm/bus.h"
@@ -28,6 +31,18 @@ struct Pending {
   int64_t recv_utime = 0;
 };
 
+int64_t wall_us() {
+  return std::chrono::duration_cast<std::chrono::microseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+int64_t mono_us() {
+  return std::chrono::duration_cast<std::chrono::microseconds>(
+             std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
 }  // namespace
 
 struct Server::Core {
@@ -40,6 +55,12 @@ struct Server::Core {
   struct Client {
     std::string peer;
     Subscriptions subs;
+    int64_t connected_utime = 0;
+    int64_t sent = 0, refused = 0;
+    // What was handed to the WebSocket layer: payload bytes in all, and per
+    // message still possibly queued, (running total at its end, mono_us()).
+    int64_t queued_total = 0;
+    std::deque<std::pair<int64_t, int64_t>> in_queue;
   };
   std::map<int64_t, Client> clients;
   std::map<uint32_t, Channel> channels;
@@ -49,7 +70,66 @@ struct Server::Core {
 
   mutable std::mutex mu;  // guards st
   ServerStats st;
+  comm::Bus* bus = nullptr;
+  std::string address;  // HOST:PORT bound
   std::unique_ptr<WsServer> ws;  // last: destroyed first, before what its handlers use
+
+  // Sends a frame and notes it for the client's lag (I/O thread).
+  bool send(int64_t id, const std::string& payload, bool binary) {
+    const bool ok = binary ? ws->send_binary(id, payload) : ws->send_text(id, payload);
+    auto it = clients.find(id);
+    if (ok && it != clients.end()) {
+      it->second.queued_total += int64_t(payload.size());
+      it->second.in_queue.emplace_back(it->second.queued_total, mono_us());
+    }
+    return ok;
+  }
+
+  // The status message (I/O thread).
+  s2c_lcm::bus_clients_t status_message() {
+    s2c_lcm::bus_clients_t m{};
+    m.utime = wall_us();
+    m.server = "foxglove";
+    m.listen = address;
+    {
+      std::lock_guard<std::mutex> l(mu);
+      m.accepted = st.accepted;
+      m.dropped_slow = st.dropped_slow;
+    }
+    const int64_t now = mono_us();
+    for (auto& [id, c] : clients) {
+      // Bytes the WebSocket layer has not taken yet are the newest ones.
+      const int64_t buffered = int64_t(ws->buffered(id));
+      const int64_t taken = c.queued_total - buffered;
+      while (!c.in_queue.empty() && c.in_queue.front().first <= taken) c.in_queue.pop_front();
+      s2c_lcm::bus_client_t b{};
+      b.id = id;
+      b.peer = c.peer;
+      b.connected_utime = c.connected_utime;
+      for (const auto& [cid, ch] : channels)
+        if (!c.subs.of_channel(cid).empty()) b.channels.push_back(ch.topic);
+      b.queue_bytes = buffered;
+      b.queue_limit = o.queue_bytes;
+      b.sent = c.sent;
+      b.refused = c.refused;
+      b.lag_ms = buffered > 0 && !c.in_queue.empty() ? float(double(now - c.in_queue.front().second) / 1000.0) : 0.f;
+      m.clients.push_back(std::move(b));
+    }
+    comm::sync_lengths(m);
+    return m;
+  }
+
+  void publish_status() {
+    if (o.status_ms <= 0 || stopping.load()) return;
+    const bool ok = bus->publish(comm::channel::kBusClients, status_message());
+    count([&](ServerStats& s) { s.status_published += ok; });
+  }
+
+  // The status timer: posts publish_status() to the I/O thread every status_ms.
+  std::thread timer;
+  std::mutex timer_mu;
+  std::condition_variable timer_cv;
+  bool timer_stop = false;
 
   void log(const std::string& line) const {
     if (o.log) {
@@ -66,9 +146,18 @@ struct Server::Core {
     f(st);
   }
 
+  // A BUS_CLIENTS message this server published (another server's reports
+  // are served like any channel).
+  bool own_report(const comm::RawMessage& m) const {
+    s2c_lcm::bus_clients_t r{};
+    return comm::decode(m.data, m.size, r) == comm::DecodeStatus::ok && r.server == "foxglove" &&
+           r.listen == address;
+  }
+
   // The bus handler: a copy for the server's thread, nothing else.
   void on_bus(const comm::RawMessage& m) {
     if (stopping.load() || m.channel == "LCM_SELF_TEST") return;  // udpm's own probe
+    if (m.channel == comm::channel::kBusClients && own_report(m)) return;
     const int64_t n = int64_t(m.size);
     if (backlog.fetch_add(n) + n > o.backlog_bytes) {
       backlog.fetch_sub(n);
@@ -86,7 +175,7 @@ struct Server::Core {
 
   void send_all(const Json& j) {
     const std::string text = comm::json_line(j);
-    for (const auto& [id, c] : clients) ws->send_text(id, text);
+    for (const auto& [id, c] : clients) send(id, text, false);
   }
 
   void add_channel(Channel c) {
@@ -143,7 +232,7 @@ struct Server::Core {
           slow.push_back(id);
           break;
         }
-        if (ws->send_binary(id, frame)) ++sent, bytes += int64_t(frame.size());
+        if (send(id, frame, true)) ++sent, ++c.sent, bytes += int64_t(frame.size());
       }
     }
     for (int64_t id : slow) {
@@ -156,6 +245,7 @@ struct Server::Core {
       s.dropped_slow += int64_t(slow.size());
       s.clients = int64_t(clients.size());
     });
+    if (!slow.empty()) publish_status();
   }
 
   void process(const Pending& p) {
@@ -191,7 +281,9 @@ struct Server::Core {
   }
 
   void bad_request(int64_t id, Level level, const std::string& why) {
-    ws->send_text(id, comm::json_line(status(level, why)));
+    send(id, comm::json_line(status(level, why)), false);
+    auto it = clients.find(id);
+    if (it != clients.end()) ++it->second.refused;
     count([](ServerStats& s) { ++s.bad_requests; });
   }
 
@@ -199,15 +291,17 @@ struct Server::Core {
     WsHandlers h;
     h.open = [this](int64_t id, const std::string& peer) {
       clients[id].peer = peer;
+      clients[id].connected_utime = wall_us();
       count([&](ServerStats& s) {
         ++s.accepted;
         s.clients = int64_t(clients.size());
       });
       log("client " + std::to_string(id) + " connected from " + peer);
-      ws->send_text(id, comm::json_line(server_info(o.name, session_id)));
+      send(id, comm::json_line(server_info(o.name, session_id)), false);
       std::vector<Channel> all;
       for (const auto& [cid, c] : channels) all.push_back(c);
-      ws->send_text(id, comm::json_line(advertise(all)));
+      send(id, comm::json_line(advertise(all)), false);
+      publish_status();
     };
     h.close = [this](int64_t id, const std::string& why) {
       auto it = clients.find(id);
@@ -218,6 +312,7 @@ struct Server::Core {
         ++s.disconnected;
         s.clients = int64_t(clients.size());
       });
+      publish_status();
     };
     h.text = [this](int64_t id, const std::string& text) {
       auto it = clients.find(id);
@@ -254,6 +349,8 @@ Server::Server(comm::Bus& bus, ServerOptions options) : core_(std::make_shared<C
     throw_input(k.o.where_port, "port", std::to_string(k.o.port), "expected 0..65535");
   if (k.o.queue_bytes < 1024 || k.o.queue_bytes > (int64_t(1) << 34))
     throw_input(k.o.where_queue, "queue-bytes", std::to_string(k.o.queue_bytes), "expected 1024..17179869184 bytes");
+  if (k.o.status_ms < 0 || k.o.status_ms > 3600000)
+    throw_input("foxglove", "status_ms", std::to_string(k.o.status_ms), "expected 0..3600000");
   if (k.o.backlog_bytes < 1024) throw_input("foxglove", "backlog_bytes", std::to_string(k.o.backlog_bytes), ">= 1024");
   WsOptions w;
   w.host = host_of(k.o);
@@ -280,9 +377,19 @@ Server::Server(comm::Bus& bus, ServerOptions options) : core_(std::make_shared<C
     k.channels[c.id] = c;
   }
   k.st.channels = int64_t(k.channels.size());
+  k.bus = &bus;
+  k.address = (k.o.listen == "localhost" ? std::string("127.0.0.1") : k.o.listen) + ":" + std::to_string(k.ws->port());
   k.ws->start();
   std::shared_ptr<Core> core = core_;
   sub_id_ = bus.subscribe_raw(".*", [core](const comm::RawMessage& m) { core->on_bus(m); });
+  if (k.o.status_ms > 0)
+    k.timer = std::thread([core] {
+      std::unique_lock<std::mutex> l(core->timer_mu);
+      while (!core->timer_stop) {
+        core->ws->post([c = core.get()] { c->publish_status(); });
+        core->timer_cv.wait_for(l, std::chrono::milliseconds(core->o.status_ms), [&] { return core->timer_stop; });
+      }
+    });
 }
 
 Server::~Server() { stop(); }
@@ -290,16 +397,19 @@ Server::~Server() { stop(); }
 void Server::stop() {
   Core& k = *core_;
   if (k.stopping.exchange(true)) return;
+  {
+    std::lock_guard<std::mutex> l(k.timer_mu);
+    k.timer_stop = true;
+  }
+  k.timer_cv.notify_all();
+  if (k.timer.joinable()) k.timer.join();
   bus_.unsubscribe(sub_id_);
   k.ws->stop();
 }
 
 uint16_t Server::port() const { return core_->ws->port(); }
 
-std::string Server::address() const {
-  return (core_->o.listen == "localhost" ? std::string("127.0.0.1") : core_->o.listen) + ":" +
-         std::to_string(port());
-}
+std::string Server::address() const { return core_->address; }
 
 ServerStats Server::stats() const {
   std::lock_guard<std::mutex> l(core_->mu);

@@ -22,6 +22,13 @@
 // server's thread (bounded by backlog_bytes; beyond that messages are dropped
 // and counted). A client whose queue of unwritten bytes would pass
 // queue_bytes is dropped and logged; the others are not delayed.
+//
+// Who is connected: every status_ms, and when a client connects or goes, the
+// server publishes a bus_clients_t on BUS_CLIENTS (server "foxglove"; per
+// client its peer, the topics it subscribed to, bytes queued, messages sent,
+// requests refused and lag: the age of the oldest message still queued for
+// it, as far as the WebSocket layer has not taken it for writing). Its own
+// reports are not served to its clients; another server's are.
 #pragma once
 
 #include <cstdint>
@@ -44,6 +51,7 @@ struct ServerOptions {
   int64_t port = 8765;  // 0: a free port (tests)
   int64_t queue_bytes = int64_t(4) << 20;     // per client, bytes waiting to be written
   int64_t backlog_bytes = int64_t(64) << 20;  // bus messages waiting for the server's thread
+  int64_t status_ms = 1000;  // period of the BUS_CLIENTS message (0: never, also not on events)
   SceneOptions scene;
   std::string name = "s2c";  // serverInfo's name
   // One line per event (a client connects, is dropped, a channel is
@@ -65,6 +73,7 @@ struct ServerStats {
   int64_t sent = 0;             // Message Data frames queued to clients
   int64_t sent_bytes = 0;
   int64_t bad_requests = 0;     // client requests answered with a warning or error status
+  int64_t status_published = 0; // BUS_CLIENTS messages published
 };
 
 class Server {

@@ -11,6 +11,8 @@
 
 #include <chrono>
 #include <cmath>
+#include <mutex>
+#include <optional>
 #include <set>
 #include <string>
 #include <thread>
@@ -464,6 +466,82 @@ TEST(FoxgloveServer, DropsAClientThatStopsReadingAndNotTheBus) {
   // Still serving: a new client connects and is advertised to.
   RawClient next(server.port(), kSubprotocol);
   EXPECT_EQ(next.next_json()["op"], "serverInfo");
+}
+
+// BUS_CLIENTS from the Foxglove server: a report when a client connects,
+// its topics once it subscribed, its queue and lag growing once it stops
+// reading, a report when it is gone; its own reports are not advertised.
+TEST(FoxgloveServer, PublishesItsClientsOnBusClients) {
+  comm::Bus bus("memq://");
+  std::mutex mu;
+  std::vector<s2c_lcm::bus_clients_t> reports;
+  bus.subscribe<s2c_lcm::bus_clients_t>(comm::channel::kBusClients,
+                                        [&](const s2c_lcm::bus_clients_t& m, const comm::MessageInfo&) {
+                                          std::lock_guard<std::mutex> l(mu);
+                                          reports.push_back(m);
+                                        });
+  auto latest = [&]() -> std::optional<s2c_lcm::bus_clients_t> {
+    bus.drain();
+    std::lock_guard<std::mutex> l(mu);
+    if (reports.empty()) return std::nullopt;
+    return reports.back();
+  };
+  ServerOptions o = quiet_options();
+  o.queue_bytes = 64 << 20;
+  o.status_ms = 100;
+  Server server(bus, o);
+  bus.publish(comm::channel::kTrialState, sample_trial_state());
+  bus.drain();
+  ASSERT_TRUE(wait_for([&] { return server.stats().channels == 3; }));
+  ASSERT_TRUE(wait_for([&] {
+    auto r = latest();
+    return r && r->clients.empty();
+  }));
+  EXPECT_EQ(latest()->server, "foxglove");
+  EXPECT_EQ(latest()->listen, server.address());
+  {
+    RawClient c(server.port(), kSubprotocol, 4096);
+    c.next_json();
+    Json adv = c.next_json();
+    uint32_t ts_id = 0;
+    for (const auto& ch : adv["channels"])
+      if (ch["topic"] == "TRIAL_STATE") ts_id = ch["id"];
+    ASSERT_NE(ts_id, 0u);
+    c.send_text(R"({"op":"subscribe","subscriptions":[{"id":1,"channelId":)" + std::to_string(ts_id) + "}]}");
+    c.send_text(R"({"op":"unsubscribe","subscriptionIds":[999]})");
+    c.next_json();  // the warning: both requests were taken; from now on it reads nothing
+    ASSERT_TRUE(wait_for([&] {
+      auto r = latest();
+      return r && r->clients.size() == 1 && r->clients[0].channels.size() == 1;
+    }));
+    auto r = latest();
+    EXPECT_EQ(r->clients[0].channels[0], "TRIAL_STATE");
+    EXPECT_EQ(r->clients[0].refused, 1);
+    EXPECT_EQ(r->clients[0].queue_limit, o.queue_bytes);
+    EXPECT_EQ(r->accepted, 1);
+    // Unread, while TRIAL_STATEs keep coming (4 KB each, ~8 MB/s): once the
+    // sockets are full, websocketpp's write in progress stalls and what comes
+    // after it waits in its queue, ever older. (A message already taken
+    // for the stalled write is not seen: the lag is that of the queue behind it.)
+    auto m = sample_trial_state();
+    m.method = std::string(4000, 'x');
+    bool behind = false;
+    const auto t0 = std::chrono::steady_clock::now();
+    while (!behind && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(10)) {
+      for (int i = 0; i < 10; ++i) bus.publish(comm::channel::kTrialState, m);
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      auto x = latest();
+      behind = x && x->clients.size() == 1 && x->clients[0].queue_bytes > 0 && x->clients[0].lag_ms >= 300;
+    }
+    ASSERT_TRUE(behind) << "the unread client's lag reaches 300 ms";
+    EXPECT_GT(latest()->clients[0].sent, 0);
+    EXPECT_LE(latest()->clients[0].queue_bytes, o.queue_bytes);
+  }
+  ASSERT_TRUE(wait_for([&] {
+    auto r = latest();
+    return r && r->clients.empty();
+  })) << "a report once the client is gone";
+  EXPECT_EQ(server.stats().channels, 3) << "its own BUS_CLIENTS are not advertised";
 }
 
 TEST(FoxgloveServer, BadOptionsNameTheirFlag) {
