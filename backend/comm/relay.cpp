@@ -369,6 +369,7 @@ struct Relay::Core {
           }
       }
       c->match_cache.clear();
+      status_due = true;  // BUS_CLIENTS lists what each client subscribed to
     }
     in.erase(0, pos);
     return err;

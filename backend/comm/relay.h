@@ -38,7 +38,7 @@
 // closed (dropped_bad); it never holds up the others.
 //
 // Who is connected: every status_ms, and when a client completes its
-// handshake or goes, the relay publishes a bus_clients_t on BUS_CLIENTS
+// handshake, subscribes or unsubscribes, or goes, the relay publishes a bus_clients_t on BUS_CLIENTS
 // (server "relay"; per client its peer, patterns, queue, messages sent and
 // lag: the age of the oldest message still queued for it). `s2c lcm spy` and
 // the UI's link-health panel show it (docs/UI.md).

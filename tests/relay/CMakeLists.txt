@@ -12,7 +12,10 @@ add_executable(relay_bench relay_bench.cpp)
 target_link_libraries(relay_bench PRIVATE s2c_comm)
 
 # `s2c lcm relay` as a process on loopback (its bus memq://): a tcpq client
-# through it, the status lines, bad input.
-s2c_add_test(test_relay_cli SOURCES test_relay_cli.cpp LIBS s2c_comm LABELS e2e)
+# through it, the status lines, bad input. RelayNetns: the console + twin on
+# udpm://, the relay and a remote `s2c lcm echo --url tcpq://...` as processes,
+# inside tests/tools/lcm-netns (test relay_cli_in_netns, label `lcm`).
+s2c_add_test(test_relay_cli SOURCES test_relay_cli.cpp LIBS s2c_comm LABELS e2e
+             NETNS RelayNetns NETNS_TEST relay_cli_in_netns)
 target_compile_definitions(test_relay_cli PRIVATE S2C_EXE="$<TARGET_FILE:s2c>")
 add_dependencies(test_relay_cli s2c)
