@@ -461,9 +461,9 @@ void run_relay(const LcmOptions& o) {
                 what, (long long)st.clients, (long long)st.accepted, (long long)st.dropped_slow,
                 (long long)st.dropped_bad, (long long)st.sent, (long long)st.published, (long long)st.refused);
     for (const auto& c : relay.clients())
-      std::printf("  client %lld %s: %lld sent, %lld queued bytes, lag %.1f ms (max %.1f)\n", (long long)c.id,
-                  c.peer.c_str(), (long long)c.sent, (long long)c.queued_bytes, double(c.last_lag_us) / 1000.0,
-                  double(c.max_lag_us) / 1000.0);
+      std::printf("  client %lld %s: %lld sent, %lld queued bytes, oldest queued %.1f ms, lag %.1f ms (max %.1f)\n",
+                  (long long)c.id, c.peer.c_str(), (long long)c.sent, (long long)c.queued_bytes,
+                  double(c.lag_us) / 1000.0, double(c.last_lag_us) / 1000.0, double(c.max_lag_us) / 1000.0);
     std::fflush(stdout);
   };
   serve_bus(bus, o.seconds, o.status_s, line);

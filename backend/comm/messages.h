@@ -6,6 +6,7 @@
 // (`s2c_lcm::trial_state_t m{};`), otherwise scalar fields hold garbage.
 #pragma once
 
+#include <chrono>
 #include <cstdint>
 #include <limits>
 #include <stdexcept>
@@ -40,6 +41,13 @@ inline constexpr const char* kRobotCmd = "ROBOT_CMD";            // robot_cmd_t,
 inline constexpr const char* kTrackerPose = "TRACKER_POSE";      // tracker_pose_t, tracker bridge or twin
 inline constexpr const char* kBusClients = "BUS_CLIENTS";        // bus_clients_t, s2c lcm relay / s2c foxglove, 1 Hz
 }  // namespace channel
+
+// Now as a message's utime: microseconds since the Unix epoch.
+inline int64_t utime_now() {
+  return std::chrono::duration_cast<std::chrono::microseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
 
 // A remote client (bus_clients_t) whose lag passes this is marked "!" by
 // `s2c lcm spy` and the UI's link-health panel: at 50 Hz, 25 states behind.

@@ -39,12 +39,6 @@ namespace {
 constexpr uint32_t kMaxChannelBytes = 4096;
 constexpr size_t kReadChunk = 64 * 1024;
 
-int64_t wall_us() {
-  return std::chrono::duration_cast<std::chrono::microseconds>(
-             std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
-
 int64_t mono_us() {
   return std::chrono::duration_cast<std::chrono::microseconds>(
              std::chrono::steady_clock::now().time_since_epoch())
@@ -249,7 +243,7 @@ struct Relay::Core {
         c->id = next_id++;
         c->info.id = c->id;
         c->info.peer = c->peer;
-        c->info.connected_utime = wall_us();
+        c->info.connected_utime = utime_now();
         ++st.accepted;
         clients.push_back(c);
       }
@@ -414,7 +408,7 @@ struct Relay::Core {
   // The status message (any thread).
   s2c_lcm::bus_clients_t status() const {
     s2c_lcm::bus_clients_t m{};
-    m.utime = wall_us();
+    m.utime = utime_now();
     m.server = "relay";
     m.listen = peer_name(bound);
     const int64_t now = mono_us();

@@ -31,18 +31,6 @@ struct Pending {
   int64_t recv_utime = 0;
 };
 
-int64_t wall_us() {
-  return std::chrono::duration_cast<std::chrono::microseconds>(
-             std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
-
-int64_t mono_us() {
-  return std::chrono::duration_cast<std::chrono::microseconds>(
-             std::chrono::steady_clock::now().time_since_epoch())
-      .count();
-}
-
 }  // namespace
 
 struct Server::Core {
@@ -58,7 +46,7 @@ struct Server::Core {
     int64_t connected_utime = 0;
     int64_t sent = 0, refused = 0;
     // What was handed to the WebSocket layer: payload bytes in all, and per
-    // message still possibly queued, (running total at its end, mono_us()).
+    // message still possibly queued, (running total at its end, Bus::monotonic_us() then).
     int64_t queued_total = 0;
     std::deque<std::pair<int64_t, int64_t>> in_queue;
   };
@@ -80,7 +68,7 @@ struct Server::Core {
     auto it = clients.find(id);
     if (ok && it != clients.end()) {
       it->second.queued_total += int64_t(payload.size());
-      it->second.in_queue.emplace_back(it->second.queued_total, mono_us());
+      it->second.in_queue.emplace_back(it->second.queued_total, comm::Bus::monotonic_us());
     }
     return ok;
   }
@@ -88,7 +76,7 @@ struct Server::Core {
   // The status message (I/O thread).
   s2c_lcm::bus_clients_t status_message() {
     s2c_lcm::bus_clients_t m{};
-    m.utime = wall_us();
+    m.utime = comm::utime_now();
     m.server = "foxglove";
     m.listen = address;
     {
@@ -96,7 +84,7 @@ struct Server::Core {
       m.accepted = st.accepted;
       m.dropped_slow = st.dropped_slow;
     }
-    const int64_t now = mono_us();
+    const int64_t now = comm::Bus::monotonic_us();
     for (auto& [id, c] : clients) {
       // Bytes the WebSocket layer has not taken yet are the newest ones.
       const int64_t buffered = int64_t(ws->buffered(id));
@@ -291,7 +279,7 @@ struct Server::Core {
     WsHandlers h;
     h.open = [this](int64_t id, const std::string& peer) {
       clients[id].peer = peer;
-      clients[id].connected_utime = wall_us();
+      clients[id].connected_utime = comm::utime_now();
       count([&](ServerStats& s) {
         ++s.accepted;
         s.clients = int64_t(clients.size());

@@ -49,6 +49,24 @@ void expect_refused(const T& sample, std::string T::*field, const char* name) {
   }
 }
 
+// Strings inside arrays and nested types: each mutation puts a placeholder
+// where the bad text goes; the bytes are patched to hold a NUL there.
+template <class T>
+void expect_nested_refused(const T& sample,
+                           const std::vector<std::function<void(T&, const std::string&)>>& mutations) {
+  for (const auto& mutate : mutations) {
+    T m = sample;
+    mutate(m, "QQQQQQQQ");
+    auto buf = encode(m);
+    const std::string marker(8, 'Q');
+    auto it = std::search(buf.begin(), buf.end(), marker.begin(), marker.end());
+    ASSERT_NE(it, buf.end());
+    std::copy(kNul.begin(), kNul.end(), it);
+    T out{};
+    EXPECT_EQ(decode(buf.data(), buf.size(), out), DecodeStatus::bad_text);
+  }
+}
+
 std::filesystem::path temp_dir(const std::string& name) {
   auto d = std::filesystem::temp_directory_path() /
            ("s2c_text_" + std::to_string(::getpid()) + "_" + name);
@@ -84,37 +102,17 @@ TEST(HostileText, EveryStringFieldIsCheckedAtDecode) {
   ASSERT_FALSE(cs.methods.empty());
   ASSERT_FALSE(cs.links.empty());
   ASSERT_FALSE(cs.jobs.empty());
-  for (auto mutate : std::vector<std::function<void(console_status_t&, const std::string&)>>{
-           [](console_status_t& m, const std::string& t) { m.methods[0] = t; },
+  expect_nested_refused<console_status_t>(
+      cs, {[](console_status_t& m, const std::string& t) { m.methods[0] = t; },
            [](console_status_t& m, const std::string& t) { m.links[0].channel = t; },
            [](console_status_t& m, const std::string& t) { m.jobs[0].line = t; },
-           [](console_status_t& m, const std::string& t) { m.jobs[0].kind = t; }}) {
-    auto m = cs;
-    mutate(m, "QQQQQQQQ");
-    auto buf = encode(m);
-    const std::string marker(8, 'Q');
-    auto it = std::search(buf.begin(), buf.end(), marker.begin(), marker.end());
-    ASSERT_NE(it, buf.end());
-    std::copy(kNul.begin(), kNul.end(), it);
-    console_status_t out{};
-    EXPECT_EQ(decode(buf.data(), buf.size(), out), DecodeStatus::bad_text);
-  }
+           [](console_status_t& m, const std::string& t) { m.jobs[0].kind = t; }});
   using s2c_lcm::bus_clients_t;
   for (auto f : {&bus_clients_t::server, &bus_clients_t::listen})
     expect_refused(sample_bus_clients(), f, "bus_clients_t");
-  for (auto mutate : std::vector<std::function<void(bus_clients_t&, const std::string&)>>{
-           [](bus_clients_t& m, const std::string& t) { m.clients[0].peer = t; },
-           [](bus_clients_t& m, const std::string& t) { m.clients[0].channels[1] = t; }}) {
-    auto m = sample_bus_clients();
-    mutate(m, "QQQQQQQQ");
-    auto buf = encode(m);
-    const std::string marker(8, 'Q');
-    auto it = std::search(buf.begin(), buf.end(), marker.begin(), marker.end());
-    ASSERT_NE(it, buf.end());
-    std::copy(kNul.begin(), kNul.end(), it);
-    bus_clients_t out{};
-    EXPECT_EQ(decode(buf.data(), buf.size(), out), DecodeStatus::bad_text);
-  }
+  expect_nested_refused<bus_clients_t>(
+      sample_bus_clients(), {[](bus_clients_t& m, const std::string& t) { m.clients[0].peer = t; },
+                             [](bus_clients_t& m, const std::string& t) { m.clients[0].channels[1] = t; }});
   // The good samples still decode.
   {
     auto b = encode(sample_bus_clients());

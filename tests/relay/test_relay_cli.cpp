@@ -14,6 +14,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <sstream>
 #include <lcm/lcm-cpp.hpp>
 #include <regex>
@@ -140,6 +141,14 @@ TEST(RelayNetns, ConsoleTwinRelayAndRemoteEchoAsProcesses) {
     ASSERT_EQ(std::system(cmd.c_str()), 0);
   };
   auto pid_of = [&](const std::string& name) { return std::stoi(read_text(d / (name + ".pid"))); };
+  // Whatever happens below, the processes this test started end with it.
+  struct Reaper {
+    std::function<void()> f;
+    ~Reaper() { f(); }
+  } reaper{[&] {
+    for (const char* name : {"relay", "console", "clients"})
+      if (fs::exists(d / (std::string(name) + ".pid"))) ::kill(pid_of(name), SIGTERM);
+  }};
   spawn("console --twin --lcm " + url + " --store " + (d / "trials.db").string() + " --duration 20", "console");
   spawn("lcm relay --lcm " + url + " --listen 127.0.0.1:0 --seconds 20 --status 0", "relay");
   // The relay's port, from its first line.
@@ -152,6 +161,13 @@ TEST(RelayNetns, ConsoleTwinRelayAndRemoteEchoAsProcesses) {
   }
   ASSERT_FALSE(port.empty()) << read_text(d / "relay.log");
   spawn("lcm echo BUS_CLIENTS --url " + url + " --seconds 10", "clients");
+  // It listens once it has printed the relay's first (1 Hz) report.
+  bool listening = false;
+  for (int i = 0; i < 50 && !listening; ++i) {
+    listening = read_text(d / "clients.log").find("{\"utime\"") != std::string::npos;
+    if (!listening) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  ASSERT_TRUE(listening) << read_text(d / "clients.log");
   const auto r = run("lcm echo TRIAL_STATE --url tcpq://127.0.0.1:" + port + " --count 25 --seconds 10");
   EXPECT_EQ(r.code, 0) << r.out;
   std::istringstream in(r.out);
