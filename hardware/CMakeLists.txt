@@ -43,3 +43,4 @@ add_library(s2c_hardware STATIC
 target_link_libraries(s2c_hardware PUBLIC s2c_comm s2c_sim s2c_base s2c_unitree_idl
                       Threads::Threads PRIVATE nlohmann_json::nlohmann_json)
 add_subdirectory(twin)  # the simulated twin (s2c twin, s2c console --twin)
+add_subdirectory(tracker)  # the overhead-camera fiducial tracker (s2c tracker; its own library s2c_tracker)

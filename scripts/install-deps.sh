@@ -9,6 +9,8 @@ PACKAGES=(
   build-essential cmake pkg-config git ca-certificates file
   # physics, maths, images, meshes
   libmujoco-dev libqhull-dev libeigen3-dev libopencv-dev libassimp-dev
+  # ArUco fiducials (cv::aruco) for the overhead-camera tracker (hardware/tracker, s2c tracker)
+  libopencv-contrib-dev
   # LCM (lcm.pc needs glib) and its generator / log player
   liblcm-dev liblcm-bin libglib2.0-dev
   # headless and windowed rendering

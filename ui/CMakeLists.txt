@@ -14,7 +14,7 @@ else()
 endif()
 
 add_library(s2c_ui STATIC
-  live_state.cpp scene.cpp skin.cpp gl_context.cpp renderer.cpp video.cpp operator.cpp
+  live_state.cpp scene.cpp skin.cpp gl_context.cpp renderer.cpp video.cpp operator.cpp camera_view.cpp
   panel.cpp ctl.cpp replay.cpp app.cpp config.cpp)
 target_link_libraries(s2c_ui
   PUBLIC s2c_sim s2c_comm s2c_game s2c_base mujoco::mujoco PkgConfig::IMGUI

@@ -43,6 +43,11 @@ mjModel* compile_mjcf(const std::string& xml, const std::string& where) {
   return m;
 }
 
+void FieldScene::set_tags(std::vector<SceneTag> tags) {
+  tags_ = std::move(tags);
+  tags_changed_ = true;
+}
+
 FieldScene::FieldScene(game::Rules rules, sim::SimConfig sim, UiConfig cfg)
     : rules_(std::move(rules)), sim_(std::move(sim)), cfg_(std::move(cfg)) {}
 
@@ -61,7 +66,7 @@ void FieldScene::set_offscreen_size(int width, int height) {
 }
 
 bool FieldScene::ensure(const SceneSpec& spec) {
-  if (model_ && spec == spec_) return false;
+  if (model_ && spec == spec_ && !tags_changed_) return false;
   game::Rules r = rules_;
   r.variant = spec.game;
   sim::SimConfig s = sim_;
@@ -69,13 +74,15 @@ bool FieldScene::ensure(const SceneSpec& spec) {
   s.player1 = spec.models[1];
   auto world = sim::World::build(s, r);
   mjModel* m = nullptr;
-  if (cfg_.skins.empty()) {
+  if (cfg_.skins.empty() && tags_.empty()) {
     m = mj_copyModel(nullptr, world->model());
   } else {
     std::string where = "skins";
     for (auto& sk : cfg_.skins) where += " " + sk.file;
-    m = compile_mjcf(apply_skins(world->xml(), cfg_.skins, spec.robot), where);
+    m = compile_mjcf(apply_tags(apply_skins(world->xml(), cfg_.skins, spec.robot), tags_, spec.robot), where);
+    fill_tag_textures(m, tags_);
   }
+  tags_changed_ = false;
   if (!m) throw std::runtime_error("MuJoCo: cannot copy the world model");
   m->vis.global.offwidth = off_w_;
   m->vis.global.offheight = off_h_;
@@ -146,7 +153,8 @@ void FieldScene::index_players() {
     const float* c = m->geom_rgba + 4 * g;
     const char* raw = mj_id2name(m, mjOBJ_GEOM, g);
     const bool skin = raw && std::strncmp(raw, "ui_skin_", 8) == 0;
-    tintable_[size_t(g)] = skin || std::max({c[0], c[1], c[2]}) > 0.45f;
+    const bool tag = raw && std::strncmp(raw, "ui_tag_", 7) == 0;  // a fiducial keeps its colours
+    tintable_[size_t(g)] = !tag && (skin || std::max({c[0], c[1], c[2]}) > 0.45f);
   }
   // Start from the standing pose.
   for (int p = 0; p < 2; ++p)

@@ -17,6 +17,7 @@
 #include "backend/sim/config.h"
 #include "backend/sim/world.h"
 #include "ui/config.h"
+#include "ui/skin.h"
 
 namespace s2c::ui {
 
@@ -51,6 +52,8 @@ class FieldScene {
   // new model was compiled (the renderer then remakes its GL resources).
   // InputError for unknown models, bad skins or configs that do not fit.
   bool ensure(const SceneSpec& spec);
+  // Tags drawn from the next ensure() on (which then rebuilds the world).
+  void set_tags(std::vector<SceneTag> tags);
   bool built() const { return model_ != nullptr; }
   // Size of MuJoCo's offscreen buffer for the models built from now on (and
   // the current one; the renderer remakes its context after a change).
@@ -102,6 +105,8 @@ class FieldScene {
   std::array<int, 2> trunk_{-1, -1};
   std::vector<int> geom_player_;
   std::vector<bool> tintable_;
+  std::vector<SceneTag> tags_;
+  bool tags_changed_ = false;
 };
 
 // Compiles MJCF text held in memory (no files referenced). InputError with

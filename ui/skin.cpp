@@ -123,6 +123,20 @@ std::string skin_body(const SkinSpec& spec, int robot_player) {
   return (p == 0 ? "p0_" : "p1_") + std::string("trunk");
 }
 
+namespace {
+
+// Finds <body name=NAME> anywhere below `e`.
+tinyxml2::XMLElement* find_body(tinyxml2::XMLElement* e, const std::string& name) {
+  for (auto* c = e->FirstChildElement("body"); c; c = c->NextSiblingElement("body")) {
+    const char* n = c->Attribute("name");
+    if (n && name == n) return c;
+    if (auto* r = find_body(c, name)) return r;
+  }
+  return nullptr;
+}
+
+}  // namespace
+
 std::string apply_skins(const std::string& world_xml, const std::vector<SkinSpec>& skins,
                         int robot_player) {
   if (skins.empty()) return world_xml;
@@ -133,17 +147,6 @@ std::string apply_skins(const std::string& world_xml, const std::vector<SkinSpec
   tinyxml2::XMLElement* asset = root->FirstChildElement("asset");
   if (!asset) asset = root->InsertNewChildElement("asset");
   tinyxml2::XMLElement* worldbody = root->FirstChildElement("worldbody");
-
-  // Finds <body name=NAME> anywhere below `e`.
-  std::function<tinyxml2::XMLElement*(tinyxml2::XMLElement*, const std::string&)> find_body =
-      [&](tinyxml2::XMLElement* e, const std::string& name) -> tinyxml2::XMLElement* {
-    for (auto* c = e->FirstChildElement("body"); c; c = c->NextSiblingElement("body")) {
-      const char* n = c->Attribute("name");
-      if (n && name == n) return c;
-      if (auto* r = find_body(c, name)) return r;
-    }
-    return nullptr;
-  };
 
   for (size_t k = 0; k < skins.size(); ++k) {
     const SkinSpec& spec = skins[k];
@@ -188,6 +191,82 @@ std::string apply_skins(const std::string& world_xml, const std::vector<SkinSpec
   tinyxml2::XMLPrinter printer;
   doc.Print(&printer);
   return printer.CStr();
+}
+
+static std::string tag_name(size_t k) { return "ui_tag_" + std::to_string(k); }
+
+std::string apply_tags(const std::string& xml, const std::vector<SceneTag>& tags, int robot_player) {
+  if (tags.empty()) return xml;
+  tinyxml2::XMLDocument doc;
+  if (doc.Parse(xml.c_str(), xml.size()) != tinyxml2::XML_SUCCESS)
+    throw std::runtime_error("scene tags: the world MJCF does not parse");
+  tinyxml2::XMLElement* root = doc.RootElement();
+  tinyxml2::XMLElement* asset = root->FirstChildElement("asset");
+  if (!asset) asset = root->InsertNewChildElement("asset");
+  tinyxml2::XMLElement* worldbody = root->FirstChildElement("worldbody");
+  auto nums = [](std::initializer_list<double> v) {
+    std::ostringstream o;
+    o.precision(9);
+    bool first = true;
+    for (double x : v) {
+      o << (first ? "" : " ") << x;
+      first = false;
+    }
+    return o.str();
+  };
+  constexpr double kHalfThick = 0.0005;
+  for (size_t k = 0; k < tags.size(); ++k) {
+    const SceneTag& t = tags[k];
+    if (t.side < 2 || t.gray.size() != size_t(t.side) * size_t(t.side))
+      throw std::invalid_argument("scene tag " + std::to_string(k) + ": image is not side x side pixels");
+    SkinSpec where;
+    where.target = t.target == "venue" || t.target == "robot" || t.target == "human" ? t.target : "?";
+    where.file = "scene tag " + std::to_string(k);
+    const std::string body_name = skin_body(where, robot_player);
+    tinyxml2::XMLElement* body = body_name.empty() ? worldbody : find_body(worldbody, body_name);
+    if (!body) throw_input(where.file, "target", t.target, "the world has no body '" + body_name + "'");
+    const std::string name = tag_name(k);
+    auto* tex = asset->InsertNewChildElement("texture");
+    tex->SetAttribute("name", name.c_str());
+    tex->SetAttribute("type", "2d");
+    tex->SetAttribute("builtin", "flat");
+    tex->SetAttribute("width", t.side);
+    tex->SetAttribute("height", t.side);
+    tex->SetAttribute("rgb1", "1 1 1");
+    auto* mat = asset->InsertNewChildElement("material");
+    mat->SetAttribute("name", name.c_str());
+    mat->SetAttribute("texture", name.c_str());
+    mat->SetAttribute("specular", 0);
+    mat->SetAttribute("shininess", 0);
+    mat->SetAttribute("reflectance", 0);
+    mat->SetAttribute("emission", 0.3);
+    auto* g = body->InsertNewChildElement("geom");
+    g->SetAttribute("name", name.c_str());
+    g->SetAttribute("type", "box");
+    g->SetAttribute("size", nums({0.5 * t.size, 0.5 * t.size, kHalfThick}).c_str());
+    g->SetAttribute("pos", nums({t.pos[0], t.pos[1], t.pos[2] - kHalfThick}).c_str());
+    g->SetAttribute("euler", nums({0, 0, t.yaw}).c_str());
+    g->SetAttribute("material", name.c_str());
+    g->SetAttribute("rgba", "1 1 1 1");  // a default class's colour would tint the texture
+    g->SetAttribute("contype", 0);
+    g->SetAttribute("conaffinity", 0);
+    g->SetAttribute("mass", 0);
+    g->SetAttribute("group", 1);
+    if (body->Attribute("childclass")) g->SetAttribute("class", "main");
+  }
+  tinyxml2::XMLPrinter printer;
+  doc.Print(&printer);
+  return printer.CStr();
+}
+
+void fill_tag_textures(mjModel* m, const std::vector<SceneTag>& tags) {
+  for (size_t k = 0; k < tags.size(); ++k) {
+    const int id = mj_name2id(m, mjOBJ_TEXTURE, tag_name(k).c_str());
+    if (id < 0 || m->tex_width[id] != tags[k].side || m->tex_height[id] != tags[k].side)
+      throw std::runtime_error("scene tag " + std::to_string(k) + ": texture missing after compile");
+    mjtByte* rgb = m->tex_rgb + m->tex_adr[id];  // a byte address
+    for (size_t i = 0; i < tags[k].gray.size(); ++i) rgb[3 * i] = rgb[3 * i + 1] = rgb[3 * i + 2] = tags[k].gray[i];
+  }
 }
 
 }  // namespace s2c::ui

@@ -1,0 +1,9 @@
+# tracker/: the overhead-camera fiducial tracker (hardware/tracker): its
+# calibration files, poses and samples from projected corners, chessboard and
+# field calibration; and against frames rendered headless (EGL) with tag
+# textures on both players: accuracy across the field, occlusion, `run` over
+# a folder publishing TRACKER_POSE on memq://.
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d aruco)
+s2c_add_test(test_tracker SOURCES test_tracker.cpp test_tracking_render.cpp
+             LIBS s2c_tracker s2c_ui ${OpenCV_LIBS})
+target_include_directories(test_tracker SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
