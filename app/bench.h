@@ -51,5 +51,6 @@ BenchSuite bench_console();
 BenchSuite bench_env();
 BenchSuite bench_filter();
 BenchSuite bench_walker();
+BenchSuite bench_tracker();
 
 }  // namespace s2c::app

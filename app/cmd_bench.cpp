@@ -23,6 +23,7 @@ const std::vector<BenchSuite (*)()> kSuites = {
     bench_env,
     bench_filter,
     bench_walker,
+    bench_tracker,
 };
 
 struct BenchFlags {

@@ -33,6 +33,7 @@ void add_lcm_command(CLI::App& app);         // app/cmd_lcm.cpp
 void add_walker_command(CLI::App& app);      // app/cmd_walker.cpp
 void add_exploit_command(CLI::App& app);     // app/cmd_exploit.cpp
 void add_compare_command(CLI::App& app);     // app/cmd_compare.cpp
+void add_tracker_command(CLI::App& app);     // app/cmd_tracker.cpp
 
 void add_all_commands(CLI::App& app) {
   add_bench_command(app);
@@ -56,6 +57,7 @@ void add_all_commands(CLI::App& app) {
   add_completion_command(app);
   add_lcm_command(app);
   add_walker_command(app);
+  add_tracker_command(app);
 }
 
 }  // namespace s2c::app

@@ -15,18 +15,20 @@ namespace s2c::tracker {
 
 namespace fs = std::filesystem;
 
+bool is_image_name(const std::string& path) {
+  static const std::set<std::string> kExt = {".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".pgm", ".ppm"};
+  std::string ext = fs::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char ch) { return char(std::tolower(ch)); });
+  return kExt.count(ext) > 0;
+}
+
 std::vector<std::string> image_files(const std::string& path) {
   std::error_code ec;
   if (fs::is_regular_file(path, ec)) return {path};
   if (!fs::is_directory(path, ec)) throw_input(path, "path", path, "no such file or folder");
-  static const std::set<std::string> kExt = {".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".pgm", ".ppm"};
   std::vector<std::string> out;
-  for (const auto& e : fs::directory_iterator(path, ec)) {
-    if (!e.is_regular_file()) continue;
-    std::string ext = e.path().extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char ch) { return char(std::tolower(ch)); });
-    if (kExt.count(ext)) out.push_back(e.path().string());
-  }
+  for (const auto& e : fs::directory_iterator(path, ec))
+    if (e.is_regular_file() && is_image_name(e.path().string())) out.push_back(e.path().string());
   if (out.empty()) throw_input(path, "folder", path, "holds no image (.png .jpg .bmp .tif .pgm .ppm)");
   std::sort(out.begin(), out.end());
   return out;

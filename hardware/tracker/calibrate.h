@@ -23,6 +23,8 @@ namespace s2c::tracker {
 // .tiff .pgm .ppm), or the path itself when it is a file. InputError naming
 // the path when it does not exist or a folder holds no image.
 std::vector<std::string> image_files(const std::string& path);
+// Whether a file name ends in one of those extensions.
+bool is_image_name(const std::string& path);
 // Reads an image (8-bit, as stored); InputError naming the file when it cannot.
 cv::Mat read_image(const std::string& path);
 

@@ -56,7 +56,8 @@ FrameSource::FrameSource(const std::string& source, int width, int height, doubl
     cap_.set(cv::CAP_PROP_FRAME_HEIGHT, height);
     const double fps = cap_.get(cv::CAP_PROP_FPS);
     rate_hz_ = fps > 0 ? fps : 30;
-  } else if (std::filesystem::is_directory(source, ec)) {
+  } else if (std::filesystem::is_directory(source, ec) ||
+             (std::filesystem::is_regular_file(source, ec) && is_image_name(source))) {
     files_ = image_files(source);
     rate_hz_ = rate_hz > 0 ? rate_hz : 30;
   } else {

@@ -38,8 +38,8 @@ struct Frame {
 class FrameSource {
  public:
   // `source`: /dev/videoN or a camera index (V4L2, asked for width x height),
-  // a folder of images (calibrate.h image_files, played in name order), or a
-  // video file. `rate_hz` > 0 paces files and folders (0: the video's own
+  // a folder of images (calibrate.h image_files, played in name order) or
+  // one image, or a video file. `rate_hz` > 0 paces files and folders (0: the video's own
   // rate, 30 Hz for a folder). InputError naming the source when it cannot
   // be opened.
   FrameSource(const std::string& source, int width, int height, double rate_hz = 0);

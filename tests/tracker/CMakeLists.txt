@@ -7,3 +7,9 @@ find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d aruco)
 s2c_add_test(test_tracker SOURCES test_tracker.cpp test_tracking_render.cpp
              LIBS s2c_tracker s2c_ui ${OpenCV_LIBS})
 target_include_directories(test_tracker SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+
+# s2c tracker calibrate / run / marker as a process, on rendered and synthetic images.
+s2c_add_test(test_cli_tracker SOURCES test_cli_tracker.cpp LIBS s2c_tracker s2c_ui ${OpenCV_LIBS} LABELS e2e)
+target_include_directories(test_cli_tracker SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_compile_definitions(test_cli_tracker PRIVATE S2C_EXE="$<TARGET_FILE:s2c>")
+add_dependencies(test_cli_tracker s2c)

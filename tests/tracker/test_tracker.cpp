@@ -16,6 +16,7 @@
 #include "hardware/tracker/calibrate.h"
 #include "hardware/tracker/calibration.h"
 #include "hardware/tracker/tracker.h"
+#include "tests/tracker/fixtures.h"
 
 namespace s2c::tracker {
 namespace {
@@ -227,37 +228,14 @@ TEST(TrackerDetector, DecodesItsOwnMarkersAndRejectsUnknownDictionaries) {
   EXPECT_NE(input_error([&] { det.marker(50, 10); }).find("50"), std::string::npos);
 }
 
-// Views of a flat chessboard through a known camera, drawn by projecting the
-// board's squares (anti-aliased polygons).
+// Views of a flat chessboard through a known camera (fixtures.h).
 TEST(TrackerCalibrate, ChessboardIntrinsicsMatchTheCameraThatTookThem) {
   const cv::Size inner(9, 6), image(640, 480);
   const double square = 0.03, f = 520, cx = 322, cy = 236;
   const cv::Matx33d K(f, 0, cx, 0, f, cy, 0, 0, 1);
-  std::vector<cv::Mat> views;
+  std::vector<cv::Mat> views = test::chessboard_views(K, inner, square, image);
   std::vector<std::string> names;
-  const double tilts[][3] = {{0.1, -0.2, 0.05}, {-0.3, 0.1, 0.2}, {0.25, 0.3, -0.1},
-                             {-0.1, -0.35, 0.0}, {0.4, 0.0, 0.3},  {0.0, 0.2, -0.25}};
-  for (const auto& t : tilts) {
-    cv::Mat img(image, CV_8UC1, cv::Scalar(255));
-    const cv::Vec3d rvec(t[0], t[1], t[2]);
-    const cv::Vec3d tvec(-0.15, -0.09, 0.5);
-    // (inner + 1) squares a side around the inner corners at 0 .. (inner - 1) * square.
-    for (int r = -1; r < inner.height; ++r)
-      for (int k = -1; k < inner.width; ++k) {
-        if ((r + k) % 2 != 0) continue;
-        std::vector<cv::Point3d> sq = {{k * square, r * square, 0},
-                                       {(k + 1) * square, r * square, 0},
-                                       {(k + 1) * square, (r + 1) * square, 0},
-                                       {k * square, (r + 1) * square, 0}};
-        std::vector<cv::Point2d> px;
-        cv::projectPoints(sq, rvec, tvec, K, cv::noArray(), px);
-        std::vector<cv::Point> poly;
-        for (const auto& p : px) poly.emplace_back(int(std::lround(p.x * 16)), int(std::lround(p.y * 16)));
-        cv::fillConvexPoly(img, poly, cv::Scalar(0), cv::LINE_AA, 4);
-      }
-    views.push_back(img);
-    names.push_back("view" + std::to_string(views.size()));
-  }
+  for (size_t i = 0; i < views.size(); ++i) names.push_back("view" + std::to_string(i + 1));
   views.push_back(cv::Mat(image, CV_8UC1, cv::Scalar(128)));  // no board in it
   names.push_back("blank");
   Calibration c;
