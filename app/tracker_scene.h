@@ -64,12 +64,15 @@ class TrackerScene {
   static constexpr int kSupersample = 4;
 
   // `truth`: the camera and the mounts drawn; `robot_model`: the robot's
-  // model (planar, go2, ...); `floor`: field tags laid on the floor.
+  // model (planar, go2, ...); `floor`: field tags laid on the floor;
+  // `supersample` 1 draws four times faster for live use, corners to about
+  // half a pixel.
   TrackerScene(const tracker::Calibration& truth, game::Rules rules, sim::SimConfig sim,
-               const std::string& robot_model, const std::vector<tracker::FieldTag>& floor = {})
+               const std::string& robot_model, const std::vector<tracker::FieldTag>& floor = {},
+               int supersample = kSupersample)
       : truth_(truth), variant_(rules.variant.empty() ? "symmetric" : rules.variant),
         scene_(std::move(rules), std::move(sim), ui::UiConfig{}),
-        view_(scene_, truth.width, truth.height, kSupersample) {
+        view_(scene_, truth.width, truth.height, supersample) {
     if (truth.fx != truth.fy) throw std::invalid_argument("TrackerScene: MuJoCo draws square pixels (fx = fy)");
     tracker::TagDetector det(truth.dictionary);
     const int cell = 16;
