@@ -190,7 +190,7 @@ void add_tracker_command(CLI::App& app) {
   cal->add_option("--field-points", o.field_points, "YAML: tag id -> [x, y] or [x, y, yaw_deg] of the floor tags (m, deg)");
   cal->add_option("--from", o.from, "start from this calibration (e.g. keep its intrinsics, redo the field frame)");
   cal->add_option("--dictionary", o.dictionary, "tag family (default 4x4_50)");
-  cal->add_option("--tag-size", o.tag_size, "edge of the printed black square (m; default 0.18)");
+  cal->add_option("--tag-size", o.tag_size, "edge of the printed black square (m; default 0.22)");
   cal->add_option("--robot-tag", o.robot_tag, "tag id on the robot's trunk (default 0)");
   cal->add_option("--human-tag", o.human_tag, "tag id the human wears (default 1)");
   cal->add_option("--out", o.out, "calibration YAML to write (atomically)")->required();

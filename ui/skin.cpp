@@ -125,6 +125,26 @@ std::string skin_body(const SkinSpec& spec, int robot_player) {
 
 namespace {
 
+// The world MJCF parsed, with its <asset> (made when missing) and <worldbody>.
+struct WorldDoc {
+  tinyxml2::XMLDocument doc;
+  tinyxml2::XMLElement* asset = nullptr;
+  tinyxml2::XMLElement* worldbody = nullptr;
+  WorldDoc(const std::string& xml, const char* what) {
+    if (doc.Parse(xml.c_str(), xml.size()) != tinyxml2::XML_SUCCESS)
+      throw std::runtime_error(std::string(what) + ": the world MJCF does not parse");
+    tinyxml2::XMLElement* root = doc.RootElement();
+    asset = root->FirstChildElement("asset");
+    if (!asset) asset = root->InsertNewChildElement("asset");
+    worldbody = root->FirstChildElement("worldbody");
+  }
+  std::string text() {
+    tinyxml2::XMLPrinter printer;
+    doc.Print(&printer);
+    return printer.CStr();
+  }
+};
+
 // Finds <body name=NAME> anywhere below `e`.
 tinyxml2::XMLElement* find_body(tinyxml2::XMLElement* e, const std::string& name) {
   for (auto* c = e->FirstChildElement("body"); c; c = c->NextSiblingElement("body")) {
@@ -140,13 +160,9 @@ tinyxml2::XMLElement* find_body(tinyxml2::XMLElement* e, const std::string& name
 std::string apply_skins(const std::string& world_xml, const std::vector<SkinSpec>& skins,
                         int robot_player) {
   if (skins.empty()) return world_xml;
-  tinyxml2::XMLDocument doc;
-  if (doc.Parse(world_xml.c_str(), world_xml.size()) != tinyxml2::XML_SUCCESS)
-    throw std::runtime_error("apply_skins: the world MJCF does not parse");
-  tinyxml2::XMLElement* root = doc.RootElement();
-  tinyxml2::XMLElement* asset = root->FirstChildElement("asset");
-  if (!asset) asset = root->InsertNewChildElement("asset");
-  tinyxml2::XMLElement* worldbody = root->FirstChildElement("worldbody");
+  WorldDoc w(world_xml, "apply_skins");
+  tinyxml2::XMLElement* asset = w.asset;
+  tinyxml2::XMLElement* worldbody = w.worldbody;
 
   for (size_t k = 0; k < skins.size(); ++k) {
     const SkinSpec& spec = skins[k];
@@ -188,31 +204,20 @@ std::string apply_skins(const std::string& world_xml, const std::vector<SkinSpec
     // skin independent of it.
     if (body->Attribute("childclass")) g->SetAttribute("class", "main");
   }
-  tinyxml2::XMLPrinter printer;
-  doc.Print(&printer);
-  return printer.CStr();
+  return w.text();
 }
 
 static std::string tag_name(size_t k) { return "ui_tag_" + std::to_string(k); }
 
 std::string apply_tags(const std::string& xml, const std::vector<SceneTag>& tags, int robot_player) {
   if (tags.empty()) return xml;
-  tinyxml2::XMLDocument doc;
-  if (doc.Parse(xml.c_str(), xml.size()) != tinyxml2::XML_SUCCESS)
-    throw std::runtime_error("scene tags: the world MJCF does not parse");
-  tinyxml2::XMLElement* root = doc.RootElement();
-  tinyxml2::XMLElement* asset = root->FirstChildElement("asset");
-  if (!asset) asset = root->InsertNewChildElement("asset");
-  tinyxml2::XMLElement* worldbody = root->FirstChildElement("worldbody");
+  WorldDoc w(xml, "scene tags");
+  tinyxml2::XMLElement* asset = w.asset;
+  tinyxml2::XMLElement* worldbody = w.worldbody;
   auto nums = [](std::initializer_list<double> v) {
-    std::ostringstream o;
-    o.precision(9);
-    bool first = true;
-    for (double x : v) {
-      o << (first ? "" : " ") << x;
-      first = false;
-    }
-    return o.str();
+    std::string o;
+    for (double x : v) o += (o.empty() ? "" : " ") + num(x);
+    return o;
   };
   constexpr double kHalfThick = 0.0005;
   for (size_t k = 0; k < tags.size(); ++k) {
@@ -254,9 +259,7 @@ std::string apply_tags(const std::string& xml, const std::vector<SceneTag>& tags
     g->SetAttribute("group", 1);
     if (body->Attribute("childclass")) g->SetAttribute("class", "main");
   }
-  tinyxml2::XMLPrinter printer;
-  doc.Print(&printer);
-  return printer.CStr();
+  return w.text();
 }
 
 void fill_tag_textures(mjModel* m, const std::vector<SceneTag>& tags) {

@@ -1,13 +1,39 @@
-// Test images for the tracker: a flat chessboard seen by a known camera.
+// Test helpers for the tracker: a scratch folder per test, and a flat
+// chessboard seen by a known camera.
 #pragma once
+
+#include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <string>
 #include <vector>
 
 namespace s2c::tracker::test {
+
+// A folder of its own for the running test, removed afterwards.
+struct Scratch {
+  std::filesystem::path dir;
+  Scratch() {
+    dir = std::filesystem::temp_directory_path() /
+          ("s2c_tracker_" + std::to_string(::getpid()) + "_" +
+           ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    std::filesystem::remove_all(dir);
+    std::filesystem::create_directories(dir);
+  }
+  ~Scratch() { std::filesystem::remove_all(dir); }
+  std::string path(const std::string& name) const { return (dir / name).string(); }
+  // Writes `text` to the file `name` in it; its path.
+  std::string write(const std::string& name, const std::string& text) const {
+    std::ofstream(path(name)) << text;
+    return path(name);
+  }
+};
 
 // A white image of `size` with the (inner + 1) x (inner + 1)-square board
 // whose inner corners lie at (k * square, r * square, 0) drawn through K at

@@ -23,21 +23,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    path = fs::temp_directory_path() / ("s2c_tracker_test_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(path);
-    fs::create_directories(path);
-  }
-  ~TempDir() { fs::remove_all(path); }
-  std::string file(const std::string& name, const std::string& text) const {
-    const std::string p = (path / name).string();
-    std::ofstream(p) << text;
-    return p;
-  }
-};
+using test::Scratch;
 
 // The error message of f(), or "" when it does not throw an InputError.
 template <class F>
@@ -80,14 +66,14 @@ Detection project(const Calibration& c, int id, cv::Vec3d p, double yaw) {
 }
 
 TEST(TrackerCalibration, RoundTripsThroughItsFile) {
-  TempDir dir;
+  Scratch dir;
   Calibration c = nadir();
   c.fx = 612.5;
   c.distortion = {0.1, -0.05, 0.001, 0.002, 0.01};
   c.robot.tag = 7;
   c.robot.offset = {0.02, 0, 0.11};
   c.human.yaw_offset_deg = 90;
-  const std::string path = (dir.path / "calib.yaml").string();
+  const std::string path = (dir.dir / "calib.yaml").string();
   save_calibration(path, c);
   const Calibration back = load_calibration(path);
   EXPECT_DOUBLE_EQ(back.fx, 612.5);
@@ -98,12 +84,12 @@ TEST(TrackerCalibration, RoundTripsThroughItsFile) {
   EXPECT_EQ(back.position, c.position);
   // Written atomically: no temporary file left beside it.
   int files = 0;
-  for (const auto& e : fs::directory_iterator(dir.path)) files += e.is_regular_file();
+  for (const auto& e : fs::directory_iterator(dir.dir)) files += e.is_regular_file();
   EXPECT_EQ(files, 1);
 }
 
 TEST(TrackerCalibration, BadValuesAreOneLineErrorsNamingFileAndKey) {
-  TempDir dir;
+  Scratch dir;
   struct Case {
     const char* text;
     const char* key;
@@ -119,7 +105,7 @@ TEST(TrackerCalibration, BadValuesAreOneLineErrorsNamingFileAndKey) {
       {"tag_siz: 0.2\n", "tag_siz"},
   };
   for (size_t i = 0; i < std::size(cases); ++i) {
-    const std::string path = dir.file("bad" + std::to_string(i) + ".yaml", cases[i].text);
+    const std::string path = dir.write("bad" + std::to_string(i) + ".yaml", cases[i].text);
     const std::string e = input_error([&] { load_calibration(path); });
     EXPECT_NE(e.find(path), std::string::npos) << cases[i].text << " -> " << e;
     EXPECT_NE(e.find(cases[i].key), std::string::npos) << cases[i].text << " -> " << e;
@@ -127,17 +113,17 @@ TEST(TrackerCalibration, BadValuesAreOneLineErrorsNamingFileAndKey) {
   }
   // The identity rotation is a proper rotation (a camera looking up): accepted.
   EXPECT_EQ(input_error([&] {
-              load_calibration(dir.file("ok.yaml", "rotation: [1, 0, 0, 0, 1, 0, 0, 0, 1]\n"));
+              load_calibration(dir.write("ok.yaml", "rotation: [1, 0, 0, 0, 1, 0, 0, 0, 1]\n"));
             }),
             "");
   // A reflection is not.
-  const std::string refl = dir.file("refl.yaml", "rotation: [1, 0, 0, 0, 1, 0, 0, 0, -1]\n");
+  const std::string refl = dir.write("refl.yaml", "rotation: [1, 0, 0, 0, 1, 0, 0, 0, -1]\n");
   EXPECT_NE(input_error([&] { load_calibration(refl); }).find("not a rotation"), std::string::npos);
 }
 
 TEST(TrackerCalibration, FieldPointsFileAndItsErrors) {
-  TempDir dir;
-  const auto tags = load_field_tags(dir.file("f.yaml", "3: [-2.0, 1.0]\n4: [2, 1, 90]\n5: [0, -1.2]\n"));
+  Scratch dir;
+  const auto tags = load_field_tags(dir.write("f.yaml", "3: [-2.0, 1.0]\n4: [2, 1, 90]\n5: [0, -1.2]\n"));
   ASSERT_EQ(tags.size(), 3u);
   EXPECT_EQ(tags[1].id, 4);
   EXPECT_DOUBLE_EQ(tags[1].yaw_deg, 90);
@@ -154,7 +140,7 @@ TEST(TrackerCalibration, FieldPointsFileAndItsErrors) {
       {"- 1\n- 2\n", "mapping"},
   };
   for (const auto& b : bad) {
-    const std::string path = dir.file("bad.yaml", b.text);
+    const std::string path = dir.write("bad.yaml", b.text);
     const std::string e = input_error([&] { load_field_tags(path); });
     EXPECT_NE(e.find(path), std::string::npos) << b.text << " -> " << e;
     EXPECT_NE(e.find(b.says), std::string::npos) << b.text << " -> " << e;
