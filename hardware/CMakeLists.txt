@@ -7,6 +7,7 @@
 #          robot side of the same contract (DdsRobotPort, Go2SimPort); sport mode
 #          (`s2c go2-bridge --mode sport`): the robot's own locomotion service
 #          through rt/api/sport/request|response and rt/sportmodestate (sport_*).
+#   twin/     the simulated twin; tracker/  the overhead-camera tracker (s2c tracker).
 find_package(CycloneDDS REQUIRED)
 find_program(S2C_IDLC idlc REQUIRED)
 
