@@ -1,5 +1,5 @@
-// Test helpers for the tracker: a scratch folder per test, and a flat
-// chessboard seen by a known camera.
+// Test helpers for the tracker: a scratch folder per test, where a point
+// appears in the image, and a flat chessboard seen by a known camera.
 #pragma once
 
 #include <gtest/gtest.h>
@@ -14,7 +14,15 @@
 #include <string>
 #include <vector>
 
+#include "hardware/tracker/tracker.h"
+
 namespace s2c::tracker::test {
+
+// Where a field point appears in a distortion-free camera's image (px).
+inline cv::Point pixel_of(const Calibration& c, const cv::Vec3d& field) {
+  const cv::Vec3d pc = camera_rotation(c).t() * (field - camera_position(c));
+  return {int(std::lround(c.fx * pc[0] / pc[2] + c.cx)), int(std::lround(c.fy * pc[1] / pc[2] + c.cy))};
+}
 
 // A folder of its own for the running test, removed afterwards.
 struct Scratch {

@@ -194,6 +194,39 @@ TEST(TrackerPose, SamplesApplyTheMountAndMarkMissingOrDoubledTagsInvalid) {
   EXPECT_FALSE(s[0].valid);
 }
 
+TEST(TrackerPose, AMountHeightPutsTheTagOnItsPlaneAndPublishesThatHeight) {
+  Calibration c = nadir();
+  c.robot.offset = {0, 0, 0.09};
+  c.robot.height = 0.30;
+  const cv::Vec3d trunk(2.0, 1.2, 0.30);  // far off the optical axis
+  const double yaw = -1.1;
+  // Corners off by a quarter pixel outward: solvePnP puts the tag nearer
+  // the camera, the plane keeps it where it is.
+  Detection d = project(c, c.robot.tag, trunk + cv::Vec3d(0, 0, 0.09), yaw);
+  cv::Point2f centre(0, 0);
+  for (const auto& p : d.corners) centre += 0.25f * p;
+  for (auto& p : d.corners) p += 0.25f * (p - centre) * (1.f / float(cv::norm(p - centre)));
+  auto s = track({d}, c);
+  ASSERT_TRUE(s[0].valid);
+  EXPECT_NEAR(s[0].x, trunk[0], 0.002);
+  EXPECT_NEAR(s[0].y, trunk[1], 0.002);
+  EXPECT_NEAR(s[0].yaw, yaw, 0.002);
+  EXPECT_DOUBLE_EQ(s[0].z, 0.30);             // the mount's height is what is published
+  EXPECT_GT(s[0].z_solved - trunk[2], 0.02);  // the tag's own solved distance is centimetres short
+  // Without a height the solved pose moves the tag toward the camera,
+  // sideways as well off the axis.
+  c.robot.height = 0;
+  s = track({d}, c);
+  ASSERT_TRUE(s[0].valid);
+  EXPECT_GT(std::hypot(s[0].x - trunk[0], s[0].y - trunk[1]), 0.01);
+  // A wrong height shifts the point along its ray: 5 cm too high here
+  // (2.3 m off the axis, 4.1 m below the camera) gives about 2.9 cm.
+  c.robot.height = 0.35;
+  s = track({project(c, c.robot.tag, trunk + cv::Vec3d(0, 0, 0.09), yaw)}, c);
+  const double off = std::hypot(trunk[0] - c.position[0], trunk[1] - c.position[1]);
+  EXPECT_NEAR(std::hypot(s[0].x - trunk[0], s[0].y - trunk[1]), 0.05 * off / (c.position[2] - 0.39), 0.002);
+}
+
 TEST(TrackerDetector, DecodesItsOwnMarkersAndRejectsUnknownDictionaries) {
   TagDetector det("4x4_50");
   EXPECT_EQ(det.cells(), 6);

@@ -9,6 +9,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
 
 #include <cmath>
 #include <filesystem>
@@ -19,6 +20,7 @@
 #include "backend/comm/bus.h"
 #include "hardware/tracker/calibrate.h"
 #include "hardware/tracker/runner.h"
+#include "tests/tracker/fixtures.h"
 #include "ui/gl_context.h"
 
 namespace s2c::tracker {
@@ -122,9 +124,7 @@ TEST(TrackerRender, AnOccludedTagIsInvalidAndTheOtherStillTracked) {
   ASSERT_TRUE(track(det.detect(frame), t)[0].valid);
   // A hand over the robot's tag: cover where its centre projects.
   const auto r = scene.truth(0);
-  const cv::Matx33d Rcf = camera_rotation(t).t();
-  const cv::Vec3d pc = Rcf * (cv::Vec3d(r[0], r[1], r[2] + t.robot.offset[2]) - camera_position(t));
-  const cv::Point centre(int(t.fx * pc[0] / pc[2] + t.cx), int(t.fy * pc[1] / pc[2] + t.cy));
+  const cv::Point centre = test::pixel_of(t, {r[0], r[1], r[2] + t.robot.offset[2]});
   cv::Mat half = frame.clone();
   cv::rectangle(half, cv::Rect(centre.x - 20, centre.y - 20, 20, 40), cv::Scalar(90, 80, 70), cv::FILLED);
   cv::circle(frame, centre, 20, cv::Scalar(90, 80, 70), cv::FILLED);
@@ -187,6 +187,25 @@ TEST(TrackerRender, RunOverAFolderPublishesBothTrackersPerFrameAtExposureTime) {
   }
   // Paced at 50 Hz: the exposures are 20 ms apart.
   EXPECT_NEAR(double(got[10].utime - got[0].utime) * 1e-3, 5 * 20.0, 8.0);
+  // The same frames as a video file (lossless FFV1): played at its own rate.
+  const std::string video = (fs::temp_directory_path() / ("s2c_tracker_run_" + std::to_string(::getpid()) + ".mkv")).string();
+  {
+    cv::VideoWriter w(video, cv::VideoWriter::fourcc('F', 'F', 'V', '1'), 25, cv::Size(t.width, t.height));
+    ASSERT_TRUE(w.isOpened());
+    for (int i = 0; i < n; ++i) {
+      scene.pose(0, -1.5 + 0.5 * i, 0.2, 0.1 * i);
+      scene.pose(1, 1.5 - 0.4 * i, -0.3, M_PI);
+      w.write(scene.frame());
+    }
+  }
+  FrameSource vid(video, t.width, t.height);
+  EXPECT_DOUBLE_EQ(vid.rate_hz(), 25);
+  const LatencySummary vs = TrackerRunner(t, bus).run(vid, stop);
+  fs::remove(video);
+  EXPECT_EQ(vs.frames, n);
+  EXPECT_EQ(vs.valid[0], n);
+  EXPECT_EQ(vs.valid[1], n);
+  EXPECT_NEAR(vs.rate_hz, 25, 3);
   // Frames of another size than the calibration's are bad input.
   EXPECT_THROW(runner.process(cv::Mat(240, 320, CV_8UC3, cv::Scalar(0)), wall_us()), InputError);
 }
