@@ -113,6 +113,24 @@ TEST(TrackerRender, PosesAcrossTheFieldWithinTwoCentimetresAndTwoDegrees) {
   }
 }
 
+TEST(TrackerRender, TheGo2WearsItsTagOnAPlateOnTheTrunk) {
+  gl();
+  Calibration t = truth();
+  t.robot.offset = {0, 0, 0.059};  // the go2's trunk box is 0.114 m tall: a plate 2 mm above it
+  app::TrackerScene scene(t, rules(), sim::SimConfig{}, "go2");
+  t.robot.height = scene.truth(0)[2];  // its trunk centre as the scene stands it
+  TagDetector det(t.dictionary);
+  for (const auto& p : {std::array<double, 3>{-1.9, 0.9, 0.4}, std::array<double, 3>{1.6, -1.1, -2.6}}) {
+    scene.pose(0, p[0], p[1], p[2]);
+    scene.pose(1, -p[0], -p[1], 0);
+    const auto s = track(det.detect(scene.frame()), t);
+    ASSERT_TRUE(s[0].valid) << p[0] << ", " << p[1];
+    const Errors e = errors(s[0], scene.truth(0));
+    EXPECT_LE(e.pos, 0.02);
+    EXPECT_LE(e.heading_deg, 2.0);
+  }
+}
+
 TEST(TrackerRender, AnOccludedTagIsInvalidAndTheOtherStillTracked) {
   gl();
   const Calibration t = truth();
