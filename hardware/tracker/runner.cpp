@@ -110,11 +110,17 @@ std::array<TrackerSample, 2> TrackerRunner::process(const cv::Mat& image, int64_
     bus_.publish(comm::channel::kTrackerPose, to_message(s, exposure_utime));
   const int64_t now = wall_us();
   const double lat = double(now - exposure_utime) * 1e-3;
-  if (all_.empty()) t_first_ = now;
+  if (frames_++ == 0) t_first_ = now;
   if (window_.empty()) t_window_ = now;
   t_last_ = now;
   all_.push_back(lat);
   window_.push_back(lat);
+  // Hours at camera rate: keep every other sample past a million (the
+  // median and p99 of a uniform thinning stand for the whole run).
+  if (all_.size() >= 1'000'000) {
+    for (size_t i = 0; 2 * i < all_.size(); ++i) all_[i] = all_[2 * i];
+    all_.resize((all_.size() + 1) / 2);
+  }
   for (int k = 0; k < 2; ++k)
     if (samples[size_t(k)].valid) {
       ++valid_all_[size_t(k)];
@@ -123,10 +129,10 @@ std::array<TrackerSample, 2> TrackerRunner::process(const cv::Mat& image, int64_
   return samples;
 }
 
-LatencySummary TrackerRunner::summarize(const std::vector<double>& lat_ms, int64_t t0, int64_t t1,
-                                        std::array<int64_t, 2> valid) {
+LatencySummary TrackerRunner::summarize(const std::vector<double>& lat_ms, int64_t frames, int64_t t0,
+                                        int64_t t1, std::array<int64_t, 2> valid) {
   LatencySummary s;
-  s.frames = int64_t(lat_ms.size());
+  s.frames = frames;
   s.valid = valid;
   if (lat_ms.empty()) return s;
   std::vector<double> v = lat_ms;
@@ -137,11 +143,13 @@ LatencySummary TrackerRunner::summarize(const std::vector<double>& lat_ms, int64
   double sum = 0;
   for (double x : v) sum += x;
   s.mean_ms = sum / double(v.size());
-  if (t1 > t0 && v.size() > 1) s.rate_hz = double(v.size() - 1) / (double(t1 - t0) * 1e-6);
+  if (t1 > t0 && frames > 1) s.rate_hz = double(frames - 1) / (double(t1 - t0) * 1e-6);
   return s;
 }
 
-LatencySummary TrackerRunner::total() const { return summarize(all_, t_first_, t_last_, valid_all_); }
+LatencySummary TrackerRunner::total() const {
+  return summarize(all_, frames_, t_first_, t_last_, valid_all_);
+}
 
 LatencySummary TrackerRunner::run(FrameSource& src, const std::atomic<bool>& stop, int64_t max_frames,
                                   double report_s,
@@ -152,7 +160,7 @@ LatencySummary TrackerRunner::run(FrameSource& src, const std::atomic<bool>& sto
     process(f.image, f.exposure_utime);
     ++n;
     if (report && double(t_last_ - t_window_) * 1e-6 >= report_s) {
-      report(summarize(window_, t_window_, t_last_, valid_window_));
+      report(summarize(window_, int64_t(window_.size()), t_window_, t_last_, valid_window_));
       window_.clear();
       valid_window_ = {0, 0};
     }

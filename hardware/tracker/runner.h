@@ -86,12 +86,13 @@ class TrackerRunner {
   LatencySummary total() const;
 
  private:
-  static LatencySummary summarize(const std::vector<double>& lat_ms, int64_t t0, int64_t t1,
-                                  std::array<int64_t, 2> valid = {0, 0});
+  static LatencySummary summarize(const std::vector<double>& lat_ms, int64_t frames, int64_t t0, int64_t t1,
+                                  std::array<int64_t, 2> valid);
   Calibration calib_;
   comm::Bus& bus_;
   TagDetector det_;
-  std::vector<double> all_, window_;
+  std::vector<double> all_, window_;  // latencies (ms); all_ thinned past a million
+  int64_t frames_ = 0;
   std::array<int64_t, 2> valid_all_{0, 0}, valid_window_{0, 0};
   int64_t t_first_ = 0, t_last_ = 0, t_window_ = 0;
 };

@@ -84,8 +84,9 @@ TEST(TrackerCli, CalibrateFromImagesThenRunOverAFolder) {
       cv::imwrite(s.path("frames/f" + std::to_string(i) + ".png"), scene.frame());
     }
   }
-  r = run("tracker run --calib " + calib + " --source " + s.path("frames") + " --lcm memq:// --rate 40");
+  r = run("tracker run --calib " + calib + " --source " + s.path("frames") + " --lcm memq:// --rate 40 --report 0.04");
   ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("s2c tracker: last interval: "), std::string::npos) << r.out;  // the periodic lines
   EXPECT_NE(r.out.find("total: 4 frames"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("robot seen 100 %, human seen 100 %"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("exposure->publish latency median"), std::string::npos) << r.out;
