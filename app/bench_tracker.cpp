@@ -1,6 +1,6 @@
 // `s2c bench tracker`: the overhead-camera tracker (hardware/tracker) on
-// frames rendered headless (app/tracker_scene.h): the planar robot and the
-// human wearing their tags, posed over a grid of the whole field with turning
+// frames rendered headless (app/tracker_scene.h): the planar robot (--robot
+// go2: the go2, its tag on a plate on the trunk) and the human wearing tags, posed over a grid of the whole field with turning
 // headings, seen by the tests' 640x480 wide-angle camera 5 m up
 // (app::simulated_setup). Rendering is set
 // up once and not timed. Timed per frame: the bare ArUco detector call
@@ -25,6 +25,11 @@
 namespace s2c::app {
 namespace {
 
+struct TrackerBenchOptions {
+  std::string robot = "planar";
+};
+TrackerBenchOptions g_opt;
+
 struct Grid {
   tracker::Calibration calib;
   std::vector<cv::Mat> frames;
@@ -48,9 +53,11 @@ const Grid& grid() {
     gl();
     out.renderer = gl().renderer();
     out.calib = simulated_setup();
+    if (g_opt.robot == "go2") out.calib.robot.offset = {0, 0, 0.059};  // a plate 2 mm above the trunk box
     game::Rules rules;
     rules.variant = "symmetric";
-    TrackerScene scene(out.calib, rules, sim::SimConfig{}, "planar");
+    TrackerScene scene(out.calib, rules, sim::SimConfig{}, g_opt.robot);
+    out.calib.robot.height = scene.truth(0)[2];  // the trunk centre as the scene stands the robot
     const int nx = 9, ny = 4;
     int k = 0;
     for (int i = 0; i < nx; ++i)
@@ -136,10 +143,11 @@ void summarize(const BenchResults& res) {
   }
   double load[3] = {0, 0, 0};
   getloadavg(load, 3);
-  std::printf("\ntracker: %zu frames %dx%d (%s), %ld cores, load average %.2f; %s tags %.2f m, "
+  std::printf("\ntracker: %zu frames %dx%d (%s), %ld cores, load average %.2f; robot %s; %s tags %.2f m, "
               "camera %.1f m up, f = %.0f px\n",
               g.frames.size(), g.calib.width, g.calib.height, g.renderer.c_str(), sysconf(_SC_NPROCESSORS_ONLN),
-              load[0], g.calib.dictionary.c_str(), g.calib.tag_size, g.calib.position[2], g.calib.fx);
+              load[0], g_opt.robot.c_str(), g.calib.dictionary.c_str(), g.calib.tag_size, g.calib.position[2],
+              g.calib.fx);
   std::printf("  %-7s %7s %24s %24s %14s %20s\n", "tracker", "seen", "xy error cm mean/p95/max",
               "heading deg mean/p95/max", "z cm mean/max", "solvePnP z cm mean/max");
   for (int k = 0; k < 2; ++k)
@@ -173,6 +181,11 @@ BenchSuite bench_tracker() {
       "of the whole field, seen by a 640x480 wide-angle camera 5 m up. Times the bare ArUco detector call (the\n"
       "reference) and the whole pipeline (detect, solvePnP, tracker samples, TRACKER_POSE on memq://),\n"
       "and prints position and heading error against the ground truth. Goal: <= 10 ms per frame.";
+  s.add_options = [](CLI::App& cmd) {
+    cmd.add_option("--robot", g_opt.robot, "robot model wearing the tag: planar | go2")
+        ->check(CLI::IsMember({"planar", "go2"}))
+        ->capture_default_str();
+  };
   s.register_benchmarks = register_all;
   s.summarize = summarize;
   return s;

@@ -62,6 +62,10 @@ class TrackerScene {
   // Each frame is drawn 4x larger and averaged down (ui::CameraView): a
   // sensor's pixels integrate light, MuJoCo samples textures at pixel centres.
   static constexpr int kSupersample = 4;
+  // White around the black square, in bits: the printout's one (s2c tracker
+  // marker) and one more of the white plate it is glued to. With one alone,
+  // the go2's legs beside the tag pull its corners (heading errors to 4 deg).
+  static constexpr int kQuietCells = 2;
 
   // `truth`: the camera and the mounts drawn; `robot_model`: the robot's
   // model (planar, go2, ...); `floor`: field tags laid on the floor;
@@ -76,9 +80,9 @@ class TrackerScene {
     if (truth.fx != truth.fy) throw std::invalid_argument("TrackerScene: MuJoCo draws square pixels (fx = fy)");
     tracker::TagDetector det(truth.dictionary);
     const int cell = 16;
-    const double scale = double(det.cells() + 2) / det.cells();  // quiet zone of one bit a side
+    const double scale = double(det.cells() + 2 * kQuietCells) / det.cells();
     auto tag = [&](const std::string& target, int id, std::array<double, 3> pos, double yaw) {
-      const cv::Mat img = det.marker(id, cell);
+      const cv::Mat img = det.marker(id, cell, kQuietCells);
       ui::SceneTag t;
       t.target = target;
       t.pos = pos;
