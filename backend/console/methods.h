@@ -22,41 +22,22 @@
 #include <vector>
 
 #include "backend/filter/filter.h"
+#include "backend/policy/manifest.h"
 #include "backend/policy/task_policy.h"
 
 namespace s2c::console {
 
-inline constexpr const char* kDeployFormat = "s2c-deploy-v1";
-// Bounds read_manifest enforces before looking at any field: the file's size,
-// the JSON nesting depth (checked while parsing) and the number of methods.
-inline constexpr size_t kMaxManifestBytes = 1 << 20;
-inline constexpr int kMaxManifestDepth = 8;
-inline constexpr size_t kMaxManifestMethods = 256;
-
-struct ManifestMethod {
-  std::string name;   // what the operator arms ([A-Za-z0-9_.+-], 1..64 characters)
-  std::string file;   // checkpoint, relative to the deploy folder
-  bool filtered = false;
-};
-
-struct DeployManifest {
-  std::string format = kDeployFormat;
-  std::string robot;     // robot model the policies were trained for
-  std::string opponent;  // opponent model (the human's)
-  std::string variant;   // game variant
-  std::vector<ManifestMethod> methods;
-};
-
-// DIR/manifest.json. InputError naming the file and the field for anything
-// missing or malformed (unknown keys, a bad name, a duplicate, a file outside
-// the folder, a file over kMaxManifestBytes, nesting deeper than
-// kMaxManifestDepth, more than kMaxManifestMethods methods). Values quoted in
-// messages are escaped and cut to a short excerpt (base/text.h printable).
-DeployManifest read_manifest(const std::string& dir);
-// Writes DIR/manifest.json atomically (validated first).
-void write_manifest(const std::string& dir, const DeployManifest& m);
-// True for a valid method name.
-bool valid_method_name(const std::string& name);
+// The deploy manifest's format lives beside the policies it lists
+// (backend/policy/manifest.h): the experiment writes it, the console reads it.
+using policy::DeployManifest;
+using policy::kDeployFormat;
+using policy::kMaxManifestBytes;
+using policy::kMaxManifestDepth;
+using policy::kMaxManifestMethods;
+using policy::ManifestMethod;
+using policy::read_manifest;
+using policy::valid_method_name;
+using policy::write_manifest;
 
 enum class MethodKind { policy, scripted, stand };
 

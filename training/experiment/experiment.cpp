@@ -24,7 +24,7 @@
 #include "backend/base/thread_pool.h"
 #include "backend/dist/dist.h"
 #include "backend/dist/pack.h"
-#include "backend/console/methods.h"
+#include "backend/policy/manifest.h"
 #include "backend/filter/learned.h"
 #include "backend/nn/checkpoint.h"
 #include "backend/sim/controllers.h"
@@ -1393,7 +1393,7 @@ class Experiment {
     fs::remove_all(tmp);
     make_dirs(tmp + "/policies");
     make_dirs(tmp + "/filter");
-    console::DeployManifest man;
+    policy::DeployManifest man;
     man.robot = s_.sim.player0;
     man.opponent = s_.sim.player1;
     man.variant = v;
@@ -1408,7 +1408,7 @@ class Experiment {
     if (uses_filter_)
       for (const char* f : {"networks.ckpt", "filter.yaml"})
         write_file_atomic(tmp + "/filter/" + f, read_file(filter_dir_ + "/" + f));
-    console::write_manifest(tmp, man);
+    policy::write_manifest(tmp, man);
     replace_dir_atomic(tmp, dir);  // the old folder or the new one at `dir`, whatever happens
     res_.deploy_dirs.push_back(dir);
   }
