@@ -73,7 +73,8 @@ Console::Console(const ConsoleSetup& s, comm::Bus& bus, trial::TrialStore& store
                 "expected 1 / game.control_dt = " + std::to_string(1.0 / s_.rules.control_dt));
   if (s_.sim.robots.go2.kp.size() != 3 || s_.sim.robots.go2.kd.size() != 3)
     throw_input("config", "sim.robots.go2.kp/kd", "", "expected 3 values [hip, thigh, calf]");
-  if (!s_.twin && !sim::make_robot_model(cc.robot, s_.sim.robots)->runs_on_hardware())
+  robot_model_ = sim::make_robot_model(cc.robot, s_.sim.robots);  // InputError for an unknown robot
+  if (!s_.twin && !robot_model_->runs_on_hardware())
     throw_input("config", "console.robot", cc.robot,
                 "hardware trials run a robot with a low-level driver (go2); " + cc.robot +
                     " needs a twin: --twin or --external-twin");
@@ -85,7 +86,6 @@ Console::Console(const ConsoleSetup& s, comm::Bus& bus, trial::TrialStore& store
   sc.player1 = cc.opponent;
   sc.randomization.enabled = false;
   world_ = sim::World::build(sc, s_.rules);
-  robot_model_ = sim::make_robot_model(cc.robot, sc.robots);
   auto opp_model = sim::make_robot_model(cc.opponent, sc.robots);
   double opp_height = 0.9;
   {
