@@ -399,8 +399,20 @@ void Console::complete_arm(const operator_cmd_t& c, const Method* m, int seat, i
   else if (!next_phase(phase_, Event::arm)) why = std::string("ARM in state ") + phase_name(phase_);
   else if (std::string stale = robot_stale_reason(now); !stale.empty()) why = "ARM refused: " + stale;
   if (!why.empty()) {
+    // The round row exists: it is stored aborted, and announced so, so that
+    // the store and the ROUND_EVENTs agree on every round id.
     const int64_t t = wall_us();
-    store_io("abort_round", [round, t, why](trial::TrialStore& st) { st.abort_round(round, t, why); });
+    round_event_t ev{};
+    ev.utime = t;
+    ev.session_id = session_;
+    ev.round_id = int32_t(round);
+    ev.kind = round_event_t::ABORTED;
+    ev.method = m->name;
+    ev.robot_role = c.role;
+    ev.robot_safe = true;
+    ev.reason = why;
+    store_io("abort_round", [round, t, why](trial::TrialStore& st) { st.abort_round(round, t, why); },
+             [this, ev] { bus_.publish(comm::channel::kRoundEvent, ev); });
     reject(c, why);
     return;
   }

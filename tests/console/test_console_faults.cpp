@@ -325,10 +325,16 @@ TEST(ConsoleFaults, AStoreLockedByAnotherProcessNeverPausesRobotCommands) {
   }, 10)) << live.console->counters().last_rejection;
   EXPECT_EQ(live.console->phase(), Phase::estop);
   EXPECT_FALSE(ui.event(round_event_t::ARMED, mark2));
+  // The refused ARM's round is announced aborted, so that the bus and the
+  // store agree on it.
+  auto ab = ui.wait_event(round_event_t::ABORTED, 5, mark2);
   live.shutdown();
   auto last = live.store->round(live.store->last_round_id());
   ASSERT_TRUE(last);
   EXPECT_EQ(last->state, trial::RoundState::aborted) << "the refused ARM's round is left live in the store";
+  ASSERT_TRUE(ab) << ui.event_log();
+  EXPECT_EQ(ab->ev.round_id, last->id);
+  EXPECT_NE(ab->ev.reason.find("ARM in state estop"), std::string::npos) << ab->ev.reason;
   sqlite3_close(other);
 }
 
@@ -362,6 +368,11 @@ TEST(ConsoleFaults, StoppingWhileAnArmWaitsForTheStoreRefusesTheArm) {
   ASSERT_TRUE(row);
   EXPECT_EQ(row->state, trial::RoundState::aborted);
   EXPECT_TRUE(row->log_path.empty()) << "a log was opened for a refused ARM: " << row->log_path;
+  live.bus.drain();  // memq: what the console published while stopping reaches the recorder
+  auto ab = ui.event(round_event_t::ABORTED);
+  ASSERT_TRUE(ab) << "the refused ARM's stored round was never announced ABORTED: " << ui.event_log();
+  EXPECT_EQ(ab->ev.round_id, id);
+  EXPECT_NE(ab->ev.reason.find("stopping"), std::string::npos) << ab->ev.reason;
 }
 
 TEST(ConsoleFaults, AFutureDatedTrackerSampleIsRefusedAndTheVelocityStaysLive) {
