@@ -111,7 +111,8 @@ ParsedRequest parse_request(std::string_view text) {
   return out;
 }
 
-std::vector<std::string> Subscriptions::apply(const ClientRequest& r, const std::map<uint32_t, Channel>& advertised) {
+std::vector<std::string> Subscriptions::apply(const ClientRequest& r, const std::map<uint32_t, Channel>& advertised,
+                                              std::vector<std::pair<uint32_t, uint32_t>>* added) {
   std::vector<std::string> warnings;
   if (r.kind == ClientRequest::subscribe) {
     for (const auto& s : r.subscriptions) {
@@ -121,6 +122,7 @@ std::vector<std::string> Subscriptions::apply(const ClientRequest& r, const std:
         warnings.push_back("subscribe: subscription id " + std::to_string(s.id) + " is already in use");
       } else {
         by_id_[s.id] = s.channel_id;
+        if (added) added->emplace_back(s.id, s.channel_id);
       }
     }
   } else {

@@ -71,7 +71,11 @@ ParsedRequest parse_request(std::string_view text);
 // subscription id already in use, an unsubscribe of an id not subscribed.
 class Subscriptions {
  public:
-  std::vector<std::string> apply(const ClientRequest& r, const std::map<uint32_t, Channel>& advertised);
+  // Applies a subscribe or unsubscribe request; returns a warning per part
+  // refused. `added` (when given) receives the (subscription id, channel id)
+  // of every subscription the request made.
+  std::vector<std::string> apply(const ClientRequest& r, const std::map<uint32_t, Channel>& advertised,
+                                 std::vector<std::pair<uint32_t, uint32_t>>* added = nullptr);
   // The client's subscription ids on a channel.
   std::vector<uint32_t> of_channel(uint32_t channel_id) const;
   // Drops the subscriptions on a channel no longer advertised.

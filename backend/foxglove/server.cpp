@@ -9,6 +9,7 @@
 #include <deque>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <system_error>
 #include <thread>
@@ -55,6 +56,18 @@ struct Server::Core {
   std::map<std::string, uint32_t> by_topic;
   uint32_t next_channel = kFirstBusId;
   std::set<std::string> undecoded_logged;
+  // The latest decoded message of each bus channel (and the latest
+  // TRIAL_STATE for the derived channels): a new subscription gets it at
+  // once, so the message that made a channel known is not lost, and a
+  // client that joins between 1 Hz statuses or sparse round events sees the
+  // current one.
+  struct Latest {
+    int64_t utime = 0;
+    std::string bytes;
+    std::string type;
+  };
+  std::map<uint32_t, Latest> latest;
+  Latest latest_trial;
 
   mutable std::mutex mu;  // guards st
   ServerStats st;
@@ -185,6 +198,7 @@ struct Server::Core {
       channels.erase(old);
       by_topic.erase(it);
       for (auto& [id, c] : clients) c.subs.forget_channel(old);
+      latest.erase(old);
       send_all(unadvertise({old}));
     }
     Channel c;
@@ -258,14 +272,51 @@ struct Server::Core {
       return;
     }
     const uint32_t id = channel_for(p.channel, type);
+    latest[id] = {p.recv_utime, p.bytes, type};
     if (subscribed(id)) deliver(id, p.recv_utime, comm::json_line(j));
     if (type != "trial_state_t") return;
+    latest_trial = {p.recv_utime, p.bytes, type};
     const bool scene = subscribed(kSceneId), filter = subscribed(kFilterId);
     if (!scene && !filter) return;
     s2c_lcm::trial_state_t m{};
     if (comm::decode(p.bytes.data(), p.bytes.size(), m) != comm::DecodeStatus::ok) return;
     if (scene) deliver(kSceneId, m.utime, comm::json_line(scene_update(m, o.scene)));
     if (filter) deliver(kFilterId, m.utime, comm::json_line(filter_sample(m)));
+  }
+
+  // The channel's latest message for a new subscription: (log time, JSON
+  // payload); nullopt before the channel's first message.
+  std::optional<std::pair<int64_t, std::string>> latest_payload(uint32_t channel) const {
+    if (channel == kSceneId || channel == kFilterId) {
+      if (latest_trial.bytes.empty()) return std::nullopt;
+      s2c_lcm::trial_state_t m{};
+      if (comm::decode(latest_trial.bytes.data(), latest_trial.bytes.size(), m) != comm::DecodeStatus::ok)
+        return std::nullopt;
+      if (channel == kSceneId) return std::make_pair(m.utime, comm::json_line(scene_update(m, o.scene)));
+      return std::make_pair(m.utime, comm::json_line(filter_sample(m)));
+    }
+    auto it = latest.find(channel);
+    if (it == latest.end()) return std::nullopt;
+    const Latest& l = it->second;
+    return std::make_pair(l.utime, comm::json_line(comm::to_json(l.bytes.data(), l.bytes.size(), l.type)));
+  }
+
+  // Sends each new subscription of client `id` its channel's latest message.
+  void send_latest(int64_t id, const std::vector<std::pair<uint32_t, uint32_t>>& added) {
+    for (const auto& [sub, channel] : added) {
+      auto msg = latest_payload(channel);
+      if (!msg) continue;
+      const uint64_t ns = msg->first > 0 ? uint64_t(msg->first) * 1000 : 0;
+      const std::string frame = message_data(sub, ns, msg->second);
+      if (send(id, frame, true)) {
+        auto it = clients.find(id);
+        if (it != clients.end()) ++it->second.sent;
+        count([&](ServerStats& s) {
+          ++s.sent;
+          s.sent_bytes += int64_t(frame.size());
+        });
+      }
+    }
   }
 
   void bad_request(int64_t id, Level level, const std::string& why) {
@@ -307,7 +358,9 @@ struct Server::Core {
       if (it == clients.end()) return;
       ParsedRequest r = parse_request(text);
       if (!r.request) return bad_request(id, Level::error, r.error);
-      for (const auto& w : it->second.subs.apply(*r.request, channels)) bad_request(id, Level::warning, w);
+      std::vector<std::pair<uint32_t, uint32_t>> added;  // (subscription, channel)
+      for (const auto& w : it->second.subs.apply(*r.request, channels, &added)) bad_request(id, Level::warning, w);
+      send_latest(id, added);
     };
     h.binary = [this](int64_t id, const std::string&) {
       if (clients.count(id))

@@ -399,9 +399,18 @@ TEST(FoxgloveServer, AdvertisesWhatItSeesAndAnswersBadRequestsWithAStatus) {
   EXPECT_EQ(st["level"], 2);
   EXPECT_NE(st["message"].get<std::string>().find("not offered"), std::string::npos);
 
-  // Subscribed: the next TRIAL_STATE arrives as its JSON line, under our id.
+  // Subscribed: the channel's latest message at once (the one that made it
+  // known, which no client could have subscribed to yet), then the next
+  // TRIAL_STATE as it comes, each as its JSON line under our id.
   const uint32_t ts_id = by_topic["TRIAL_STATE"]["id"];
   c.send_text(R"({"op":"subscribe","subscriptions":[{"id":4,"channelId":)" + std::to_string(ts_id) + "}]}");
+  {
+    auto [op, frame] = c.next();
+    ASSERT_EQ(op, 2) << "no latest message on subscribing";
+    EXPECT_EQ(uint8_t(frame[0]), 1);
+    EXPECT_EQ(le(frame, 1, 4), 4u);
+    EXPECT_EQ(frame.substr(13), comm::json_line(comm::to_json(sample_trial_state())));
+  }
   c.send_text(R"({"op":"unsubscribe","subscriptionIds":[77]})");
   st = c.next_json();  // the warning proves both requests were taken
   EXPECT_NE(st["message"].get<std::string>().find("77 is not subscribed"), std::string::npos);
@@ -409,11 +418,22 @@ TEST(FoxgloveServer, AdvertisesWhatItSeesAndAnswersBadRequestsWithAStatus) {
   m.tick = 999;
   bus.publish(comm::channel::kTrialState, m);
   bus.drain();
-  auto [op, frame] = c.next();
-  ASSERT_EQ(op, 2);
-  EXPECT_EQ(uint8_t(frame[0]), 1);
-  EXPECT_EQ(le(frame, 1, 4), 4u);
-  EXPECT_EQ(frame.substr(13), comm::json_line(comm::to_json(m)));
+  {
+    auto [op, frame] = c.next();
+    ASSERT_EQ(op, 2);
+    EXPECT_EQ(uint8_t(frame[0]), 1);
+    EXPECT_EQ(le(frame, 1, 4), 4u);
+    EXPECT_EQ(frame.substr(13), comm::json_line(comm::to_json(m)));
+  }
+  // A derived channel starts from the latest TRIAL_STATE too.
+  const uint32_t scene_id = by_topic["/s2c/scene"]["id"];
+  c.send_text(R"({"op":"subscribe","subscriptions":[{"id":5,"channelId":)" + std::to_string(scene_id) + "}]}");
+  {
+    auto [op, frame] = c.next();
+    ASSERT_EQ(op, 2) << "no latest scene on subscribing";
+    EXPECT_EQ(le(frame, 1, 4), 5u);
+    EXPECT_EQ(frame.substr(13), comm::json_line(scene_update(m, quiet_options().scene)));
+  }
   EXPECT_EQ(server.stats().bad_requests, 3);
 }
 

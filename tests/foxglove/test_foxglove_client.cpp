@@ -57,20 +57,23 @@ TEST(FoxgloveClient, ReferenceClientDecodesARound) {
   o.log = [&log](const std::string& l) { log.push_back(l); };
   Server server(bus, o);
 
-  // One message per channel first: the server advertises what it has seen
-  // (the client, not yet connected, never gets these).
+  // One message per channel first: the server advertises what it has seen,
+  // and hands each new subscription its channel's latest message, so the
+  // client (not yet connected) gets these too, first on each channel.
   const std::vector<std::pair<std::string, std::string>> bus_channels = {
       {comm::channel::kTrialState, "trial_state_t"},   {comm::channel::kRoundEvent, "round_event_t"},
       {comm::channel::kConsoleStatus, "console_status_t"}, {comm::channel::kOperatorCmd, "operator_cmd_t"},
       {comm::channel::kRobotState, "robot_state_t"},   {comm::channel::kRobotCmd, "robot_cmd_t"},
       {comm::channel::kTrackerPose, "tracker_pose_t"}};
-  bus.publish(comm::channel::kTrialState, t::sample_trial_state());
-  bus.publish(comm::channel::kRoundEvent, t::sample_round_event());
-  bus.publish(comm::channel::kConsoleStatus, t::sample_console_status());
-  bus.publish(comm::channel::kOperatorCmd, t::sample_operator_cmd());
-  bus.publish(comm::channel::kRobotState, t::sample_robot_state());
-  bus.publish(comm::channel::kRobotCmd, t::sample_robot_cmd());
-  bus.publish(comm::channel::kTrackerPose, t::sample_tracker_pose());
+  Expected want;
+  std::vector<s2c_lcm::trial_state_t> states{t::sample_trial_state()};
+  want.publish(bus, comm::channel::kTrialState, states.front());
+  want.publish(bus, comm::channel::kRoundEvent, t::sample_round_event());
+  want.publish(bus, comm::channel::kConsoleStatus, t::sample_console_status());
+  want.publish(bus, comm::channel::kOperatorCmd, t::sample_operator_cmd());
+  want.publish(bus, comm::channel::kRobotState, t::sample_robot_state());
+  want.publish(bus, comm::channel::kRobotCmd, t::sample_robot_cmd());
+  want.publish(bus, comm::channel::kTrackerPose, t::sample_tracker_pose());
   bus.drain();
   const int64_t n_channels = int64_t(bus_channels.size()) + 2;
   const auto t0 = std::chrono::steady_clock::now();
@@ -88,8 +91,6 @@ TEST(FoxgloveClient, ReferenceClientDecodesARound) {
   ASSERT_EQ(line, "ready " + std::to_string(n_channels)) << line;
 
   // A round.
-  Expected want;
-  std::vector<s2c_lcm::trial_state_t> states;
   auto ev = t::sample_round_event();
   ev.kind = s2c_lcm::round_event_t::STARTED;
   ev.winner = "";
