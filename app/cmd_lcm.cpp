@@ -61,6 +61,7 @@ struct LcmOptions {
   // relay
   std::string listen = "127.0.0.1:7700";
   std::vector<std::string> allow;  // empty: comm::relay_default_allow()
+  std::vector<std::string> read_only = comm::relay_default_read_only();
   int64_t queue_bytes = int64_t(4) << 20;
   double status_s = 10;  // seconds between status lines (0: none)
 };
@@ -446,13 +447,19 @@ void run_relay(const LcmOptions& o) {
   comm::RelayOptions r;
   r.listen = o.listen;
   if (!o.allow.empty()) r.allow = o.allow;
+  r.read_only = o.read_only;
   r.queue_bytes = o.queue_bytes;
   comm::Bus bus(o.url);
   comm::Relay relay(bus, r);
-  std::string allow;
-  for (const auto& a : r.allow) allow += (allow.empty() ? "" : " ") + a;
-  std::printf("s2c lcm relay: listening on %s for tcpq:// clients, bus %s, allow %s, queue %lld bytes per client\n",
-              relay.address().c_str(), o.url.c_str(), allow.c_str(), (long long)r.queue_bytes);
+  auto joined = [](const std::vector<std::string>& v) {
+    std::string s;
+    for (const auto& a : v) s += (s.empty() ? "" : " ") + a;
+    return s.empty() ? std::string("none") : s;
+  };
+  std::printf("s2c lcm relay: listening on %s for tcpq:// clients, bus %s, allow %s, read-only %s, queue %lld "
+              "bytes per client\n",
+              relay.address().c_str(), o.url.c_str(), joined(r.allow).c_str(), joined(r.read_only).c_str(),
+              (long long)r.queue_bytes);
   std::fflush(stdout);
   auto line = [&](const char* what) {
     const auto st = relay.stats();
@@ -531,13 +538,18 @@ void add_lcm_command(CLI::App& app) {
   relay->add_option("--allow", o.allow,
                     "channel pattern (a regular expression matching the whole name) remote clients may receive "
                     "and publish; repeatable (default: TRIAL_STATE ROUND_EVENT CONSOLE_STATUS OPERATOR_CMD)");
+  relay->add_option("--read-only", o.read_only,
+                    "channel pattern remote clients may receive but not publish; repeatable (default: BUS_CLIENTS, "
+                    "the servers' own reports)")
+      ->capture_default_str();
   relay->add_option("--queue-bytes", o.queue_bytes, "bytes waiting per client before it is dropped as too slow")
       ->capture_default_str();
   relay->add_option("--seconds", o.seconds, "stop after this many seconds (default: Ctrl-C)");
   relay->add_option("--status", o.status_s, "seconds between status lines (0: none)")->capture_default_str();
   relay->footer(
-      "Each client gets the bus's messages on channels that are both allowed and subscribed to (its own\n"
-      "lcm subscribe() calls); what it publishes on an allowed channel goes onto the bus as-is (operator\n"
+      "Each client gets the bus's messages on channels that are both allowed (or read-only) and subscribed\n"
+      "to (its own lcm subscribe() calls); what it publishes on an allowed, not read-only channel goes onto\n"
+      "the bus as-is (operator\n"
       "commands stay signed by their sender; the console checks them). A client whose queue passes\n"
       "--queue-bytes is dropped; the bus is never slowed. Listens on loopback unless --listen names\n"
       "another address: from another machine, tunnel it (ssh -L 7700:localhost:7700 field-pc) and run\n"

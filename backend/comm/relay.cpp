@@ -33,6 +33,8 @@ std::vector<std::string> relay_default_allow() {
   return {channel::kTrialState, channel::kRoundEvent, channel::kConsoleStatus, channel::kOperatorCmd};
 }
 
+std::vector<std::string> relay_default_read_only() { return {channel::kBusClients}; }
+
 namespace {
 
 // Longest SUBSCRIBE pattern / PUBLISH channel a client may send.
@@ -89,7 +91,7 @@ struct Pattern {
 struct Relay::Core {
   Bus* bus = nullptr;
   RelayOptions o;
-  std::vector<Pattern> allow;
+  std::vector<Pattern> allow, read_only;
   int listen_fd = -1, wake_fd = -1;
   sockaddr_in bound{};
   std::thread io;
@@ -117,9 +119,9 @@ struct Relay::Core {
     RelayClientInfo info;
   };
 
-  mutable std::mutex mu;  // guards clients' shared parts, the list, stats, allow_cache
+  mutable std::mutex mu;  // guards clients' shared parts, the list, stats, access_cache
   std::vector<std::shared_ptr<Client>> clients;
-  std::unordered_map<std::string, bool> allow_cache;
+  std::unordered_map<std::string, uint8_t> access_cache;
   RelayStats st;
   int64_t next_id = 1;
   bool status_due = false;  // I/O thread: a client came or went, publish BUS_CLIENTS now
@@ -141,14 +143,18 @@ struct Relay::Core {
     [[maybe_unused]] ssize_t r = ::write(wake_fd, &one, sizeof one);
   }
 
-  bool allowed_locked(const std::string& ch) {
-    auto it = allow_cache.find(ch);
-    if (it != allow_cache.end()) return it->second;
-    bool ok = false;
-    for (const auto& p : allow) ok = ok || p.matches(ch);
-    if (allow_cache.size() > 4096) allow_cache.clear();
-    allow_cache.emplace(ch, ok);
-    return ok;
+  // What clients may do on a channel, cached per channel name.
+  enum Access : uint8_t { none = 0, receive = 1, publish = 2 };
+  uint8_t access_locked(const std::string& ch) {
+    auto it = access_cache.find(ch);
+    if (it != access_cache.end()) return it->second;
+    bool allowed = false, ro = false;
+    for (const auto& p : allow) allowed = allowed || p.matches(ch);
+    for (const auto& p : read_only) ro = ro || p.matches(ch);
+    const uint8_t a = uint8_t((allowed || ro ? receive : none) | (allowed && !ro ? publish : none));
+    if (access_cache.size() > 4096) access_cache.clear();
+    access_cache.emplace(ch, a);
+    return a;
   }
 
   static bool wants_locked(Client& c, const std::string& ch) {
@@ -170,7 +176,7 @@ struct Relay::Core {
     {
       std::lock_guard<std::mutex> l(mu);
       ++st.bus_messages;
-      if (allowed_locked(m.channel)) {
+      if (access_locked(m.channel) & receive) {
         for (auto& c : clients) {
           if (!c->drop_reason.empty() || !wants_locked(*c, m.channel)) continue;
           if (!frame) {
@@ -263,19 +269,19 @@ struct Relay::Core {
   }
 
   void on_publish(const std::shared_ptr<Client>& c, const std::string& ch, const char* data, size_t size) {
-    bool ok;
+    uint8_t a;
     {
       std::lock_guard<std::mutex> l(mu);
-      ok = allowed_locked(ch);
-      if (!ok) {
+      a = access_locked(ch);
+      if (!(a & publish)) {
         ++st.refused;
         ++c->info.refused;
       }
     }
-    if (!ok) {
+    if (!(a & publish)) {
       if (c->refused_channels.insert(ch).second && c->refused_channels.size() <= 64)
-        log("client " + std::to_string(c->id) + " (" + c->peer + ") may not publish on '" + ch +
-            "' (not in the allow list); its messages there are dropped");
+        log("client " + std::to_string(c->id) + " (" + c->peer + ") may not publish on '" + ch + "' (" +
+            ((a & receive) ? "read-only" : "not in the allow list") + "); its messages there are dropped");
       return;
     }
     const bool sent = bus->publish_raw(ch, data, size);
@@ -608,17 +614,23 @@ Relay::Relay(Bus& bus, RelayOptions options) : core_(std::make_shared<Core>()), 
   if (k.o.status_ms < 0 || k.o.status_ms > 3600000)
     throw_input("relay", "status_ms", std::to_string(k.o.status_ms), "expected 0..3600000");
   if (k.o.allow.empty()) throw_input(k.o.where_allow, "allow", "", "expected at least one channel pattern");
-  for (const auto& a : k.o.allow) {
-    if (a.empty()) throw_input(k.o.where_allow, "allow", a, "expected a channel pattern (a regular expression)");
-    Pattern p;
-    p.text = a;
-    try {
-      p.re.emplace(a, std::regex::ECMAScript);
-    } catch (const std::regex_error& e) {
-      throw_input(k.o.where_allow, "allow", a, std::string("a regular expression (") + e.what() + ")");
+  auto patterns = [](const std::vector<std::string>& list, const std::string& where, const char* field) {
+    std::vector<Pattern> out;
+    for (const auto& a : list) {
+      if (a.empty()) throw_input(where, field, a, "expected a channel pattern (a regular expression)");
+      Pattern p;
+      p.text = a;
+      try {
+        p.re.emplace(a, std::regex::ECMAScript);
+      } catch (const std::regex_error& e) {
+        throw_input(where, field, a, std::string("a regular expression (") + e.what() + ")");
+      }
+      out.push_back(std::move(p));
     }
-    k.allow.push_back(std::move(p));
-  }
+    return out;
+  };
+  k.allow = patterns(k.o.allow, k.o.where_allow, "allow");
+  k.read_only = patterns(k.o.read_only, k.o.where_read_only, "read-only");
   sockaddr_in addr = parse_listen(k.o);
 
   k.listen_fd = ::socket(AF_INET, SOCK_STREAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);

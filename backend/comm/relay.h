@@ -21,9 +21,10 @@
 // a pattern std::regex cannot read matches every channel here.
 //
 // What a client gets: the bus's messages on channels that match the relay's
-// allow list AND one of the client's patterns. What it may publish: channels
-// on the allow list (anything else is refused, logged once per client and
-// channel, and the connection kept). A remote client's message is published
+// allow list or its read-only list, AND one of the client's patterns. What it
+// may publish: channels on the allow list and not on the read-only list
+// (anything else is refused, logged once per client and channel, and the
+// connection kept). A remote client's message is published
 // on the bus as-is (operator commands stay signed by their sender: the
 // console verifies the HMAC, the relay needs no key); it comes back to remote
 // clients, the sender included, only through the bus, so only to those that
@@ -59,6 +60,10 @@ class Bus;
 // A remote viewer's channels (s2c ui) and the operator's commands (s2c ui,
 // s2c ctl): not the robot's, tracker or filter streams.
 std::vector<std::string> relay_default_allow();
+// Channels clients may receive but never publish: the servers' own reports
+// (BUS_CLIENTS: who is connected, for the remote UI's link panel), which a
+// client must not be able to forge.
+std::vector<std::string> relay_default_read_only();
 
 struct RelayOptions {
   // HOST:PORT, HOST an IPv4 address or "localhost"; port 0 picks a free port
@@ -67,6 +72,9 @@ struct RelayOptions {
   // Channel patterns (ECMAScript regular expressions matching the whole
   // channel name) bounding what any client may receive or publish.
   std::vector<std::string> allow = relay_default_allow();
+  // Channel patterns clients may receive (when subscribed) but not publish,
+  // on top of `allow`; a channel matching both is read-only.
+  std::vector<std::string> read_only = relay_default_read_only();
   int64_t queue_bytes = int64_t(4) << 20;          // per client, bytes waiting to be written
   int64_t max_message_bytes = int64_t(16) << 20;   // a bigger frame from a client drops it
   // A client that has not sent its handshake this long after connecting is
@@ -78,7 +86,8 @@ struct RelayOptions {
   // Default: stderr, prefixed "s2c lcm relay: ".
   std::function<void(const std::string&)> log;
   // Names the flags in errors ("--listen", "--allow", "--queue-bytes").
-  std::string where_listen = "--listen", where_allow = "--allow", where_queue = "--queue-bytes";
+  std::string where_listen = "--listen", where_allow = "--allow", where_queue = "--queue-bytes",
+              where_read_only = "--read-only";
 };
 
 struct RelayStats {

@@ -279,6 +279,70 @@ TEST(Relay, AllowListBoundsWhatRemoteClientsReceiveAndPublish) {
   bus.stop_receive_thread();
 }
 
+// BUS_CLIENTS (who is connected) reaches a remote UI's link panel, but no
+// client can forge it: read-only by default, beside the allow list.
+TEST(Relay, ServerReportsReachClientsButAreReadOnly) {
+  comm::Bus bus("memq://");
+  Local local(bus);
+  std::vector<std::string> lines;
+  std::mutex lines_mu;
+  RelayOptions o = quiet();
+  o.status_ms = 100;
+  o.log = [&](const std::string& l) {
+    std::lock_guard<std::mutex> g(lines_mu);
+    lines.push_back(l);
+  };
+  Relay relay(bus, o);
+  // A channel on both lists is read-only; one on neither is not received.
+  RelayOptions both = quiet({"TRIAL_STATE", "BUS_CLIENTS"});
+  both.read_only = {"BUS_.*"};
+  both.status_ms = 0;
+  Relay relay2(bus, both);
+  RelayOptions none = quiet();
+  none.read_only = {};
+  none.status_ms = 0;
+  Relay relay3(bus, none);
+  bus.start_receive_thread();
+
+  Remote remote(relay.port());
+  remote.subscribe("BUS_CLIENTS");
+  remote.start();
+  ASSERT_TRUE(subscribed(relay, 1));
+  ASSERT_TRUE(wait_until([&] { return remote.count("BUS_CLIENTS") >= 1; })) << "the relay's report never arrived";
+  s2c_lcm::bus_clients_t r{};
+  const std::string got = remote.got().back().data;
+  ASSERT_EQ(comm::decode(got.data(), got.size(), r), comm::DecodeStatus::ok);
+  EXPECT_EQ(r.server, "relay");
+  ASSERT_EQ(remote.publish("BUS_CLIENTS", "forged report"), 0);
+  ASSERT_TRUE(wait_until([&] { return relay.stats().refused == 1; }));
+  std::this_thread::sleep_for(std::chrono::milliseconds(150));
+  EXPECT_NE(local.last("BUS_CLIENTS"), "forged report");
+  {
+    std::lock_guard<std::mutex> g(lines_mu);
+    bool logged = false;
+    for (const auto& l : lines)
+      logged = logged || (l.find("BUS_CLIENTS") != std::string::npos && l.find("read-only") != std::string::npos);
+    EXPECT_TRUE(logged) << "the refusal does not say the channel is read-only";
+  }
+
+  Remote remote2(relay2.port());
+  remote2.subscribe(".*");
+  remote2.start();
+  ASSERT_TRUE(subscribed(relay2, 1));
+  ASSERT_EQ(remote2.publish("BUS_CLIENTS", "forged again"), 0);
+  ASSERT_TRUE(wait_until([&] { return relay2.stats().refused == 1; })) << "allowed and read-only: refused";
+  EXPECT_EQ(relay2.stats().published, 0);
+
+  Remote remote3(relay3.port());
+  remote3.subscribe("BUS_CLIENTS");
+  remote3.start();
+  ASSERT_TRUE(subscribed(relay3, 1));
+  const size_t reports = local.count("BUS_CLIENTS");
+  ASSERT_TRUE(wait_until([&] { return local.count("BUS_CLIENTS") >= reports + 2; })) << "relay 1 stopped reporting";
+  EXPECT_EQ(remote3.count("BUS_CLIENTS"), 0u) << "read_only = [] and not allowed: not received";
+  bus.stop_receive_thread();
+}
+
 TEST(Relay, APublisherGetsItsOwnMessageBackOnlyWhenSubscribed) {
   comm::Bus bus("memq://");
   Relay relay(bus, quiet());
