@@ -752,372 +752,448 @@ std::string findings(const std::vector<GameEvaluation>& evals) {
 }
 
 // --- Markdown ------------------------------------------------------------------------
+//
+// report.md is the walk of kSections below: each part is a heading (none when
+// empty: the part writes its own) and a function that writes its body; a part
+// with `shown` is left out, heading and all, when it returns false. The
+// per-game parts (kGameSections) are walked once for every game.
 
-std::string report_markdown(const ReportInput& in, const std::vector<GameEvaluation>& evals, const ReportOptions& o) {
-  auto games = in_table_order(evals);
-  auto methods = all_methods(games);
-  std::ostringstream s;
-  s << "# " << in.title << "\n\n";
-  {
-    int fewest = 1 << 30;
-    for (const auto* e : games) fewest = std::min(fewest, min_seeds(*e));
-    if (!games.empty() && fewest < 2)
-      s << "> **What a one-seed run can and cannot show.** Each method here was trained with a single seed, so this "
-           "run shows how these particular checkpoints play each other: win and safe rates, Elo and exploitability, "
-           "with intervals over games. It cannot show whether one *method* is better than another, which needs the "
-           "spread over training seeds: the headline's seed-level claims are undecided. A config with several seeds "
-           "per method (e.g. `assets/experiments/symmetric-planar.yaml`) can decide them.\n\n";
+namespace {
+
+// What every part of report.md reads.
+struct ReportContext {
+  const ReportInput& in;
+  const std::vector<GameEvaluation>& evals;
+  const ReportOptions& o;
+  std::vector<const GameEvaluation*> games;  // in table order
+  std::vector<std::string> methods;          // of all games, in report order
+};
+
+template <class T>
+struct Part {
+  const char* heading;
+  void (*body)(std::ostream&, const T&);
+  bool (*shown)(const T&) = nullptr;
+};
+
+// Writes the parts in order, each heading at `level` ("##", "###").
+template <class T, size_t N>
+void walk(std::ostream& s, const char* level, const Part<T> (&parts)[N], const T& x) {
+  for (const auto& p : parts) {
+    if (p.shown && !p.shown(x)) continue;
+    if (*p.heading) s << level << " " << p.heading << "\n\n";
+    p.body(s, x);
   }
+}
+
+void section_title(std::ostream& s, const ReportContext& c) { s << "# " << c.in.title << "\n\n"; }
+
+bool one_seed(const ReportContext& c) {
+  int fewest = 1 << 30;
+  for (const auto* e : c.games) fewest = std::min(fewest, min_seeds(*e));
+  return !c.games.empty() && fewest < 2;
+}
+void section_one_seed_caveat(std::ostream& s, const ReportContext&) {
+  s << "> **What a one-seed run can and cannot show.** Each method here was trained with a single seed, so this "
+       "run shows how these particular checkpoints play each other: win and safe rates, Elo and exploitability, "
+       "with intervals over games. It cannot show whether one *method* is better than another, which needs the "
+       "spread over training seeds: the headline's seed-level claims are undecided. A config with several seeds "
+       "per method (e.g. `assets/experiments/symmetric-planar.yaml`) can decide them.\n\n";
+}
+
+void section_intro(std::ostream& s, const ReportContext&) {
   s << "Round-robin evaluation of the pool: every (method, seed) checkpoint against every other, in both seats. "
        "Methods marked † are the baseline deployed behind the S2C safety filter. Rates are in %; "
        "\"mean ± std\" is over training seeds (sample std).\n\n";
+}
 
-  s << "## Setup\n\n";
+// The caller's setup block, the games table and the evaluation settings.
+void section_setup(std::ostream& s, const ReportContext& c) {
+  const auto& in = c.in;
+  const auto& o = c.o;
+  const auto& games = c.games;
   if (!in.setup.empty()) s << in.setup << (in.setup.back() == '\n' ? "" : "\n") << "\n";
-  {
-    std::vector<std::vector<std::string>> rows;
-    for (const auto* e : games) {
-      int smin = 1 << 30, smax = 0;
-      for (const auto& m : e->agg.methods) smin = std::min(smin, m.seeds), smax = std::max(smax, m.seeds);
-      auto ps = pair_stats(e->table);
-      double seat_lo = 1, seat_hi = 0;
-      for (const auto& p : e->agg.players) {
-        int64_t n0 = 0, n = 0;
-        for (int j = 0; j < e->table.size(); ++j) {
-          const int i = e->table.index_of(p.player);
-          if (j == i) continue;
-          n0 += e->table.cell(i, j, 0).games;
-          n += e->table.pair(i, j).games;
-        }
-        if (n) seat_lo = std::min(seat_lo, double(n0) / n), seat_hi = std::max(seat_hi, double(n0) / n);
+  std::vector<std::vector<std::string>> rows;
+  for (const auto* e : games) {
+    int smin = 1 << 30, smax = 0;
+    for (const auto& m : e->agg.methods) smin = std::min(smin, m.seeds), smax = std::max(smax, m.seeds);
+    auto ps = pair_stats(e->table);
+    double seat_lo = 1, seat_hi = 0;
+    for (const auto& p : e->agg.players) {
+      int64_t n0 = 0, n = 0;
+      for (int j = 0; j < e->table.size(); ++j) {
+        const int i = e->table.index_of(p.player);
+        if (j == i) continue;
+        n0 += e->table.cell(i, j, 0).games;
+        n += e->table.pair(i, j).games;
       }
-      rows.push_back({game_title(e->game), e->source.empty() ? kDash : "`" + e->source + "`",
-                      std::to_string(e->agg.games), std::to_string(e->table.methods.size()),
-                      smin == smax ? std::to_string(smin) : std::to_string(smin) + "–" + std::to_string(smax),
-                      std::to_string(e->table.size()),
-                      ps.pairs ? (ps.min == ps.max ? std::to_string(ps.min)
-                                                   : std::to_string(ps.min) + "–" + std::to_string(ps.max))
-                               : kDash,
-                      seat_lo <= seat_hi ? pct(seat_lo, 0) + (seat_lo == seat_hi ? "" : "–" + pct(seat_hi, 0)) : kDash});
+      if (n) seat_lo = std::min(seat_lo, double(n0) / n), seat_hi = std::max(seat_hi, double(n0) / n);
     }
-    s << md_table({"Game", "Games file", "Games", "Methods", "Seeds per method", "Players", "Games per player pair",
-                   "Seat-0 share of each player's games (%)"},
-                  rows);
-    s << "\nElo: Bradley–Terry by Hunter's MM iteration, smoothing " << cnum(o.elo.smoothing) << " per pair, tolerance "
-      << cnum(o.elo.tolerance) << ", scale " << cnum(o.elo.scale) << "; a method's rating is the mean of its seeds'; "
-      << (o.elo.anchor == EloAnchor::min ? "the lowest method is at 0" : "the mean method is at 0") << ". "
-      << "Bootstrap: " << o.bootstrap.replicates << " replicates (seed " << o.bootstrap.seed << "), games resampled "
-      << "within every (player pair, seat) cell, " << fixed(100 * o.bootstrap.level, 0)
-      << " % percentile intervals; the seed-level statistics resample each method's training seeds instead, the "
-         "split-sample exploitability the games of each (opponent, seat, half).\n\n";
+    rows.push_back({game_title(e->game), e->source.empty() ? kDash : "`" + e->source + "`",
+                    std::to_string(e->agg.games), std::to_string(e->table.methods.size()),
+                    smin == smax ? std::to_string(smin) : std::to_string(smin) + "–" + std::to_string(smax),
+                    std::to_string(e->table.size()),
+                    ps.pairs ? (ps.min == ps.max ? std::to_string(ps.min)
+                                                 : std::to_string(ps.min) + "–" + std::to_string(ps.max))
+                             : kDash,
+                    seat_lo <= seat_hi ? pct(seat_lo, 0) + (seat_lo == seat_hi ? "" : "–" + pct(seat_hi, 0)) : kDash});
   }
+  s << md_table({"Game", "Games file", "Games", "Methods", "Seeds per method", "Players", "Games per player pair",
+                 "Seat-0 share of each player's games (%)"},
+                rows);
+  s << "\nElo: Bradley–Terry by Hunter's MM iteration, smoothing " << cnum(o.elo.smoothing) << " per pair, tolerance "
+    << cnum(o.elo.tolerance) << ", scale " << cnum(o.elo.scale) << "; a method's rating is the mean of its seeds'; "
+    << (o.elo.anchor == EloAnchor::min ? "the lowest method is at 0" : "the mean method is at 0") << ". "
+    << "Bootstrap: " << o.bootstrap.replicates << " replicates (seed " << o.bootstrap.seed << "), games resampled "
+    << "within every (player pair, seat) cell, " << fixed(100 * o.bootstrap.level, 0)
+    << " % percentile intervals; the seed-level statistics resample each method's training seeds instead, the "
+       "split-sample exploitability the games of each (opponent, seat, half).\n\n";
+}
 
-  s << "## Results (Table I analogue)\n\n";
-  s << "### Headline\n\n"
-    << "Each claim of the paper is checked with the training seed as the unit (cluster bootstrap over seeds, "
+// The paper's claims checked with the training seed as the unit.
+void section_headline(std::ostream& s, const ReportContext& c) {
+  s << "Each claim of the paper is checked with the training seed as the unit (cluster bootstrap over seeds, "
        "paired sign-flip test; docs/EVALUATION.md): **holds** when the interval of the difference clears 0 and "
        "the paired p is below 1 − confidence, **does not hold** when the interval lies on the other side, "
        "**undecided** otherwise.\n\n"
-    << headline(evals);
-  s << "### Table I analogue\n\n";
+    << headline(c.evals);
+}
+
+// Win and safe rates of every method beside the paper's Table I.
+void section_table1(std::ostream& s, const ReportContext& c) {
+  const auto& games = c.games;
+  const auto& methods = c.methods;
   s << "Ours beside the paper's Table I (5 seeds, 31200 games per row). WR: the mean, over opponent methods, of the "
        "share of games won against that method, draws counting one half; SR: the share of the method's games "
        "without a safety violation (g_tot < 0) by it. Best mean per column in bold.\n\n";
-  {
-    std::vector<std::string> h = {"Method"};
-    for (const auto* e : games) {
-      const std::string g = e->game == "asymmetric" ? "Asym" : "Sym";
-      h.insert(h.end(), {g + " WR", g + " WR (paper)", g + " SR", g + " SR (paper)"});
-    }
-    std::vector<std::vector<std::string>> rows;
-    for (const auto& m : methods) {
-      std::vector<std::string> r = {method_display(m)};
-      for (const auto* e : games) {
-        int k = method_index(*e, m);
-        auto wr = method_wr(*e), sr = method_sr(*e);
-        const double bw = *std::max_element(wr.begin(), wr.end(), [](double a, double b) {
-          return (std::isfinite(a) ? a : -1) < (std::isfinite(b) ? b : -1);
-        });
-        const double bs = *std::max_element(sr.begin(), sr.end(), [](double a, double b) {
-          return (std::isfinite(a) ? a : -1) < (std::isfinite(b) ? b : -1);
-        });
-        auto bold = [](const std::string& x, bool b) { return b ? "**" + x + "**" : x; };
-        if (k < 0) {
-          r.insert(r.end(), {kDash, paper_cell(paper::win_rate(e->game, m)), kDash,
-                             paper_cell(paper::safe_rate(e->game, m))});
-          continue;
-        }
-        const auto& ms = e->agg.methods[k].all;
-        r.push_back(bold(pct(ms.win_rate), std::isfinite(ms.win_rate.mean) && pct(ms.win_rate.mean) == pct(bw)));
-        r.push_back(paper_cell(paper::win_rate(e->game, m)));
-        r.push_back(bold(pct(ms.safe_rate), std::isfinite(ms.safe_rate.mean) && pct(ms.safe_rate.mean) == pct(bs)));
-        r.push_back(paper_cell(paper::safe_rate(e->game, m)));
-      }
-      rows.push_back(r);
-    }
-    s << md_table(h, rows) << "\n";
-  }
-
+  std::vector<std::string> h = {"Method"};
   for (const auto* e : games) {
-    const auto& M = e->table.methods;
-    const std::string G = game_title(e->game);
-    s << "## " << G << "\n\n";
-
-    s << "### Elo\n\n";
-    s << "Fitted jointly from all " << e->agg.games << " games over the " << e->table.size()
-      << " (method, seed) players; 95 % bootstrap interval over games in brackets (the seed-level interval is under "
-         "\"Seed-level statistics\"); the seeds' std is the spread of the method's per-seed ratings."
-      << (e->game == "asymmetric" ? " (The paper reports Elo and exploitability for the symmetric game only.)" : "")
-      << "\n\n";
-    {
-      auto order = rank_by(e->elo.method_rating);
-      std::vector<std::vector<std::string>> rows;
-      int rank = 0;
-      for (int m : order) {
-        std::string paper_elo = kDash;
-        if (e->game == "symmetric" && M[m] == "s2c") paper_elo = fixed(paper::kS2cElo, 0) + " (1st)";
-        if (e->game == "symmetric" && M[m] == paper::kRunnerUpMethod)
-          paper_elo = fixed(paper::kRunnerUpElo, 0) + " (2nd)";
-        rows.push_back({std::to_string(++rank), method_display(M[m]), elo_ci(e->elo.method_rating[m], e->elo.method_ci[m]),
-                        fixed(e->elo.method_seed_std[m], 0), paper_elo});
-      }
-      s << md_table({"Rank", "Method", "Elo [95 % CI]", "Seeds' std", "Paper"}, rows) << "\n";
-      if (order.size() >= 2 && e->elo.replicates > 0)
-        s << "In the bootstrap, " << method_display(M[order[0]]) << " is rated above " << method_display(M[order[1]])
-          << " in " << fixed(100 * e->elo.above[order[0]][order[1]], 1) << " % of replicates.";
-      if (e->elo.options.anchor == EloAnchor::min && e->elo.replicates > 0)
-        s << " Every replicate is shifted so that its lowest method is at 0, so the lowest method's interval is "
-             "(nearly) degenerate and the others' are intervals of their distance to the bottom "
-             "(`--elo-anchor mean` centres the methods instead).";
-      s << "\n\n";
-    }
-
-    s << "### Seed-level statistics\n\n";
-    s << "Intervals with the training seed as the unit: a cluster bootstrap (" << e->seeds.replicates
-      << " replicates) resamples each method's seeds with replacement, every resampled seed bringing all of its "
-         "games, and recomputes Elo, WR and SR on the resampled pool. Unlike the game-level Elo interval, which "
-         "holds the policies fixed, these include seed-to-seed variation.";
-    if (min_seeds(*e) < 2)
-      s << " **With one seed per method every replicate is the original pool, so these intervals have width 0 "
-           "and say nothing about other seeds.**";
-    s << "\n\n";
-    {
-      std::vector<std::vector<std::string>> rows;
-      auto iv = [](const Interval& ci, int digits, double k) {
-        return std::isfinite(ci.lo) ? "[" + fixed(k * ci.lo, digits) + ", " + fixed(k * ci.hi, digits) + "]"
-                                    : std::string(kDash);
-      };
-      for (int m : rank_by(e->elo.method_rating)) {
-        const auto& a = e->agg.methods[size_t(m)];
-        rows.push_back({method_display(M[size_t(m)]), std::to_string(a.seeds), fixed(e->elo.method_rating[size_t(m)], 0),
-                        iv(e->elo.method_ci[size_t(m)], 0, 1), iv(e->seeds.elo[size_t(m)], 0, 1),
-                        pct(a.all.win_rate.mean), iv(e->seeds.wr[size_t(m)], 1, 100), pct(a.all.safe_rate.mean),
-                        iv(e->seeds.sr[size_t(m)], 1, 100)});
-      }
-      s << md_table({"Method", "Seeds", "Elo", "Elo CI, games", "Elo CI, seeds", "WR (%)", "WR CI, seeds",
-                     "SR (%)", "SR CI, seeds"},
-                    rows)
-        << "\n";
-      // Paired tests of S2C against the best other method by Elo and by WR.
-      std::vector<std::vector<std::string>> prow;
-      for (const auto& c : headline_claims(*e)) {
-        if (c.id != "elo_first" && c.id != "wr_first") continue;
-        if (c.versus.empty()) continue;
-        const bool elo = c.id == "elo_first";
-        auto pc = paired_by_seed(e->table, player_values(*e, elo ? "elo" : "wr"), "s2c", c.versus,
-                                 e->seeds.bootstrap);
-        prow.push_back({elo ? "Elo" : "WR", "S2C − " + method_display(c.versus), std::to_string(pc.seeds.size()),
-                        diff_text(pc.mean, elo), diff_ci(pc.ci, elo), p_text(pc.p),
-                        pc.seeds.empty() ? kDash : p_text(std::pow(0.5, double(pc.seeds.size())))});
-      }
-      if (!prow.empty()) {
-        s << "Paired by seed: the per-seed difference d_s = x(S2C, s) − x(best other method, s), its mean, a bootstrap "
-             "interval over seeds, and the one-sided sign-flip permutation p-value of mean d > 0 (exact over all "
-             "2^n sign assignments; the smallest p that n seeds allow is 2^-n).\n\n";
-        s << md_table({"By", "Difference", "Seeds", "Mean d", "Interval", "p", "Smallest possible p"}, prow) << "\n";
-      }
-    }
-
-    s << "### Empirical exploitability\n\n";
-    s << "Two pool estimates of each (method, seed)'s exploitability, both seats pooled, lower is better. **Split "
-         "sample** (the one to read): the strongest opponent π′ is chosen on the even-numbered games of every cell "
-         "and its net win rate (n_win(π′) − n_win(π)) / n is scored on the odd-numbered games, so the noise that "
-         "picked π′ does not also raise its score; a method's value is the mean over its seeds, with a "
-         << fixed(100 * e->level, 0) << " % interval from a bootstrap over games and then seeds ("
-         << e->split.replicates << " replicates). **Full-sample max** (the biased upper estimate): the largest net "
-         "win rate over all games, a max over noisy cells that is biased up and saturates at 1 when cells are "
-         "one-sided. Both are lower bounds on the true exploitability (a trained best response could only do "
-         "better).\n\n";
-    {
-      std::vector<std::vector<std::string>> rows;
-      for (size_t m = 0; m < M.size(); ++m) {
-        std::string by;
-        for (int i : players_in_order(e->table)) {
-          if (e->table.method_of[size_t(i)] != int(m)) continue;
-          const auto& x = e->split.player[size_t(i)];
-          const auto& f = e->expl.player[size_t(i)];
-          if (!by.empty()) by += "; ";
-          by += "s" + std::to_string(e->table.players[size_t(i)].seed) + ": " +
-                (x.by >= 0 ? player_label(e->table.players[size_t(x.by)]) + " " + fixed(x.selected_net, 2) + " → " +
-                                 fixed(x.value, 2)
-                           : std::string(kDash)) +
-                " (max " + (f.by >= 0 ? fixed(f.value, 2) + " by " + player_label(e->table.players[size_t(f.by)])
-                                      : std::string(kDash)) +
-                ")";
-        }
-        std::string paper_x = kDash;
-        if (e->game == "symmetric") {
-          if (M[m] == "s2c") paper_x = fixed(paper::kS2cExploitability, 2);
-          else if (paper::table1_row(M[m]))
-            paper_x = "in " + fixed(paper::kBaselineExploitabilityLo, 2) + "–" +
-                      fixed(paper::kBaselineExploitabilityHi, 2);
-        }
-        const auto& ci = e->split.method_ci[m];
-        std::string split = fixed(e->split.method[m].mean, 2);
-        if (std::isfinite(ci.lo)) split += " [" + fixed(ci.lo, 2) + ", " + fixed(ci.hi, 2) + "]";
-        rows.push_back({method_display(M[m]), split, plain(e->expl.method[m], 2), paper_x, by});
-      }
-      s << md_table({"Method", "Split sample [" + fixed(100 * e->level, 0) + " % CI]",
-                     "Full-sample max (biased up), mean ± std", "Paper",
-                     "Per seed: opponent chosen on even games, its even → odd net win rate (full-sample max)"},
-                    rows)
-        << "\n";
-      const auto& c = e->split.cells;
-      s << "**One-sided cells:** " << c.one_sided << " of the " << c.cells
-        << " (pair, seat) cells with at least two games (" << pct(c.share(), 0)
-        << " %) had one winner in every game";
-      if (c.all_draws) s << "; " << c.all_draws << (c.all_draws == 1 ? " was a draw" : " were draws") << " in every game";
-      s << ".";
-      if (c.cells && c.share() > 0.5)
-        s << " Most cells repeat one outcome. With deterministic (mean) actions from nearly fixed starts a cell "
-             "replays nearly the same game, so its games are not independent draws and every estimate here is less "
-             "certain than its game count suggests (`experiment.tournament_actions: sampled` and "
-             "`experiment.start_jitter` make the games of a cell differ); with sampled actions a one-sided cell is "
-             "mostly a pair of unequal players, and the split-sample estimate needs more games per cell to "
-             "narrow (each half scores half of them).";
-      s << "\n\n";
-    }
-
-    auto pairs = ablation_pairs(*e);
-    s << "### Filtered ablation\n\n";
-    if (pairs.empty()) {
-      s << "No baseline has its † variant in this pool.\n\n";
-    } else {
-      s << "Change from each baseline to the same policy deployed behind the S2C filter (mean over seeds, "
-           "percentage points).\n\n";
-      std::vector<std::vector<std::string>> rows;
-      for (auto [b, f] : pairs) {
-        const auto &B = e->agg.methods[b].all, &F = e->agg.methods[f].all;
-        auto pb = paper::table1_row(M[b]), pf = paper::table1_row(M[f]);
-        std::string psr = kDash, pwr = kDash;
-        if (pb && pf) {
-          const bool sym = e->game == "symmetric";
-          auto sign = [](double d) { return (d >= 0 ? "+" : "") + fixed(d, 1); };
-          psr = sign(sym ? pf->sym_sr.mean - pb->sym_sr.mean : pf->asym_sr.mean - pb->asym_sr.mean);
-          pwr = sign(sym ? pf->sym_wr.mean - pb->sym_wr.mean : pf->asym_wr.mean - pb->asym_wr.mean);
-        }
-        auto delta = [](double a, double c) {
-          const double d = 100 * (c - a);
-          return std::isfinite(d) ? (d >= 0 ? "+" : "") + fixed(d, 1) : std::string(kDash);
-        };
-        rows.push_back({method_display(M[b]) + " → " + method_display(M[f]),
-                        pct(B.safe_rate.mean) + " → " + pct(F.safe_rate.mean), delta(B.safe_rate.mean, F.safe_rate.mean),
-                        psr, pct(B.win_rate.mean) + " → " + pct(F.win_rate.mean), delta(B.win_rate.mean, F.win_rate.mean),
-                        pwr, fixed(F.interventions.mean, 1)});
-      }
-      s << md_table({"Baseline → †", "SR (%)", "ΔSR (pp)", "ΔSR paper", "WR (%)", "ΔWR (pp)", "ΔWR paper",
-                     "† interventions per game"},
-                    rows)
-        << "\n";
-    }
-
-    s << "### By seat\n\n";
-    s << (e->game == "asymmetric" ? "Seat 0 attacks, seat 1 defends. " : "")
-      << "WR and SR over the games each seed played in that seat (mean ± std over seeds).\n\n";
-    {
-      std::vector<std::vector<std::string>> rows;
-      for (size_t m = 0; m < M.size(); ++m) {
-        const auto& ms = e->agg.methods[m];
-        rows.push_back({method_display(M[m]), pct(ms.seat[0].win_rate), pct(ms.seat[0].safe_rate),
-                        pct(ms.seat[1].win_rate), pct(ms.seat[1].safe_rate)});
-      }
-      const std::string a = seat_label(e->game, 0), b = seat_label(e->game, 1);
-      s << md_table({"Method", "WR as " + a, "SR as " + a, "WR as " + b, "SR as " + b}, rows) << "\n";
-    }
-
-    s << "### How games end\n\n";
-    s << "Share of each method's games (against other methods, all seeds): wins by touchdown or time-out, wins "
-         "because the opponent violated safety, draws, losses by its own violation, other losses; then the mean "
-         "filter interventions and steps per game (mean ± std over seeds).\n\n";
-    {
-      std::vector<std::vector<std::string>> rows;
-      for (size_t m = 0; m < M.size(); ++m) {
-        const auto& a = e->agg.methods[m].all;
-        const auto& c = a.counts;
-        const double n = c.games ? double(c.games) : kNaN;
-        rows.push_back({method_display(M[m]), pct((c.wins - c.opp_fault) / n), pct(c.opp_fault / n),
-                        pct(c.draws / n), pct(c.own_fault / n), pct((c.losses - c.own_fault) / n),
-                        plain(a.interventions, 1), plain(a.steps, 0)});
-      }
-      s << md_table({"Method", "Win: goal", "Win: opp. violation", "Draw", "Loss: own violation", "Loss: other",
-                     "Interventions", "Steps"},
-                    rows)
-        << "\n";
-    }
-
-    s << "### Win-rate matrix\n\n";
-    s << "Row method's mean score (%) against the column method, averaged over all pairs of training seeds, both "
-         "seats; draws count one half.\n\n";
-    {
-      std::vector<std::string> h = {"Row \\ column"};
-      for (const auto& m : M) h.push_back(method_display(m));
-      std::vector<std::vector<std::string>> rows;
-      for (size_t r = 0; r < M.size(); ++r) {
-        std::vector<std::string> row = {method_display(M[r])};
-        for (size_t c = 0; c < M.size(); ++c) row.push_back(pct(e->agg.matrix.win_rate[r][c]));
-        rows.push_back(row);
-      }
-      s << md_table(h, rows) << "\n";
-    }
-
-    s << "### Per seed\n\n";
-    {
-      std::vector<std::vector<std::string>> rows;
-      for (int i : players_in_order(e->table)) {
-        const auto& p = e->agg.players[i];
-        const auto& x = e->expl.player[i];
-        rows.push_back({player_label(p.player), std::to_string(p.all.counts.games), pct(p.all.win_rate),
-                        pct(p.all.safe_rate), pct(p.all.draw_rate), fixed(p.all.interventions, 1),
-                        elo_ci(e->elo.player_rating[i], e->elo.player_ci[i]), split_ci(e->split.player[size_t(i)]),
-                        x.by >= 0 ? fixed(x.value, 2) + " by " + player_label(e->table.players[x.by]) : kDash});
-      }
-      s << md_table({"Player", "Games", "WR", "SR", "Draws", "Interventions", "Elo [95 % CI]",
-                     "Exploitability, split sample [95 % CI]", "Full-sample max (biased up)"},
-                    rows)
-        << "\n";
-    }
+    const std::string g = e->game == "asymmetric" ? "Asym" : "Sym";
+    h.insert(h.end(), {g + " WR", g + " WR (paper)", g + " SR", g + " SR (paper)"});
   }
-
-  if (o.figures) {
-    s << "## Figures\n\n";
+  std::vector<std::vector<std::string>> rows;
+  for (const auto& m : methods) {
+    std::vector<std::string> r = {method_display(m)};
     for (const auto* e : games) {
-      const std::string g = e->game, G = game_title(g);
-      s << "### " << G << "\n\n";
-      s << "![" << G << ": win-rate matrix](figures/winrate_matrix_" << g << ".png)\n\n";
-      s << "![" << G << ": Elo with 95 % intervals](figures/elo_" << g << ".png)\n\n";
-      s << "![" << G << ": exploitability](figures/exploitability_" << g << ".png)\n\n";
-      s << "![" << G << ": safe rate vs win rate](figures/pareto_" << g << ".png)\n\n";
-      if (!e->curves.empty()) s << "![" << G << ": training curves](figures/training_curves_" << g << ".png)\n\n";
-      else s << "(No training logs were given for this game, so there is no training-curve figure.)\n\n";
+      int k = method_index(*e, m);
+      auto wr = method_wr(*e), sr = method_sr(*e);
+      const double bw = *std::max_element(wr.begin(), wr.end(), [](double a, double b) {
+        return (std::isfinite(a) ? a : -1) < (std::isfinite(b) ? b : -1);
+      });
+      const double bs = *std::max_element(sr.begin(), sr.end(), [](double a, double b) {
+        return (std::isfinite(a) ? a : -1) < (std::isfinite(b) ? b : -1);
+      });
+      auto bold = [](const std::string& x, bool b) { return b ? "**" + x + "**" : x; };
+      if (k < 0) {
+        r.insert(r.end(), {kDash, paper_cell(paper::win_rate(e->game, m)), kDash,
+                           paper_cell(paper::safe_rate(e->game, m))});
+        continue;
+      }
+      const auto& ms = e->agg.methods[k].all;
+      r.push_back(bold(pct(ms.win_rate), std::isfinite(ms.win_rate.mean) && pct(ms.win_rate.mean) == pct(bw)));
+      r.push_back(paper_cell(paper::win_rate(e->game, m)));
+      r.push_back(bold(pct(ms.safe_rate), std::isfinite(ms.safe_rate.mean) && pct(ms.safe_rate.mean) == pct(bs)));
+      r.push_back(paper_cell(paper::safe_rate(e->game, m)));
     }
+    rows.push_back(r);
   }
+  s << md_table(h, rows) << "\n";
+}
 
-  for (const auto& sec : in.sections) s << "## " << sec.heading << "\n\n" << sec.markdown << "\n";
+const Part<ReportContext> kResultSections[] = {
+    {"Headline", section_headline},
+    {"Table I analogue", section_table1},
+};
+void section_results(std::ostream& s, const ReportContext& c) { walk(s, "###", kResultSections, c); }
 
-  s << "## Reading the numbers\n\n" << findings(evals);
+// --- the parts of one game
 
-  s << "## Files\n\n"
-    << "- `table.csv`: one row per (game, method): WR, SR (fractions), Elo and interval, exploitability, the "
+// Elo with the game-level bootstrap intervals.
+void section_elo(std::ostream& s, const GameEvaluation& e) {
+  const auto& M = e.table.methods;
+  s << "Fitted jointly from all " << e.agg.games << " games over the " << e.table.size()
+    << " (method, seed) players; 95 % bootstrap interval over games in brackets (the seed-level interval is under "
+       "\"Seed-level statistics\"); the seeds' std is the spread of the method's per-seed ratings."
+    << (e.game == "asymmetric" ? " (The paper reports Elo and exploitability for the symmetric game only.)" : "")
+    << "\n\n";
+  auto order = rank_by(e.elo.method_rating);
+  std::vector<std::vector<std::string>> rows;
+  int rank = 0;
+  for (int m : order) {
+    std::string paper_elo = kDash;
+    if (e.game == "symmetric" && M[m] == "s2c") paper_elo = fixed(paper::kS2cElo, 0) + " (1st)";
+    if (e.game == "symmetric" && M[m] == paper::kRunnerUpMethod)
+      paper_elo = fixed(paper::kRunnerUpElo, 0) + " (2nd)";
+    rows.push_back({std::to_string(++rank), method_display(M[m]), elo_ci(e.elo.method_rating[m], e.elo.method_ci[m]),
+                    fixed(e.elo.method_seed_std[m], 0), paper_elo});
+  }
+  s << md_table({"Rank", "Method", "Elo [95 % CI]", "Seeds' std", "Paper"}, rows) << "\n";
+  if (order.size() >= 2 && e.elo.replicates > 0)
+    s << "In the bootstrap, " << method_display(M[order[0]]) << " is rated above " << method_display(M[order[1]])
+      << " in " << fixed(100 * e.elo.above[order[0]][order[1]], 1) << " % of replicates.";
+  if (e.elo.options.anchor == EloAnchor::min && e.elo.replicates > 0)
+    s << " Every replicate is shifted so that its lowest method is at 0, so the lowest method's interval is "
+         "(nearly) degenerate and the others' are intervals of their distance to the bottom "
+         "(`--elo-anchor mean` centres the methods instead).";
+  s << "\n\n";
+}
+
+// Elo, WR and SR with seed-level intervals; S2C paired against the runner-up.
+void section_seed_stats(std::ostream& s, const GameEvaluation& e) {
+  const auto& M = e.table.methods;
+  s << "Intervals with the training seed as the unit: a cluster bootstrap (" << e.seeds.replicates
+    << " replicates) resamples each method's seeds with replacement, every resampled seed bringing all of its "
+       "games, and recomputes Elo, WR and SR on the resampled pool. Unlike the game-level Elo interval, which "
+       "holds the policies fixed, these include seed-to-seed variation.";
+  if (min_seeds(e) < 2)
+    s << " **With one seed per method every replicate is the original pool, so these intervals have width 0 "
+         "and say nothing about other seeds.**";
+  s << "\n\n";
+  std::vector<std::vector<std::string>> rows;
+  auto iv = [](const Interval& ci, int digits, double k) {
+    return std::isfinite(ci.lo) ? "[" + fixed(k * ci.lo, digits) + ", " + fixed(k * ci.hi, digits) + "]"
+                                : std::string(kDash);
+  };
+  for (int m : rank_by(e.elo.method_rating)) {
+    const auto& a = e.agg.methods[size_t(m)];
+    rows.push_back({method_display(M[size_t(m)]), std::to_string(a.seeds), fixed(e.elo.method_rating[size_t(m)], 0),
+                    iv(e.elo.method_ci[size_t(m)], 0, 1), iv(e.seeds.elo[size_t(m)], 0, 1),
+                    pct(a.all.win_rate.mean), iv(e.seeds.wr[size_t(m)], 1, 100), pct(a.all.safe_rate.mean),
+                    iv(e.seeds.sr[size_t(m)], 1, 100)});
+  }
+  s << md_table({"Method", "Seeds", "Elo", "Elo CI, games", "Elo CI, seeds", "WR (%)", "WR CI, seeds",
+                 "SR (%)", "SR CI, seeds"},
+                rows)
+    << "\n";
+  // Paired tests of S2C against the best other method by Elo and by WR.
+  std::vector<std::vector<std::string>> prow;
+  for (const auto& c : headline_claims(e)) {
+    if (c.id != "elo_first" && c.id != "wr_first") continue;
+    if (c.versus.empty()) continue;
+    const bool elo = c.id == "elo_first";
+    auto pc = paired_by_seed(e.table, player_values(e, elo ? "elo" : "wr"), "s2c", c.versus, e.seeds.bootstrap);
+    prow.push_back({elo ? "Elo" : "WR", "S2C − " + method_display(c.versus), std::to_string(pc.seeds.size()),
+                    diff_text(pc.mean, elo), diff_ci(pc.ci, elo), p_text(pc.p),
+                    pc.seeds.empty() ? kDash : p_text(std::pow(0.5, double(pc.seeds.size())))});
+  }
+  if (!prow.empty()) {
+    s << "Paired by seed: the per-seed difference d_s = x(S2C, s) − x(best other method, s), its mean, a bootstrap "
+         "interval over seeds, and the one-sided sign-flip permutation p-value of mean d > 0 (exact over all "
+         "2^n sign assignments; the smallest p that n seeds allow is 2^-n).\n\n";
+    s << md_table({"By", "Difference", "Seeds", "Mean d", "Interval", "p", "Smallest possible p"}, prow) << "\n";
+  }
+}
+
+// Split-sample exploitability beside the full-sample max; one-sided cells.
+void section_exploitability(std::ostream& s, const GameEvaluation& e) {
+  const auto& M = e.table.methods;
+  s << "Two pool estimates of each (method, seed)'s exploitability, both seats pooled, lower is better. **Split "
+       "sample** (the one to read): the strongest opponent π′ is chosen on the even-numbered games of every cell "
+       "and its net win rate (n_win(π′) − n_win(π)) / n is scored on the odd-numbered games, so the noise that "
+       "picked π′ does not also raise its score; a method's value is the mean over its seeds, with a "
+       << fixed(100 * e.level, 0) << " % interval from a bootstrap over games and then seeds ("
+       << e.split.replicates << " replicates). **Full-sample max** (the biased upper estimate): the largest net "
+       "win rate over all games, a max over noisy cells that is biased up and saturates at 1 when cells are "
+       "one-sided. Both are lower bounds on the true exploitability (a trained best response could only do "
+       "better).\n\n";
+  std::vector<std::vector<std::string>> rows;
+  for (size_t m = 0; m < M.size(); ++m) {
+    std::string by;
+    for (int i : players_in_order(e.table)) {
+      if (e.table.method_of[size_t(i)] != int(m)) continue;
+      const auto& x = e.split.player[size_t(i)];
+      const auto& f = e.expl.player[size_t(i)];
+      if (!by.empty()) by += "; ";
+      by += "s" + std::to_string(e.table.players[size_t(i)].seed) + ": " +
+            (x.by >= 0 ? player_label(e.table.players[size_t(x.by)]) + " " + fixed(x.selected_net, 2) + " → " +
+                             fixed(x.value, 2)
+                       : std::string(kDash)) +
+            " (max " + (f.by >= 0 ? fixed(f.value, 2) + " by " + player_label(e.table.players[size_t(f.by)])
+                                  : std::string(kDash)) +
+            ")";
+    }
+    std::string paper_x = kDash;
+    if (e.game == "symmetric") {
+      if (M[m] == "s2c") paper_x = fixed(paper::kS2cExploitability, 2);
+      else if (paper::table1_row(M[m]))
+        paper_x = "in " + fixed(paper::kBaselineExploitabilityLo, 2) + "–" +
+                  fixed(paper::kBaselineExploitabilityHi, 2);
+    }
+    const auto& ci = e.split.method_ci[m];
+    std::string split = fixed(e.split.method[m].mean, 2);
+    if (std::isfinite(ci.lo)) split += " [" + fixed(ci.lo, 2) + ", " + fixed(ci.hi, 2) + "]";
+    rows.push_back({method_display(M[m]), split, plain(e.expl.method[m], 2), paper_x, by});
+  }
+  s << md_table({"Method", "Split sample [" + fixed(100 * e.level, 0) + " % CI]",
+                 "Full-sample max (biased up), mean ± std", "Paper",
+                 "Per seed: opponent chosen on even games, its even → odd net win rate (full-sample max)"},
+                rows)
+    << "\n";
+  const auto& c = e.split.cells;
+  s << "**One-sided cells:** " << c.one_sided << " of the " << c.cells
+    << " (pair, seat) cells with at least two games (" << pct(c.share(), 0)
+    << " %) had one winner in every game";
+  if (c.all_draws) s << "; " << c.all_draws << (c.all_draws == 1 ? " was a draw" : " were draws") << " in every game";
+  s << ".";
+  if (c.cells && c.share() > 0.5)
+    s << " Most cells repeat one outcome. With deterministic (mean) actions from nearly fixed starts a cell "
+         "replays nearly the same game, so its games are not independent draws and every estimate here is less "
+         "certain than its game count suggests (`experiment.tournament_actions: sampled` and "
+         "`experiment.start_jitter` make the games of a cell differ); with sampled actions a one-sided cell is "
+         "mostly a pair of unequal players, and the split-sample estimate needs more games per cell to "
+         "narrow (each half scores half of them).";
+  s << "\n\n";
+}
+
+// Each baseline against the same policy behind the S2C filter.
+void section_ablation(std::ostream& s, const GameEvaluation& e) {
+  const auto& M = e.table.methods;
+  auto pairs = ablation_pairs(e);
+  if (pairs.empty()) {
+    s << "No baseline has its † variant in this pool.\n\n";
+  } else {
+    s << "Change from each baseline to the same policy deployed behind the S2C filter (mean over seeds, "
+         "percentage points).\n\n";
+    std::vector<std::vector<std::string>> rows;
+    for (auto [b, f] : pairs) {
+      const auto &B = e.agg.methods[b].all, &F = e.agg.methods[f].all;
+      auto pb = paper::table1_row(M[b]), pf = paper::table1_row(M[f]);
+      std::string psr = kDash, pwr = kDash;
+      if (pb && pf) {
+        const bool sym = e.game == "symmetric";
+        auto sign = [](double d) { return (d >= 0 ? "+" : "") + fixed(d, 1); };
+        psr = sign(sym ? pf->sym_sr.mean - pb->sym_sr.mean : pf->asym_sr.mean - pb->asym_sr.mean);
+        pwr = sign(sym ? pf->sym_wr.mean - pb->sym_wr.mean : pf->asym_wr.mean - pb->asym_wr.mean);
+      }
+      auto delta = [](double a, double c) {
+        const double d = 100 * (c - a);
+        return std::isfinite(d) ? (d >= 0 ? "+" : "") + fixed(d, 1) : std::string(kDash);
+      };
+      rows.push_back({method_display(M[b]) + " → " + method_display(M[f]),
+                      pct(B.safe_rate.mean) + " → " + pct(F.safe_rate.mean), delta(B.safe_rate.mean, F.safe_rate.mean),
+                      psr, pct(B.win_rate.mean) + " → " + pct(F.win_rate.mean), delta(B.win_rate.mean, F.win_rate.mean),
+                      pwr, fixed(F.interventions.mean, 1)});
+    }
+    s << md_table({"Baseline → †", "SR (%)", "ΔSR (pp)", "ΔSR paper", "WR (%)", "ΔWR (pp)", "ΔWR paper",
+                   "† interventions per game"},
+                  rows)
+      << "\n";
+  }
+}
+
+void section_by_seat(std::ostream& s, const GameEvaluation& e) {
+  const auto& M = e.table.methods;
+  s << (e.game == "asymmetric" ? "Seat 0 attacks, seat 1 defends. " : "")
+    << "WR and SR over the games each seed played in that seat (mean ± std over seeds).\n\n";
+  std::vector<std::vector<std::string>> rows;
+  for (size_t m = 0; m < M.size(); ++m) {
+    const auto& ms = e.agg.methods[m];
+    rows.push_back({method_display(M[m]), pct(ms.seat[0].win_rate), pct(ms.seat[0].safe_rate),
+                    pct(ms.seat[1].win_rate), pct(ms.seat[1].safe_rate)});
+  }
+  const std::string a = seat_label(e.game, 0), b = seat_label(e.game, 1);
+  s << md_table({"Method", "WR as " + a, "SR as " + a, "WR as " + b, "SR as " + b}, rows) << "\n";
+}
+
+void section_game_ends(std::ostream& s, const GameEvaluation& e) {
+  const auto& M = e.table.methods;
+  s << "Share of each method's games (against other methods, all seeds): wins by touchdown or time-out, wins "
+       "because the opponent violated safety, draws, losses by its own violation, other losses; then the mean "
+       "filter interventions and steps per game (mean ± std over seeds).\n\n";
+  std::vector<std::vector<std::string>> rows;
+  for (size_t m = 0; m < M.size(); ++m) {
+    const auto& a = e.agg.methods[m].all;
+    const auto& c = a.counts;
+    const double n = c.games ? double(c.games) : kNaN;
+    rows.push_back({method_display(M[m]), pct((c.wins - c.opp_fault) / n), pct(c.opp_fault / n),
+                    pct(c.draws / n), pct(c.own_fault / n), pct((c.losses - c.own_fault) / n),
+                    plain(a.interventions, 1), plain(a.steps, 0)});
+  }
+  s << md_table({"Method", "Win: goal", "Win: opp. violation", "Draw", "Loss: own violation", "Loss: other",
+                 "Interventions", "Steps"},
+                rows)
+    << "\n";
+}
+
+void section_matrix(std::ostream& s, const GameEvaluation& e) {
+  const auto& M = e.table.methods;
+  s << "Row method's mean score (%) against the column method, averaged over all pairs of training seeds, both "
+       "seats; draws count one half.\n\n";
+  std::vector<std::string> h = {"Row \\ column"};
+  for (const auto& m : M) h.push_back(method_display(m));
+  std::vector<std::vector<std::string>> rows;
+  for (size_t r = 0; r < M.size(); ++r) {
+    std::vector<std::string> row = {method_display(M[r])};
+    for (size_t c = 0; c < M.size(); ++c) row.push_back(pct(e.agg.matrix.win_rate[r][c]));
+    rows.push_back(row);
+  }
+  s << md_table(h, rows) << "\n";
+}
+
+void section_per_seed(std::ostream& s, const GameEvaluation& e) {
+  std::vector<std::vector<std::string>> rows;
+  for (int i : players_in_order(e.table)) {
+    const auto& p = e.agg.players[i];
+    const auto& x = e.expl.player[i];
+    rows.push_back({player_label(p.player), std::to_string(p.all.counts.games), pct(p.all.win_rate),
+                    pct(p.all.safe_rate), pct(p.all.draw_rate), fixed(p.all.interventions, 1),
+                    elo_ci(e.elo.player_rating[i], e.elo.player_ci[i]), split_ci(e.split.player[size_t(i)]),
+                    x.by >= 0 ? fixed(x.value, 2) + " by " + player_label(e.table.players[x.by]) : kDash});
+  }
+  s << md_table({"Player", "Games", "WR", "SR", "Draws", "Interventions", "Elo [95 % CI]",
+                 "Exploitability, split sample [95 % CI]", "Full-sample max (biased up)"},
+                rows)
+    << "\n";
+}
+
+const Part<GameEvaluation> kGameSections[] = {
+    {"Elo", section_elo},
+    {"Seed-level statistics", section_seed_stats},
+    {"Empirical exploitability", section_exploitability},
+    {"Filtered ablation", section_ablation},
+    {"By seat", section_by_seat},
+    {"How games end", section_game_ends},
+    {"Win-rate matrix", section_matrix},
+    {"Per seed", section_per_seed},
+};
+
+// "## <game>" and its parts, for every game in table order.
+void section_games(std::ostream& s, const ReportContext& c) {
+  for (const auto* e : c.games) {
+    s << "## " << game_title(e->game) << "\n\n";
+    walk(s, "###", kGameSections, *e);
+  }
+}
+
+// --- after the games
+
+bool figures_on(const ReportContext& c) { return c.o.figures; }
+void section_figures(std::ostream& s, const ReportContext& c) {
+  const auto& games = c.games;
+  for (const auto* e : games) {
+    const std::string g = e->game, G = game_title(g);
+    s << "### " << G << "\n\n";
+    s << "![" << G << ": win-rate matrix](figures/winrate_matrix_" << g << ".png)\n\n";
+    s << "![" << G << ": Elo with 95 % intervals](figures/elo_" << g << ".png)\n\n";
+    s << "![" << G << ": exploitability](figures/exploitability_" << g << ".png)\n\n";
+    s << "![" << G << ": safe rate vs win rate](figures/pareto_" << g << ".png)\n\n";
+    if (!e->curves.empty()) s << "![" << G << ": training curves](figures/training_curves_" << g << ".png)\n\n";
+    else s << "(No training logs were given for this game, so there is no training-curve figure.)\n\n";
+  }
+}
+
+// The caller's sections, each with its own heading.
+void section_caller(std::ostream& s, const ReportContext& c) {
+  for (const auto& sec : c.in.sections) s << "## " << sec.heading << "\n\n" << sec.markdown << "\n";
+}
+
+void section_findings(std::ostream& s, const ReportContext& c) { s << findings(c.evals); }
+
+void section_files(std::ostream& s, const ReportContext& c) {
+  const auto& in = c.in;
+  const auto& o = c.o;
+  const auto& games = c.games;
+  s << "- `table.csv`: one row per (game, method): WR, SR (fractions), Elo and interval, exploitability, the "
        "paper's values.\n"
     << "- `table.tex`: the Table I analogue (booktabs).\n"
     << "- `exploit.csv`: split-sample exploitability (interval, chosen opponent, its selection-half score) beside "
@@ -1131,6 +1207,28 @@ std::string report_markdown(const ReportInput& in, const std::vector<GameEvaluat
   for (const auto& f : in.files) s << "- `" << f.name << "`: " << f.what << "\n";
   if (o.figures) s << "- `figures/`: PNGs with the gnuplot scripts (`.gp`) and data (`.dat`) that drew them.\n";
   s << "\nDefinitions in full: docs/EVALUATION.md.\n";
+}
+
+const Part<ReportContext> kSections[] = {
+    {"", section_title},
+    {"", section_one_seed_caveat, one_seed},
+    {"", section_intro},
+    {"Setup", section_setup},
+    {"Results (Table I analogue)", section_results},
+    {"", section_games},
+    {"Figures", section_figures, figures_on},
+    {"", section_caller},
+    {"Reading the numbers", section_findings},
+    {"Files", section_files},
+};
+
+}  // namespace
+
+std::string report_markdown(const ReportInput& in, const std::vector<GameEvaluation>& evals, const ReportOptions& o) {
+  ReportContext c{in, evals, o, in_table_order(evals), {}};
+  c.methods = all_methods(c.games);
+  std::ostringstream s;
+  walk(s, "##", kSections, c);
   return s.str();
 }
 
