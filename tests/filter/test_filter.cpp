@@ -6,6 +6,7 @@
 #include "backend/base/error.h"
 #include "backend/base/rng.h"
 #include "backend/filter/learned.h"
+#include "tests/base/config_choices.h"
 
 using namespace s2c;
 using namespace s2c::filter;
@@ -127,6 +128,25 @@ TEST(Filters, NanOrOutOfRangeInputGoesToTheFallback) {
   u = 0.3f;
   EXPECT_EQ(id.apply(&x, &u, &out, nullptr, nullptr).mode, Mode::Pass);
   EXPECT_EQ(out, 0.3f);
+}
+
+// The filter recipe (docs/ARCHITECTURE.md, "A safety filter"): every kind
+// that filter.kind accepts is built by make_filter, as a filter of that kind;
+// a name it does not know is an InputError.
+TEST(Filters, EveryConfigKindIsBuiltByMakeFilter) {
+  FilterParams p = qcbf();
+  const auto kinds = test::config_choices(p, "kind");
+  ASSERT_GE(kinds.size(), 4u);
+  for (const auto& k : kinds) {
+    p.kind = k;
+    auto f = make_filter(p, hand_built(), 1, 1);
+    ASSERT_TRUE(f) << k;
+    EXPECT_EQ(f->kind(), k);
+    EXPECT_EQ(f->obs_dim(), 1) << k;
+    EXPECT_EQ(f->action_dim(), 1) << k;
+  }
+  p.kind = "no_such_filter";
+  EXPECT_THROW(make_filter(p, hand_built(), 1, 1), InputError);
 }
 
 TEST(Shield, PassesAboveEpsilonElseFallback) {

@@ -2,11 +2,13 @@
 // test-only method and a test-only robot, registered from here, go through
 // config validation, stage-2 training and the simulator like the built-in
 // ones, and every list of names (CLI choices, config choices, the report's
-// order and display names) is the registry's.
+// order and display names) is the registry's. Game variants have no registry:
+// their lists must agree (docs/ARCHITECTURE.md, "A game variant").
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
+#include <set>
 
 #include "backend/base/config.h"
 #include "backend/base/error.h"
@@ -14,8 +16,11 @@
 #include "backend/sim/env.h"
 #include "backend/sim/robots/registry.h"
 #include "backend/sim/world.h"
+#include "backend/trial/store.h"
+#include "tests/base/config_choices.h"
 #include "train_fixtures.h"
 #include "training/eval/games.h"
+#include "training/eval/report.h"
 #include "training/experiment/config.h"
 #include "training/safe/method.h"
 
@@ -179,4 +184,36 @@ TEST(Registry, ATestMethodTrainsOnATestRobot) {
   EXPECT_TRUE(file_exists(s.out_dir + "/selected.ckpt"));
   EXPECT_EQ(test::log_column(s.out_dir, "iteration").size(), 2u);
   EXPECT_NE(read_file(s.out_dir + "/train.json").find("\"tst_triple\""), std::string::npos);
+}
+
+// The game-variant recipe: every variant the game section accepts is one the
+// experiment runs, the trial store records and the report evaluates; each
+// has its own Variant, validates with its default layout and plays a game.
+TEST(Registry, EveryGameVariantIsAcceptedEverywhere) {
+  game::Rules rules;
+  const auto variants = test::config_choices(rules, "variant");
+  ASSERT_GE(variants.size(), 2u);
+  experiment::ExperimentConfig ec;
+  EXPECT_EQ(test::config_choices(ec, "variants"), variants);
+  std::set<int> kinds;
+  for (const auto& v : variants) {
+    EXPECT_TRUE(eval::valid_game_name(v)) << v;
+    EXPECT_TRUE(trial::valid_game(v)) << v;
+    EXPECT_NE(eval::seat_label(v, 0), eval::seat_label(v, 1)) << v;
+    game::Rules r;
+    r.variant = v;
+    EXPECT_NO_THROW(r.validate("test")) << v;
+    kinds.insert(int(r.kind()));
+    sim::SimConfig sc;
+    sc.player0 = sc.player1 = "planar";
+    sc.randomization.enabled = false;
+    sim::Env env(sim::World::build(sc, r), 1);
+    env.reset();
+    const double still[3] = {0, 0, 0};
+    for (int k = 0; k < 5 && !env.done(); ++k) env.step({still, still});
+    EXPECT_FALSE(env.done()) << v << ": a game that ends while both players stand still";
+  }
+  EXPECT_EQ(kinds.size(), variants.size()) << "two variant names map to one game::Variant";
+  EXPECT_FALSE(eval::valid_game_name("no_such_game"));
+  EXPECT_FALSE(trial::valid_game("no_such_game"));
 }
