@@ -28,6 +28,35 @@ constexpr Transition kTable[] = {
     {Phase::estop, Event::reset_estop, Phase::idle},
 };
 
+// Sets of phases, for the command table.
+constexpr unsigned bit(Phase p) { return 1u << unsigned(p); }
+constexpr unsigned kLive = bit(Phase::armed) | bit(Phase::countdown) | bit(Phase::running);
+constexpr unsigned kAnyPhase = kLive | bit(Phase::idle) | bit(Phase::finished) | bit(Phase::estop);
+
+struct CommandRow {
+  Command command;
+  unsigned phases;  // where it is legal (with these actions)
+  std::optional<Event> event;
+  unsigned actions;
+};
+
+// Every legal (command, phase); anything not listed is refused. A command
+// with an event goes where next_phase takes that event.
+constexpr CommandRow kCommands[] = {
+    {Command::arm, bit(Phase::idle) | bit(Phase::finished), Event::arm,
+     kStoreRound | kOpenLog | kPublishEvent | kAnswerLater},
+    {Command::arm, bit(Phase::armed), Event::arm, kAbortLive | kStoreRound | kOpenLog | kPublishEvent | kAnswerLater},
+    {Command::start, bit(Phase::armed), Event::start, 0},
+    {Command::abort, kLive, Event::abort, kAbortLive},
+    {Command::estop, kAnyPhase & ~kLive, Event::estop, kStopRobot | kPublishEvent},
+    {Command::estop, kLive, Event::estop, kStopRobot | kAbortLive | kPublishEvent},
+    {Command::reset_estop, bit(Phase::estop), Event::reset_estop, kDampRobot},
+    {Command::annotate, kAnyPhase, std::nullopt, kPublishEvent | kAnswerLater},
+    {Command::export_, kAnyPhase, std::nullopt, kPublishEvent | kAnswerLater},
+    {Command::human_input, kAnyPhase, std::nullopt, 0},
+    {Command::job, kAnyPhase, std::nullopt, 0},
+};
+
 }  // namespace
 
 std::optional<Phase> next_phase(Phase from, Event e) {
@@ -38,6 +67,86 @@ std::optional<Phase> next_phase(Phase from, Event e) {
 }
 
 bool is_live(Phase p) { return p == Phase::armed || p == Phase::countdown || p == Phase::running; }
+
+RobotCommand robot_command(Phase p) {
+  switch (p) {
+    case Phase::estop: return RobotCommand::stop;
+    case Phase::armed:
+    case Phase::countdown: return RobotCommand::stand;
+    case Phase::running: return RobotCommand::policy;
+    case Phase::idle:
+    case Phase::finished: return RobotCommand::hold;
+  }
+  return RobotCommand::stop;
+}
+
+CommandRule command_rule(Phase p, Command c) {
+  for (const auto& row : kCommands) {
+    if (row.command != c || !(row.phases & bit(p))) continue;
+    CommandRule r;
+    r.event = row.event;
+    if (row.event) {
+      r.to = next_phase(p, *row.event);
+      if (!r.to) return {};  // the two tables disagree: refused (a unit test keeps them in step)
+    }
+    r.legal = true;
+    r.actions = row.actions;
+    return r;
+  }
+  return {};
+}
+
+std::string refusal(Phase p, Command c) {
+  if (command_rule(p, c).legal) return "";
+  return std::string(command_name(c)) + " in state " + phase_name(p);
+}
+
+std::optional<Command> command_of(int8_t code) {
+  using s2c_lcm::operator_cmd_t;
+  switch (code) {
+    case operator_cmd_t::ARM: return Command::arm;
+    case operator_cmd_t::START: return Command::start;
+    case operator_cmd_t::ABORT: return Command::abort;
+    case operator_cmd_t::ESTOP: return Command::estop;
+    case operator_cmd_t::ANNOTATE: return Command::annotate;
+    case operator_cmd_t::EXPORT: return Command::export_;
+    case operator_cmd_t::RESET_ESTOP: return Command::reset_estop;
+    case operator_cmd_t::HUMAN_INPUT: return Command::human_input;
+    case operator_cmd_t::JOB: return Command::job;
+  }
+  return std::nullopt;
+}
+
+int8_t command_code(Command c) {
+  using s2c_lcm::operator_cmd_t;
+  switch (c) {
+    case Command::arm: return operator_cmd_t::ARM;
+    case Command::start: return operator_cmd_t::START;
+    case Command::abort: return operator_cmd_t::ABORT;
+    case Command::estop: return operator_cmd_t::ESTOP;
+    case Command::annotate: return operator_cmd_t::ANNOTATE;
+    case Command::export_: return operator_cmd_t::EXPORT;
+    case Command::reset_estop: return operator_cmd_t::RESET_ESTOP;
+    case Command::human_input: return operator_cmd_t::HUMAN_INPUT;
+    case Command::job: return operator_cmd_t::JOB;
+  }
+  return -1;
+}
+
+const char* command_name(Command c) {
+  switch (c) {
+    case Command::arm: return "ARM";
+    case Command::start: return "START";
+    case Command::abort: return "ABORT";
+    case Command::estop: return "ESTOP";
+    case Command::annotate: return "ANNOTATE";
+    case Command::export_: return "EXPORT";
+    case Command::reset_estop: return "RESET_ESTOP";
+    case Command::human_input: return "HUMAN_INPUT";
+    case Command::job: return "JOB";
+  }
+  return "?";
+}
 
 const char* phase_name(Phase p) {
   switch (p) {

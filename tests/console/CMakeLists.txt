@@ -1,9 +1,9 @@
-# backend/console + hardware/twin: the pure pieces (timing, progress lines,
-# manifests, estimation, the shared action laws), live rounds over memq://
-# with the twin in-process, the CLI (bad input, crash recovery after kill -9),
-# and console + twin as separate processes over udpm:// inside the network
-# namespace wrapper (label `lcm`).
-s2c_add_test(test_console SOURCES test_console_unit.cpp test_console_live.cpp test_console_faults.cpp
+# backend/console + hardware/twin: the pure pieces (the round machine's
+# tables, timing, progress lines, manifests, estimation, the shared action
+# laws), live rounds over memq:// with the twin in-process, the CLI (bad
+# input, crash recovery after kill -9), and console + twin as separate
+# processes over udpm:// inside the network namespace wrapper (label `lcm`).
+s2c_add_test(test_console SOURCES test_console_unit.cpp test_round_machine.cpp test_console_live.cpp test_console_faults.cpp
              LIBS s2c_console s2c_hardware s2c_sim s2c_training)
 s2c_add_test(test_console_loaders SOURCES test_methods_hostile.cpp LIBS s2c_console s2c_sim)
 

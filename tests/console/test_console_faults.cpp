@@ -1,5 +1,5 @@
 // The console's safety path under hostile input and failing I/O (docs/RELIABILITY.md):
-// the round machine's table, an e-stop that latches whatever it carries and
+// an e-stop that latches whatever it carries and
 // whatever fails after it, aborts that cannot wedge a round, bounded clocks on
 // tracker samples and commands, the hardware key rule, capped round logs.
 #include <gtest/gtest.h>
@@ -111,43 +111,6 @@ void fill_store(trial::TrialStore& store, int64_t session) {
 }
 
 }  // namespace
-
-// ---------------------------------------------------------------- the table
-
-TEST(RoundMachine, TheTableIsTheDocumentedMachine) {
-  using P = Phase;
-  using E = Event;
-  EXPECT_EQ(next_phase(P::idle, E::arm), P::armed);
-  EXPECT_EQ(next_phase(P::finished, E::arm), P::armed);
-  EXPECT_EQ(next_phase(P::armed, E::arm), P::armed);
-  EXPECT_EQ(next_phase(P::armed, E::start), P::countdown);
-  EXPECT_EQ(next_phase(P::countdown, E::go), P::running);
-  EXPECT_EQ(next_phase(P::running, E::finish), P::finished);
-  EXPECT_EQ(next_phase(P::finished, E::hold_over), P::idle);
-  for (P p : {P::armed, P::countdown, P::running}) EXPECT_EQ(next_phase(p, E::abort), P::idle);
-  EXPECT_FALSE(next_phase(P::idle, E::start));
-  EXPECT_FALSE(next_phase(P::running, E::arm));
-  EXPECT_FALSE(next_phase(P::countdown, E::start));
-  EXPECT_FALSE(next_phase(P::idle, E::abort));
-  EXPECT_FALSE(next_phase(P::finished, E::abort));
-  EXPECT_FALSE(next_phase(P::idle, E::reset_estop));
-}
-
-TEST(RoundMachine, EstopFromEveryPhaseAndOnlyResetLeavesIt) {
-  const Phase all[] = {Phase::idle, Phase::armed, Phase::countdown, Phase::running, Phase::finished, Phase::estop};
-  const Event events[] = {Event::arm,   Event::start, Event::go,    Event::finish,
-                          Event::hold_over, Event::abort, Event::estop, Event::reset_estop};
-  for (Phase p : all) EXPECT_EQ(next_phase(p, Event::estop), Phase::estop) << phase_name(p);
-  for (Event e : events) {
-    auto to = next_phase(Phase::estop, e);
-    if (e == Event::reset_estop) EXPECT_EQ(to, Phase::idle);
-    else if (e == Event::estop) EXPECT_EQ(to, Phase::estop);
-    else EXPECT_FALSE(to) << event_name(e) << " must not leave estop";
-  }
-  // is_live is exactly the phases with a round under control.
-  for (Phase p : all)
-    EXPECT_EQ(is_live(p), p == Phase::armed || p == Phase::countdown || p == Phase::running) << phase_name(p);
-}
 
 // ---------------------------------------------------------------- the e-stop
 
