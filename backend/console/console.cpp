@@ -274,11 +274,8 @@ bool Console::reject(const operator_cmd_t& c, const std::string& why) {
 
 bool Console::on_command(const operator_cmd_t& c, bool text_ok) {
   const int64_t now = comm::Bus::monotonic_us();
-  if (c.command == operator_cmd_t::ESTOP) {  // always accepted, first, whatever it carries
-    cmd_estop(c, now, text_ok);
-    ++counters_.commands_accepted;
-    return true;
-  }
+  if (c.command == operator_cmd_t::ESTOP)  // always accepted, first, whatever it carries
+    return apply(c, now, {.text_ok = text_ok});
   if (!text_ok) return reject(c, "a string field holds a NUL byte or invalid UTF-8");
   if (c.session_id != session_)
     return reject(c, "session " + std::to_string(c.session_id) + " is not the announced session " +
@@ -292,33 +289,35 @@ bool Console::on_command(const operator_cmd_t& c, bool text_ok) {
     deferred_.push_back(c);
     return true;
   }
-  return dispatch(c, now);
+  return apply(c, now);
 }
 
-bool Console::dispatch(const operator_cmd_t& c, int64_t now) {
+bool Console::apply(const operator_cmd_t& c, int64_t now, CommandOrigin o) {
+  std::optional<Command> cmd = command_of(c.command);
+  if (!cmd) return reject(c, "unknown command " + std::to_string(int(c.command)));
+  return apply(c, *cmd, now, o);
+}
+
+bool Console::apply(const operator_cmd_t& c, Command cmd, int64_t now, CommandOrigin o) {
+  const CommandRule rule = command_rule(phase_, cmd);  // pure: nothing here can fail
+  if (!rule.legal) return reject(c, refusal(phase_, cmd));
+  if (rule.acts(kStopRobot)) {  // ESTOP: acted on before anything that can fail
+    cmd_estop(c, rule, now, o.text_ok);
+    ++counters_.commands_accepted;
+    return true;
+  }
   bool ok = false;
   try {
-    switch (c.command) {
-      case operator_cmd_t::ARM:
-        // Answered when the store has the round (IoWorker): counted then.
-        if (cmd_arm(c, now, true)) return true;
-        ok = false;
-        break;
-      case operator_cmd_t::START: ok = cmd_start(c, now); break;
-      case operator_cmd_t::ABORT: ok = cmd_abort(c, now); break;
-      case operator_cmd_t::ANNOTATE: return cmd_annotate(c, now);  // answered by the I/O worker
-      case operator_cmd_t::EXPORT: return cmd_export(c, now);      // answered by the I/O worker
-      case operator_cmd_t::RESET_ESTOP: ok = cmd_reset_estop(c, now); break;
-      case operator_cmd_t::JOB: ok = cmd_job(c, now); break;
-      case operator_cmd_t::HUMAN_INPUT: {
-        // For the twin's keyboard-driven human; the console only checks it.
-        double v = std::hypot(double(c.human_cmd[0]), double(c.human_cmd[1]));
-        if (!std::isfinite(v) || v > s_.console.max_human_cmd)
-          return reject(c, "human_cmd out of range");
-        ok = true;
-        break;
-      }
-      default: return reject(c, "unknown command " + std::to_string(int(c.command)));
+    switch (cmd) {
+      case Command::arm: ok = cmd_arm(c, rule, now, o); break;
+      case Command::start: ok = cmd_start(c, now); break;
+      case Command::abort: ok = cmd_abort(c, rule, now); break;
+      case Command::annotate: ok = cmd_annotate(c, rule, now); break;
+      case Command::export_: ok = cmd_export(c, rule, now); break;
+      case Command::reset_estop: ok = cmd_reset_estop(c, rule, now); break;
+      case Command::job: ok = cmd_job(c, now); break;
+      case Command::human_input: ok = cmd_human_input(c); break;
+      case Command::estop: break;  // above
     }
   } catch (const InputError& e) {
     return reject(c, e.what());
@@ -327,7 +326,8 @@ bool Console::dispatch(const operator_cmd_t& c, int64_t now) {
     return reject(c, e.what());
   }
   if (!ok) return false;  // the command function called reject()
-  ++counters_.commands_accepted;
+  // An answer that comes from the I/O worker is counted then.
+  if (!rule.acts(kAnswerLater) && !o.automatic) ++counters_.commands_accepted;
   return true;
 }
 
@@ -340,15 +340,14 @@ void Console::replay_deferred() {
   while (!deferred_.empty() && !arm_pending_) {
     operator_cmd_t c = std::move(deferred_.front());
     deferred_.pop_front();
-    dispatch(c, comm::Bus::monotonic_us());
+    apply(c, comm::Bus::monotonic_us());
   }
 }
 
 // ---------------------------------------------------------------- commands
 
-bool Console::cmd_arm(const operator_cmd_t& c, int64_t now, bool counted, bool start_after) {
+bool Console::cmd_arm(const operator_cmd_t& c, const CommandRule& rule, int64_t now, CommandOrigin o) {
   if (arm_pending_) return reject(c, "ARM refused: the previous ARM is still being stored");
-  if (!next_phase(phase_, Event::arm)) return reject(c, std::string("ARM in state ") + phase_name(phase_));
   int seat = role_seat(c.role, variant_);
   if (seat < 0) return reject(c, "role '" + c.role + "' is not a role of the " + s_.rules.variant + " game");
   const Method* m = methods_.find(c.method);
@@ -356,7 +355,7 @@ bool Console::cmd_arm(const operator_cmd_t& c, int64_t now, bool counted, bool s
   if (!m->plays(seat)) return reject(c, "method '" + c.method + "' has no policy for role " + c.role);
   std::string stale = robot_stale_reason(now);
   if (!stale.empty()) return reject(c, "ARM refused: " + stale);
-  if (phase_ == Phase::armed) abort_round("re-armed", now);
+  if (rule.acts(kAbortLive)) abort_round("re-armed", now);
   // Handlers must not unsubscribe (LCM then leaks the subscription): the old
   // round's log closes at the next tick, outside the dispatch.
   if (log_) {
@@ -376,16 +375,16 @@ bool Console::cmd_arm(const operator_cmd_t& c, int64_t now, bool counted, bool s
   auto id = std::make_shared<int64_t>(0);
   arm_pending_ = true;
   io_->post([id, nr](trial::TrialStore& st) { *id = st.create_round(nr); },
-            [this, c, m, seat, id, counted, start_after](const IoResult& r) {
+            [this, c, rule, m, seat, id, o](const IoResult& r) {
               arm_pending_ = false;
-              complete_arm(c, m, seat, r.ok() ? *id : 0, r, counted, start_after);
+              complete_arm(c, rule, m, seat, r.ok() ? *id : 0, r, o);
               replay_deferred();
             });
   return true;
 }
 
-void Console::complete_arm(const operator_cmd_t& c, const Method* m, int seat, int64_t round, const IoResult& r,
-                           bool counted, bool start_after) {
+void Console::complete_arm(const operator_cmd_t& c, const CommandRule& rule, const Method* m, int seat,
+                           int64_t round, const IoResult& r, CommandOrigin o) {
   const int64_t now = comm::Bus::monotonic_us();
   if (!r.ok()) {
     io_error("trial store: " + r.error, now);
@@ -396,23 +395,13 @@ void Console::complete_arm(const operator_cmd_t& c, const Method* m, int seat, i
   // console stopping) decides.
   std::string why;
   if (stopping_) why = "ARM refused: the console is stopping";
-  else if (!next_phase(phase_, Event::arm)) why = std::string("ARM in state ") + phase_name(phase_);
+  else if (std::string illegal = refusal(phase_, Command::arm); !illegal.empty()) why = illegal;
   else if (std::string stale = robot_stale_reason(now); !stale.empty()) why = "ARM refused: " + stale;
   if (!why.empty()) {
     // The round row exists: it is stored aborted, and announced so, so that
     // the store and the ROUND_EVENTs agree on every round id.
     const int64_t t = wall_us();
-    round_event_t ev{};
-    ev.utime = t;
-    ev.session_id = session_;
-    ev.round_id = int32_t(round);
-    ev.kind = round_event_t::ABORTED;
-    ev.method = m->name;
-    ev.robot_role = c.role;
-    ev.robot_safe = true;
-    ev.reason = why;
-    store_io("abort_round", [round, t, why](trial::TrialStore& st) { st.abort_round(round, t, why); },
-             [this, ev] { bus_.publish(comm::channel::kRoundEvent, ev); });
+    store_abort(round, t, why, round_event(round_event_t::ABORTED, t, round, m->name, c.role, true, why));
     reject(c, why);
     return;
   }
@@ -423,17 +412,18 @@ void Console::complete_arm(const operator_cmd_t& c, const Method* m, int seat, i
   seat_ = seat;
   safe_stop_ = false;
   transition(Event::arm, now);
-  fs::path lp = fs::path(log_dir_) / ("session_" + std::to_string(session_)) /
-                ("round_" + std::to_string(round_) + ".lcmlog");
-  store_io("set_log_path", [round, path = lp.string()](trial::TrialStore& st) { st.set_log_path(round, path); });
-  open_log(lp.string());
-  publish_event(round_event_t::ARMED, "", now);
-  if (counted) ++counters_.commands_accepted;
-  if (start_after) cmd_start(c, now);
+  if (rule.acts(kOpenLog)) {
+    fs::path lp = fs::path(log_dir_) / ("session_" + std::to_string(session_)) /
+                  ("round_" + std::to_string(round_) + ".lcmlog");
+    store_io("set_log_path", [round, path = lp.string()](trial::TrialStore& st) { st.set_log_path(round, path); });
+    open_log(lp.string());
+  }
+  if (rule.acts(kPublishEvent)) publish_event(round_event_t::ARMED, "", now);
+  if (!o.automatic) ++counters_.commands_accepted;
+  else apply(c, Command::start, now, o);  // console.auto_round plays the round it armed
 }
 
 bool Console::cmd_start(const operator_cmd_t& c, int64_t now) {
-  if (!next_phase(phase_, Event::start)) return reject(c, std::string("START in state ") + phase_name(phase_));
   std::string stale = stale_reason(now);
   if (!stale.empty()) return reject(c, "START refused: " + stale);
   countdown_end_ = now + int64_t(s_.console.countdown_s * 1e6);
@@ -443,17 +433,16 @@ bool Console::cmd_start(const operator_cmd_t& c, int64_t now) {
   return true;
 }
 
-bool Console::cmd_abort(const operator_cmd_t& c, int64_t now) {
-  if (!next_phase(phase_, Event::abort)) return reject(c, std::string("ABORT in state ") + phase_name(phase_));
-  abort_round(c.text.empty() ? "operator abort" : "operator abort: " + c.text, now);
+bool Console::cmd_abort(const operator_cmd_t& c, const CommandRule& rule, int64_t now) {
+  if (rule.acts(kAbortLive)) abort_round(c.text.empty() ? "operator abort" : "operator abort: " + c.text, now);
   return true;
 }
 
-void Console::cmd_estop(const operator_cmd_t& c, int64_t now, bool text_ok) {
+void Console::cmd_estop(const operator_cmd_t& c, const CommandRule& rule, int64_t now, bool text_ok) {
   // Takes effect before anything that can fail: the phase (so every later
   // tick sends a stop) and this stop command. Then the bookkeeping, whose
   // failures are reported and change nothing.
-  const bool live = is_live(phase_) && method_ != nullptr;
+  const bool live = rule.acts(kAbortLive) && method_ != nullptr;
   transition(Event::estop, now);
   standing_ = !robot_model_->joint_level();
   send_command(now);
@@ -471,13 +460,12 @@ void Console::cmd_estop(const operator_cmd_t& c, int64_t now, bool text_ok) {
   store_io("estop event", [ses = session_, r, t = wall_us(),
                             p = nlohmann::json({{"sender", sender}, {"authenticated", authenticated}}).dump()](
                                trial::TrialStore& st) { st.add_event(ses, r, t, "estop", p); });
-  publish_event(round_event_t::ESTOP, "e-stop from '" + printable(c.sender, 64) + "'", now);
+  if (rule.acts(kPublishEvent))
+    publish_event(round_event_t::ESTOP, "e-stop from '" + printable(c.sender, 64) + "'", now);
 }
 
-bool Console::cmd_reset_estop(const operator_cmd_t& c, int64_t now) {
-  if (!next_phase(phase_, Event::reset_estop))
-    return reject(c, std::string("RESET_ESTOP in state ") + phase_name(phase_));
-  safe_stop_ = true;  // the robot stays damped until the next ARM stands it up
+bool Console::cmd_reset_estop(const operator_cmd_t& c, const CommandRule& rule, int64_t now) {
+  if (rule.acts(kDampRobot)) safe_stop_ = true;  // the robot stays damped until the next ARM stands it up
   transition(Event::reset_estop, now);
   store_io("estop_reset event",
            [ses = session_, t = wall_us(), p = nlohmann::json({{"sender", c.sender}}).dump()](trial::TrialStore& st) {
@@ -486,7 +474,7 @@ bool Console::cmd_reset_estop(const operator_cmd_t& c, int64_t now) {
   return true;
 }
 
-bool Console::cmd_annotate(const operator_cmd_t& c, int64_t now) {
+bool Console::cmd_annotate(const operator_cmd_t& c, const CommandRule& rule, int64_t now) {
   // What needs no store is checked now; the store reads and writes on the
   // I/O worker, and the ANNOTATED event (or the rejection) follows after.
   if (!trial::valid_override(c.outcome_override))
@@ -509,27 +497,23 @@ bool Console::cmd_annotate(const operator_cmd_t& c, int64_t now) {
           out->role = rec->role;
         }
       },
-      [this, c, out, t](const IoResult& r) {
+      [this, c, rule, out, t](const IoResult& r) {
         if (!r.ok()) {
           if (!r.input_error) io_error("OPERATOR_CMD ANNOTATE: " + r.error, comm::Bus::monotonic_us());
           reject(c, r.error);
           return;
         }
-        round_event_t ev = round_event(round_event_t::ANNOTATED, t);
-        ev.round_id = int32_t(out->round);
-        ev.robot_safe = false;
-        ev.method = out->method;
-        ev.robot_role = out->role;
+        round_event_t ev =
+            round_event(round_event_t::ANNOTATED, t, out->round, out->method, out->role, false, c.text);
         ev.winner = c.outcome_override;
-        ev.reason = c.text;
-        bus_.publish(comm::channel::kRoundEvent, ev);
+        if (rule.acts(kPublishEvent)) bus_.publish(comm::channel::kRoundEvent, ev);
         ++counters_.commands_accepted;
       });
   (void)now;
   return true;
 }
 
-bool Console::cmd_export(const operator_cmd_t& c, int64_t now) {
+bool Console::cmd_export(const operator_cmd_t& c, const CommandRule& rule, int64_t now) {
   trial::ExportFormat f = trial::parse_export_format(c.text, "EXPORT text");
   std::string ext = f == trial::ExportFormat::csv ? "csv" : f == trial::ExportFormat::json ? "json" : "md";
   std::string stamp = trial::utc_iso(wall_us());
@@ -543,17 +527,16 @@ bool Console::cmd_export(const operator_cmd_t& c, int64_t now) {
         write_file_atomic(out, text);
         st.add_event(ses, std::nullopt, t, "exported", nlohmann::json({{"path", out}, {"format", format}}).dump());
       },
-      [this, c, out](const IoResult& r) {
+      [this, c, rule, out](const IoResult& r) {
         if (!r.ok()) {
           if (!r.input_error) io_error("OPERATOR_CMD EXPORT: " + r.error, comm::Bus::monotonic_us());
           reject(c, r.error);
           return;
         }
-        round_event_t ev = round_event(round_event_t::EXPORTED, wall_us());
-        ev.method = ev.robot_role = "";
-        ev.robot_safe = false;
-        ev.reason = out;
-        bus_.publish(comm::channel::kRoundEvent, ev);
+        // The session's, not a round's: no method or role.
+        if (rule.acts(kPublishEvent))
+          bus_.publish(comm::channel::kRoundEvent,
+                       round_event(round_event_t::EXPORTED, wall_us(), round_, "", "", false, out));
         ++counters_.commands_accepted;
       });
   (void)now;
@@ -568,6 +551,13 @@ bool Console::cmd_job(const operator_cmd_t& c, int64_t now) {
                                  .dump()](trial::TrialStore& st) { st.add_event(ses, std::nullopt, t, "job_started", p); });
   status_due_ = true;
   (void)now;
+  return true;
+}
+
+bool Console::cmd_human_input(const operator_cmd_t& c) {
+  // For the twin's keyboard-driven human; the console only checks it.
+  double v = std::hypot(double(c.human_cmd[0]), double(c.human_cmd[1]));
+  if (!std::isfinite(v) || v > s_.console.max_human_cmd) return reject(c, "human_cmd out of range");
   return true;
 }
 
@@ -689,35 +679,42 @@ void Console::abort_round(const std::string& reason, int64_t now) {
   const bool running = round_started_;
   round_started_ = false;
   method_ = nullptr;
-  if (phase_ != Phase::estop) transition(Event::abort, now);
+  transition(Event::abort, now);  // not from estop: nothing but reset_estop leaves it
   log_close_at_ = now + 200'000;
   const int64_t t = wall_us();
-  round_event_t ev = round_event(round_event_t::ABORTED, t);
-  ev.reason = reason;
+  round_event_t ev = round_event(round_event_t::ABORTED, t, reason);
   ev.duration_s = running ? float(double(round_tick_) * s_.rules.control_dt) : 0.f;
   ev.human_peak_speed = float(estimator_->human_peak_speed());
   ev.human_peak_accel = float(estimator_->human_peak_accel());
   ev.interventions = interventions_;
-  store_io("abort_round", [r = round_, t, reason](trial::TrialStore& st) { st.abort_round(r, t, reason); },
+  store_abort(round_, t, reason, ev);
+}
+
+void Console::store_abort(int64_t round, int64_t utime, const std::string& reason, const round_event_t& ev) {
+  store_io("abort_round", [round, utime, reason](trial::TrialStore& st) { st.abort_round(round, utime, reason); },
            [this, ev] { bus_.publish(comm::channel::kRoundEvent, ev); });
 }
 
-round_event_t Console::round_event(int8_t kind, int64_t utime) const {
+round_event_t Console::round_event(int8_t kind, int64_t utime, int64_t round, const std::string& method,
+                                   const std::string& role, bool robot_safe, const std::string& reason) const {
   round_event_t ev{};
   ev.utime = utime;
   ev.session_id = session_;
-  ev.round_id = int32_t(round_);
+  ev.round_id = int32_t(round);
   ev.kind = kind;
-  ev.method = method_name_;
-  ev.robot_role = role_;
-  ev.robot_safe = !robot_violated_;
+  ev.method = method;
+  ev.robot_role = role;
+  ev.robot_safe = robot_safe;
+  ev.reason = reason;
   return ev;
 }
 
+round_event_t Console::round_event(int8_t kind, int64_t utime, const std::string& reason) const {
+  return round_event(kind, utime, round_, method_name_, role_, !robot_violated_, reason);
+}
+
 void Console::publish_event(int8_t kind, const std::string& reason, int64_t now) {
-  round_event_t ev = round_event(kind, wall_us());
-  ev.reason = reason;
-  bus_.publish(comm::channel::kRoundEvent, ev);
+  bus_.publish(comm::channel::kRoundEvent, round_event(kind, wall_us(), reason));
   (void)now;
 }
 
@@ -781,6 +778,7 @@ void Console::tick(int64_t now) {
   if (!retired_logs_.empty()) close_retired_logs();
   // Watchdog: a live round needs fresh robot and tracker data.
   if (is_live(phase_)) {
+    // Armed: the robot only; once START has been accepted, the trackers too.
     std::string stale = phase_ == Phase::armed ? robot_stale_reason(now) : stale_reason(now);
     if (!stale.empty()) {
       ++counters_.watchdog_trips;
@@ -794,7 +792,7 @@ void Console::tick(int64_t now) {
         st.add_event(ses, r, t, "watchdog", p);
       });
     }
-  } else if ((phase_ == Phase::idle || phase_ == Phase::finished) && !safe_stop_ &&
+  } else if (robot_command(phase_) == RobotCommand::hold && !safe_stop_ &&
              !robot_stale_reason(now).empty() && estimator_->robot_state_count() > 0) {
     // The robot link dropped between rounds: damp it until the next ARM.
     ++counters_.watchdog_trips;
@@ -815,7 +813,7 @@ void Console::tick(int64_t now) {
     c.command = operator_cmd_t::ARM;
     c.role = auto_role_;
     c.method = auto_method_;
-    cmd_arm(c, now, /*counted=*/false, /*start_after=*/true);
+    apply(c, now, {.automatic = true});
   }
   if (phase_ == Phase::countdown && now >= countdown_end_ && stood(now)) begin_running(now);
   if (phase_ == Phase::finished && now - finished_mono_ >= int64_t(s_.console.finished_hold_s * 1e6))
@@ -864,11 +862,10 @@ void Console::tick(int64_t now) {
 
 void Console::send_command(int64_t now) {
   auto& c = cmd_;
-  switch (phase_) {
-    case Phase::estop: RobotController::stop(c); break;
-    case Phase::running: break;  // filled by the controller this tick
-    case Phase::armed:
-    case Phase::countdown:
+  switch (robot_command(phase_)) {
+    case RobotCommand::stop: RobotController::stop(c); break;
+    case RobotCommand::policy: break;  // filled by the controller this tick
+    case RobotCommand::stand:
       // go2: stand up (the driver refuses joint targets before), then hold the default pose.
       if (!standing_) {
         standing_ = true;
@@ -877,13 +874,12 @@ void Console::send_command(int64_t now) {
       if (!stood(now)) controller_->stand_up(c);
       else controller_->stand(c);
       break;
-    case Phase::idle:
-    case Phase::finished:
+    case RobotCommand::hold:
       if (safe_stop_ || !standing_) RobotController::damping(c);
       else controller_->hold(c);
       break;
   }
-  if (phase_ == Phase::running && safe_stop_) RobotController::damping(c);
+  if (robot_command(phase_) == RobotCommand::policy && safe_stop_) RobotController::damping(c);
   c.utime = wall_us();
   c.seq = ++cmd_seq_;
   bus_.publish(comm::channel::kRobotCmd, c);
@@ -964,7 +960,7 @@ void Console::publish_status(int64_t now) {
   st.game = s_.rules.variant;
   st.robot_model = s_.console.robot;
   st.methods = methods_.names();
-  const bool armed = phase_ == Phase::armed || phase_ == Phase::countdown || phase_ == Phase::running;
+  const bool armed = is_live(phase_);
   st.armed_method = armed ? method_name_ : "";
   st.armed_role = armed ? role_ : "";
   st.twin = s_.twin;

@@ -8,7 +8,9 @@
 // Round state machine (round_machine.h, docs/CONSOLE.md): idle -> armed
 // (role, method) -> countdown -> running -> finished (outcome) -> idle; ABORT
 // from armed, countdown or running; ESTOP from any state (-> estop until
-// RESET_ESTOP, and nothing else leaves it). The phase changes first; then the
+// RESET_ESTOP, and nothing else leaves it). Whether an operator command is
+// legal in a phase, and what goes with it, is round_machine's command_rule,
+// consulted in one place (apply). The phase changes first; then the
 // transition is written to the trial store and published as ROUND_EVENT. A
 // failed write is an io error (counted, in CONSOLE_STATUS, on stderr), never a
 // reason to stay in a phase. Each round's LCM traffic on the project's
@@ -83,6 +85,13 @@ struct ConsoleCounters {
   std::string last_io_error;   // the latest io error
 };
 
+// Where an operator command comes from: the bus (text_ok: its strings are
+// text) or console.auto_round (automatic: not counted; an ARM STARTs once armed).
+struct CommandOrigin {
+  bool text_ok = true;
+  bool automatic = false;
+};
+
 class Console {
  public:
   // Builds the methods, filters and models, opens a session in the store and
@@ -122,26 +131,31 @@ class Console {
   bool on_tracker(const s2c_lcm::tracker_pose_t& m, int64_t recv_utime);
   bool on_command(const s2c_lcm::operator_cmd_t& c, bool text_ok = true);
   bool reject(const s2c_lcm::operator_cmd_t& c, const std::string& why);
-  // An authenticated command's effect (on_command checks, then this).
-  bool dispatch(const s2c_lcm::operator_cmd_t& c, int64_t now);
+  // The one entry for an authenticated command (and any ESTOP): refuses it
+  // when command_rule says it is not legal in this phase, else runs its
+  // handler with the rule (the actions it takes) and counts it. true:
+  // accepted or under way; false: refused (counted in commands_rejected).
+  bool apply(const s2c_lcm::operator_cmd_t& c, int64_t now, CommandOrigin o = {});
+  // ... as `cmd` (auto_round's START after its ARM, which carries the ARM).
+  bool apply(const s2c_lcm::operator_cmd_t& c, Command cmd, int64_t now, CommandOrigin o);
   // Commands that arrived while an ARM waited for the store, in order.
   void replay_deferred();
 
-  // commands
+  // commands: what apply() runs once the command is legal in this phase; each
+  // checks its own fields and does the I/O (false: rejected).
   // ARM: checks now, stores the round on the I/O worker and completes at the
-  // tick after (complete_arm). true: the ARM is under way; false: rejected.
-  // `counted`: an operator's command (counted when it completes);
-  // `start_after`: START once armed (console.auto_round).
-  bool cmd_arm(const s2c_lcm::operator_cmd_t& c, int64_t now, bool counted = true, bool start_after = false);
-  void complete_arm(const s2c_lcm::operator_cmd_t& c, const Method* m, int seat, int64_t round, const IoResult& r,
-                    bool counted, bool start_after);
+  // tick after (complete_arm).
+  bool cmd_arm(const s2c_lcm::operator_cmd_t& c, const CommandRule& rule, int64_t now, CommandOrigin o);
+  void complete_arm(const s2c_lcm::operator_cmd_t& c, const CommandRule& rule, const Method* m, int seat,
+                    int64_t round, const IoResult& r, CommandOrigin o);
   bool cmd_start(const s2c_lcm::operator_cmd_t& c, int64_t now);
-  bool cmd_abort(const s2c_lcm::operator_cmd_t& c, int64_t now);
-  void cmd_estop(const s2c_lcm::operator_cmd_t& c, int64_t now, bool text_ok);
-  bool cmd_reset_estop(const s2c_lcm::operator_cmd_t& c, int64_t now);
-  bool cmd_annotate(const s2c_lcm::operator_cmd_t& c, int64_t now);
-  bool cmd_export(const s2c_lcm::operator_cmd_t& c, int64_t now);
+  bool cmd_abort(const s2c_lcm::operator_cmd_t& c, const CommandRule& rule, int64_t now);
+  void cmd_estop(const s2c_lcm::operator_cmd_t& c, const CommandRule& rule, int64_t now, bool text_ok);
+  bool cmd_reset_estop(const s2c_lcm::operator_cmd_t& c, const CommandRule& rule, int64_t now);
+  bool cmd_annotate(const s2c_lcm::operator_cmd_t& c, const CommandRule& rule, int64_t now);
+  bool cmd_export(const s2c_lcm::operator_cmd_t& c, const CommandRule& rule, int64_t now);
   bool cmd_job(const s2c_lcm::operator_cmd_t& c, int64_t now);
+  bool cmd_human_input(const s2c_lcm::operator_cmd_t& c);
 
   // round transitions
   void begin_running(int64_t now);
@@ -162,9 +176,14 @@ class Console {
   // outputs
   void send_command(int64_t now);
   void publish_trial_state(int64_t now);
-  // A ROUND_EVENT of the current round (session, round, method, role, robot_safe filled).
-  s2c_lcm::round_event_t round_event(int8_t kind, int64_t utime) const;
+  // Every ROUND_EVENT is built here: this session's, of round `round`.
+  s2c_lcm::round_event_t round_event(int8_t kind, int64_t utime, int64_t round, const std::string& method,
+                                     const std::string& role, bool robot_safe, const std::string& reason) const;
+  // ... of the current round (robot_safe: no violation so far).
+  s2c_lcm::round_event_t round_event(int8_t kind, int64_t utime, const std::string& reason = "") const;
   void publish_event(int8_t kind, const std::string& reason, int64_t now);
+  // Stores round `round` aborted, then publishes `ev` (its ABORTED event).
+  void store_abort(int64_t round, int64_t utime, const std::string& reason, const s2c_lcm::round_event_t& ev);
   void open_log(const std::string& path);
   void check_log(int64_t now);  // reports a round log that stopped recording
   void close_log();

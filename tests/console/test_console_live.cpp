@@ -221,6 +221,7 @@ TEST(ConsoleLive, EstopActsAtOnceFromAnySenderAndLatchesUntilReset) {
   int64_t rejected = live.console->counters().commands_rejected;
   ui.arm("attacker", "goal");
   ASSERT_TRUE(wait_until([&] { return live.console->counters().commands_rejected > rejected; }));
+  EXPECT_EQ(live.console->counters().last_rejection, "ARM in state estop");
   ui.send(operator_cmd_t::RESET_ESTOP);
   ASSERT_TRUE(wait_until([&] { return ui.status().state == std::string("idle"); }));
   live.shutdown();
