@@ -1,5 +1,8 @@
 #include "backend/console/round_machine.h"
 
+#include <iterator>
+#include <utility>
+
 #include "backend/comm/messages.h"
 
 namespace s2c::console {
@@ -99,6 +102,52 @@ CommandRule command_rule(Phase p, Command c) {
 std::string refusal(Phase p, Command c) {
   if (command_rule(p, c).legal) return "";
   return std::string(command_name(c)) + " in state " + phase_name(p);
+}
+
+std::string command_table() {
+  const Phase phases[] = {Phase::idle, Phase::armed, Phase::countdown, Phase::running, Phase::finished, Phase::estop};
+  const Command commands[] = {Command::arm,         Command::start,    Command::abort,
+                              Command::estop,       Command::annotate, Command::export_,
+                              Command::reset_estop, Command::human_input, Command::job};
+  const std::pair<Action, const char*> actions[] = {{kStopRobot, "phase and MODE_STOP before anything else"},
+                                                    {kAbortLive, "abort the live round"},
+                                                    {kStoreRound, "the store creates the round first"},
+                                                    {kOpenLog, "open its log"},
+                                                    {kDampRobot, "the robot stays damped"},
+                                                    {kPublishEvent, "ROUND_EVENT"},
+                                                    {kAnswerLater, "answered by the I/O worker"}};
+  std::string t = "| command |";
+  for (Phase p : phases) t += std::string(" ") + phase_name(p) + " |";
+  t += " actions |\n|---|";
+  for (size_t i = 0; i < std::size(phases); ++i) t += "---|";
+  t += "---|\n";
+  for (Command c : commands) {
+    t += std::string("| `") + command_name(c) + "` |";
+    for (Phase p : phases) {
+      const CommandRule r = command_rule(p, c);
+      t += !r.legal ? " refused |" : r.to ? std::string(" → ") + phase_name(*r.to) + " |" : " stays |";
+    }
+    // Each action, with the phases it applies in when not all legal ones.
+    std::string acts;
+    for (const auto& [a, name] : actions) {
+      std::string in;
+      bool everywhere = true, anywhere = false;
+      for (Phase p : phases) {
+        const CommandRule r = command_rule(p, c);
+        if (!r.legal) continue;
+        if (r.acts(a)) {
+          anywhere = true;
+          in += std::string(in.empty() ? "" : ", ") + phase_name(p);
+        } else {
+          everywhere = false;
+        }
+      }
+      if (!anywhere) continue;
+      acts += std::string(acts.empty() ? "" : ", ") + name + (everywhere ? "" : " (in " + in + ")");
+    }
+    t += " " + (acts.empty() ? std::string("—") : acts) + " |\n";
+  }
+  return t;
 }
 
 std::optional<Command> command_of(int8_t code) {

@@ -65,6 +65,10 @@ CommandRule command_rule(Phase p, Command c);
 // Why `c` is refused in `p` ("ARM in state estop"); "" when it is legal.
 std::string refusal(Phase p, Command c);
 
+// The command table as docs/CONSOLE.md shows it (Markdown; a unit test keeps
+// the doc equal to it).
+std::string command_table();
+
 std::optional<Command> command_of(int8_t code);  // operator_cmd_t::ARM ... JOB; nullopt otherwise
 int8_t command_code(Command c);
 const char* command_name(Command c);  // "ARM" ... "JOB"

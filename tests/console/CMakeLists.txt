@@ -5,6 +5,7 @@
 # processes over udpm:// inside the network namespace wrapper (label `lcm`).
 s2c_add_test(test_console SOURCES test_console_unit.cpp test_round_machine.cpp test_console_live.cpp test_console_faults.cpp
              LIBS s2c_console s2c_hardware s2c_sim s2c_training)
+target_compile_definitions(test_console PRIVATE S2C_CONSOLE_DOC="${PROJECT_SOURCE_DIR}/docs/CONSOLE.md")
 s2c_add_test(test_console_loaders SOURCES test_methods_hostile.cpp LIBS s2c_console s2c_sim)
 
 s2c_add_test(test_console_cli SOURCES test_console_cli.cpp LIBS s2c_console s2c_comm s2c_trial LABELS e2e

@@ -3,6 +3,8 @@
 // table against an expectation written out here, independently of the code.
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <sstream>
 #include <string>
 
 #include "backend/comm/messages.h"
@@ -162,4 +164,22 @@ TEST(ConsoleRoundMachine, CommandCodesAreTheMessagesOwn) {
   EXPECT_FALSE(command_of(-1));
   EXPECT_FALSE(command_of(int8_t(operator_cmd_t::JOB + 1)));
   EXPECT_FALSE(command_of(127));
+}
+
+TEST(ConsoleRoundMachine, TheDocShowsTheTableTheCodeHas) {
+  const std::string table = command_table();
+  EXPECT_NE(table.find("| `ARM` | → armed | → armed | refused | refused | → armed | refused | abort the live round "
+                       "(in armed), the store creates the round first"),
+            std::string::npos)
+      << table;
+  EXPECT_NE(table.find("| `RESET_ESTOP` | refused | refused | refused | refused | refused | → idle |"),
+            std::string::npos)
+      << table;
+  std::ifstream f(S2C_CONSOLE_DOC);
+  ASSERT_TRUE(f) << S2C_CONSOLE_DOC;
+  std::stringstream doc;
+  doc << f.rdbuf();
+  EXPECT_NE(doc.str().find(table), std::string::npos)
+      << "docs/CONSOLE.md (the round state machine) must show the command table as the code has it:\n"
+      << table;
 }
