@@ -35,6 +35,7 @@ void add_exploit_command(CLI::App& app);     // app/cmd_exploit.cpp
 void add_compare_command(CLI::App& app);     // app/cmd_compare.cpp
 void add_foxglove_command(CLI::App& app);    // app/cmd_foxglove.cpp
 void add_tracker_command(CLI::App& app);     // app/cmd_tracker.cpp
+void add_plan_command(CLI::App& app);        // app/cmd_plan.cpp
 
 void add_all_commands(CLI::App& app) {
   add_bench_command(app);
@@ -42,6 +43,7 @@ void add_all_commands(CLI::App& app) {
   add_synthesize_command(app);
   add_filter_eval_command(app);
   add_experiment_command(app);
+  add_plan_command(app);
   add_train_command(app);
   add_exploit_command(app);
   add_config_command(app);

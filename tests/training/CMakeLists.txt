@@ -20,3 +20,4 @@ target_compile_definitions(test_ablations PRIVATE S2C_EXE="$<TARGET_FILE:s2c>")
 add_dependencies(test_ablations s2c)
 # The registries as the only lists (issue 18): a test-only method and robot through config, sim and train; seconds.
 s2c_add_test(test_registry SOURCES test_registry.cpp LIBS s2c_training TIMEOUT 300)
+s2c_add_test(test_plan SOURCES test_plan.cpp LIBS s2c_training)
