@@ -84,12 +84,12 @@ void add_vec(BlobReader& r, VectorXf& sum, VectorXf& tmp, bool first) {
 
 }  // namespace
 
-UpdateStats ppo_update(Agent& ag, const Batch& b, const PpoConfig& c, double lr,
+UpdateStats ppo_update(Agent& ag, const Batch& b, const PpoConfig& c, double learning_rate,
                        safe::SafeMethod& method, const safe::IterationCosts& costs, Rng& rng) {
   UpdateStats st;
   const Index B = b.size();
   if (B == 0) return st;
-  for (nn::Adam* o : {&ag.actor_opt, &ag.log_std_opt, &ag.critic_opt, &ag.cost_opt}) o->set_lr(lr);
+  for (nn::Adam* o : {&ag.actor_opt, &ag.log_std_opt, &ag.critic_opt, &ag.cost_opt}) o->set_lr(learning_rate);
   const bool cost = method.uses_cost_critic() && ag.has_cost_critic;
   const bool ppo_actor = !method.own_actor_step();
   VectorXf cost_adv;
@@ -133,14 +133,14 @@ UpdateStats ppo_update(Agent& ag, const Batch& b, const PpoConfig& c, double lr,
         RowVectorXf w(mb);
         double pl = 0, kl = 0, cf = 0;
         for (Index j = 0; j < mb; ++j) {
-          double lr_ = double(logp[j]) - logp_old[j];
-          double ratio = std::exp(lr_);
+          double log_ratio = double(logp[j]) - logp_old[j];
+          double ratio = std::exp(log_ratio);
           double a = adv[j];
           double s1 = ratio * a, s2 = std::clamp(ratio, 1 - c.clip, 1 + c.clip) * a;
           pl += -std::min(s1, s2);
           // d(-min)/dlogp = -ratio * a where the unclipped term is active.
           w[j] = (s1 <= s2) ? float(-ratio * a / mb) : 0.f;
-          kl += (ratio - 1) - lr_;
+          kl += (ratio - 1) - log_ratio;
           cf += std::fabs(ratio - 1) > c.clip;
         }
         dmean = MatrixXf::Zero(ag.act_dim, mb);
@@ -201,11 +201,11 @@ UpdateStats ppo_update(Agent& ag, const Batch& b, const PpoConfig& c, double lr,
 }
 
 UpdateStats ppo_update_sharded(Agent& ag, const std::vector<ShardBatch>& mine, const PpoConfig& c,
-                               double lr, safe::SafeMethod& method, const ShardGather& exchange) {
+                               double learning_rate, safe::SafeMethod& method, const ShardGather& exchange) {
   if (method.own_actor_step())
     throw std::logic_error("ppo_update_sharded: methods with their own actor step are not sharded");
   UpdateStats st;
-  for (nn::Adam* o : {&ag.actor_opt, &ag.log_std_opt, &ag.critic_opt, &ag.cost_opt}) o->set_lr(lr);
+  for (nn::Adam* o : {&ag.actor_opt, &ag.log_std_opt, &ag.critic_opt, &ag.cost_opt}) o->set_lr(learning_rate);
   const bool cost = method.uses_cost_critic() && ag.has_cost_critic;
   // Every shard's sample count and cost-advantage sum (the cost advantages
   // are centred on the mean over all shards).
@@ -335,13 +335,13 @@ UpdateStats ppo_update_sharded(Agent& ag, const std::vector<ShardBatch>& mine, c
           RowVectorXf logp = nn::DiagGaussian::log_prob(mean, ag.log_std, Aa);
           RowVectorXf w(n);
           for (Index j = 0; j < n; ++j) {
-            double lr_ = double(logp[j]) - logp_old[j];
-            double ratio = std::exp(lr_);
+            double log_ratio = double(logp[j]) - logp_old[j];
+            double ratio = std::exp(log_ratio);
             double a = adv[j];
             double s1 = ratio * a, s2 = std::clamp(ratio, 1 - c.clip, 1 + c.clip) * a;
             pl += -std::min(s1, s2);
             w[j] = (s1 <= s2) ? float(-ratio * a / double(total)) : 0.f;
-            kl += (ratio - 1) - lr_;
+            kl += (ratio - 1) - log_ratio;
             cf += std::fabs(ratio - 1) > c.clip;
           }
           dmean = MatrixXf::Zero(ag.act_dim, n);

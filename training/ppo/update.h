@@ -33,7 +33,7 @@ struct UpdateStats {
   safe::ActorStepStats actor_step;
 };
 
-UpdateStats ppo_update(Agent& agent, const Batch& batch, const PpoConfig& c, double lr,
+UpdateStats ppo_update(Agent& agent, const Batch& batch, const PpoConfig& c, double learning_rate,
                        safe::SafeMethod& method, const safe::IterationCosts& costs, Rng& rng);
 
 // The data-parallel update (train.ppo.shards S > 1; docs/CLUSTER.md). The
@@ -55,6 +55,6 @@ struct ShardBatch {
 };
 using ShardGather = std::function<std::vector<std::string>(std::vector<std::string>)>;
 UpdateStats ppo_update_sharded(Agent& agent, const std::vector<ShardBatch>& mine, const PpoConfig& c,
-                               double lr, safe::SafeMethod& method, const ShardGather& exchange);
+                               double learning_rate, safe::SafeMethod& method, const ShardGather& exchange);
 
 }  // namespace s2c::ppo
