@@ -3,6 +3,7 @@
 #include "backend/base/error.h"
 #include "backend/base/rng.h"
 #include "backend/nn/checkpoint.h"
+#include "backend/nn/distributions.h"
 #include "training/ppo/agent.h"
 #include "training/ppo/pool.h"
 #include "training/safe/lag/lag.h"
@@ -49,9 +50,56 @@ TEST(Methods, RegistryNamesGamesAndPenalty) {
   EXPECT_TRUE(safe::make_method("et", mc)->env_options().absorbing_violations);
   EXPECT_FALSE(safe::make_method("nom", mc)->env_options().absorbing_violations);
   EXPECT_DOUBLE_EQ(safe::make_method("nom", mc)->reward(1.0, 1.0), 0.5);
-  EXPECT_TRUE(safe::make_method("cpo", mc)->own_actor_step());
+  // Only CPO takes a trust-region actor step; the others keep PPO's actor loss.
+  for (auto& n : safe::method_names()) {
+    auto m = safe::make_method(n, mc);
+    EXPECT_EQ(m->trust_region() != nullptr, n == "cpo") << n;
+  }
   EXPECT_EQ(safe::display_name("et+f"), "ET\u2020");
   EXPECT_THROW(safe::make_method("trpo", mc), InputError);
+}
+
+// CPO's trust-region step (SafeMethod::trust_region) on one batch without
+// costs: the feasible TRPO case, accepted inside the trust region, with a
+// higher reward surrogate than the old policy's.
+TEST(Methods, CpoTrustRegionStepStaysInItsTrustRegion) {
+  safe::MethodsConfig mc;
+  auto m = safe::make_method("cpo", mc);
+  safe::TrustRegionStep* tr = m->trust_region();
+  ASSERT_NE(tr, nullptr);
+  Rng rng(7);
+  ppo::Agent ag(3, 2, ppo::PpoConfig{}, true, rng);
+  const int B = 256;
+  Eigen::MatrixXf obs(3, B);
+  for (int i = 0; i < B; ++i)
+    for (int k = 0; k < 3; ++k) obs(k, i) = float(rng.normal());
+  nn::Mlp::Workspace ws;
+  const Eigen::MatrixXf mean_old = ag.actor.forward(obs, ws);
+  const Eigen::VectorXf log_std_old = ag.log_std;
+  Eigen::MatrixXf actions(2, B);
+  for (int i = 0; i < B; ++i)
+    for (int k = 0; k < 2; ++k) actions(k, i) = mean_old(k, i) + std::exp(log_std_old[k]) * float(rng.normal());
+  const Eigen::VectorXf logp_old = nn::DiagGaussian::log_prob(mean_old, log_std_old, actions).transpose();
+  // The reward favours a larger first action component.
+  Eigen::VectorXf adv(B), cost_adv = Eigen::VectorXf::Zero(B);
+  for (int i = 0; i < B; ++i) adv[i] = actions(0, i) - mean_old(0, i);
+  safe::IterationCosts costs;
+  costs.episodes = 4;
+  costs.episode_cost = 0;
+  costs.mean_episode_length = 100;
+  const safe::ActorStepStats st = tr->step(ag.actor, ag.log_std,
+                                           {.obs = obs, .actions = actions, .logp_old = logp_old, .adv = adv,
+                                            .cost_adv = cost_adv, .costs = costs});
+  EXPECT_EQ(st.optim_case, 4);
+  ASSERT_TRUE(st.accepted);
+  const Eigen::MatrixXf mean_new = ag.actor.forward(obs, ws);
+  const double kl = double(nn::DiagGaussian::kl(mean_old, log_std_old, mean_new, ag.log_std).mean());
+  EXPECT_GT(kl, 0.0);
+  EXPECT_LE(kl, mc.cpo.target_kl * (1 + 1e-6));
+  EXPECT_NEAR(st.kl, kl, 1e-6);
+  const Eigen::RowVectorXf ratio =
+      (nn::DiagGaussian::log_prob(mean_new, ag.log_std, actions) - logp_old.transpose()).array().exp();
+  EXPECT_GT((ratio.array() * adv.transpose().array()).mean(), adv.mean());
 }
 
 TEST(Pool, PfspPrefersEvenMatchesAndTracksScores) {

@@ -32,7 +32,9 @@ namespace {
 class TripleCost final : public safe::SafeMethod {
  public:
   std::string name() const override { return "tst_triple"; }
-  sim::EnvOptions env_options() const override { return {false, true}; }
+  sim::EnvOptions env_options() const override {
+    return {.absorbing_violations = false, .end_on_touchdown = true};
+  }
   double reward(double r, double cost) const override { return r - 3.0 * cost; }
 };
 

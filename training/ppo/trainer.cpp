@@ -102,7 +102,7 @@ Trainer::Trainer(const TrainSetup& setup)
   nn::set_threads(ppo_config_.threads);
   world_ = sim::World::build(setup.sim, setup.rules);
   for (int p = 0; p < 2; ++p) method_[p] = safe::make_method(config_.method, config_.methods);
-  if (num_shards_ > 1 && method_[0]->own_actor_step())
+  if (num_shards_ > 1 && method_[0]->trust_region())
     throw InputError(bad_value("config", "train.ppo.shards", std::to_string(num_shards_),
                                "method " + config_.method +
                                    " takes its own actor step over the whole batch and is not sharded; use 1"));

@@ -91,7 +91,8 @@ UpdateStats ppo_update(Agent& ag, const Batch& b, const PpoConfig& c, double lea
   if (B == 0) return st;
   for (nn::Adam* o : {&ag.actor_opt, &ag.log_std_opt, &ag.critic_opt, &ag.cost_opt}) o->set_lr(learning_rate);
   const bool cost = method.uses_cost_critic() && ag.has_cost_critic;
-  const bool ppo_actor = !method.own_actor_step();
+  safe::TrustRegionStep* trust_region = method.trust_region();
+  const bool ppo_actor = trust_region == nullptr;
   VectorXf cost_adv;
   if (cost) cost_adv = b.cost_adv.array() - b.cost_adv.mean();  // centred, not scaled
 
@@ -193,8 +194,9 @@ UpdateStats ppo_update(Agent& ag, const Batch& b, const PpoConfig& c, double lea
     float m = a.mean(), sd = std::sqrt((a.array() - m).square().mean());
     a = (a.array() - m) / (sd + 1e-8f);
     VectorXf ca = cost ? cost_adv : VectorXf::Zero(B);
-    safe::ActorBatch ab{&ag.actor, &ag.log_std, &b.obs, &b.actions, &b.logp, &a, &ca, costs};
-    st.actor_step = method.actor_step(ab);
+    const safe::TrustRegionBatch batch{.obs = b.obs, .actions = b.actions, .logp_old = b.logp, .adv = a,
+                                       .cost_adv = ca, .costs = costs};
+    st.actor_step = trust_region->step(ag.actor, ag.log_std, batch);
     st.approx_kl = st.actor_step.kl;
   }
   return st;
@@ -202,8 +204,8 @@ UpdateStats ppo_update(Agent& ag, const Batch& b, const PpoConfig& c, double lea
 
 UpdateStats ppo_update_sharded(Agent& ag, const std::vector<ShardBatch>& mine, const PpoConfig& c,
                                double learning_rate, safe::SafeMethod& method, const ShardGather& exchange) {
-  if (method.own_actor_step())
-    throw std::logic_error("ppo_update_sharded: methods with their own actor step are not sharded");
+  if (method.trust_region())
+    throw std::logic_error("ppo_update_sharded: methods with a trust-region actor step are not sharded");
   UpdateStats st;
   for (nn::Adam* o : {&ag.actor_opt, &ag.log_std_opt, &ag.critic_opt, &ag.cost_opt}) o->set_lr(learning_rate);
   const bool cost = method.uses_cost_critic() && ag.has_cost_critic;

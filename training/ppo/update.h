@@ -2,7 +2,8 @@
 // shuffled split into minibatches; per minibatch advantage normalization, the
 // clipped surrogate, the clipped value loss, an entropy bonus, one global
 // gradient-norm clip and Adam steps. A cost critic is fitted the same way when
-// the method has one; methods with their own actor step (CPO) take it after.
+// the method has one; a method with a trust-region actor step (CPO,
+// SafeMethod::trust_region) takes it after, in place of the PPO actor loss.
 #pragma once
 
 #include "backend/nn/eigen.h"
@@ -47,8 +48,8 @@ UpdateStats ppo_update(Agent& agent, const Batch& batch, const PpoConfig& c, dou
 // `exchange` hands every shard's bytes, in shard order, to every process (the
 // argument: this process's shards' bytes, in order). Every process computes
 // the same sums in the same order, so the parameters agree bit for bit
-// whatever the number of processes. Methods with their own actor step (CPO)
-// are not supported (the caller refuses them).
+// whatever the number of processes. Methods with a trust-region actor step
+// (CPO) are not supported (the caller refuses them).
 struct ShardBatch {
   const Batch* batch = nullptr;
   Rng* rng = nullptr;

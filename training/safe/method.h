@@ -6,7 +6,7 @@
 //     and play goes on),
 //   - whether its dynamics contain the safety filter (S2C),
 //   - how costs enter: reward penalty, Lagrange multiplier, or CPO's
-//     constrained trust-region step.
+//     constrained trust-region step (the optional TrustRegionStep).
 // A method is a folder training/safe/NAME/ and one line in registry.cpp
 // (training/safe/registry.h).
 #pragma once
@@ -33,18 +33,7 @@ struct IterationCosts {
   double mean_episode_length = 1;
 };
 
-// Everything CPO needs for its actor step, over the whole batch of one player.
-struct ActorBatch {
-  nn::Mlp* actor;                    // mean network
-  Eigen::VectorXf* log_std;
-  const Eigen::MatrixXf* obs;        // normalized observations (obs_dim x B)
-  const Eigen::MatrixXf* actions;    // sampled actions (act_dim x B)
-  const Eigen::VectorXf* logp_old;
-  const Eigen::VectorXf* adv;        // reward advantages (normalized)
-  const Eigen::VectorXf* cost_adv;   // cost advantages (centred)
-  IterationCosts costs;
-};
-
+// The statistics of a trust-region actor step.
 struct ActorStepStats {
   double kl = 0;
   int optim_case = -1;
@@ -52,11 +41,35 @@ struct ActorStepStats {
   bool accepted = false;
 };
 
+// One player's whole batch of an iteration, as a trust-region step reads it.
+struct TrustRegionBatch {
+  const Eigen::MatrixXf& obs;       // normalized observations (obs_dim x B)
+  const Eigen::MatrixXf& actions;   // sampled actions (act_dim x B)
+  const Eigen::VectorXf& logp_old;  // their log-probabilities under the rollout's policy
+  const Eigen::VectorXf& adv;       // reward advantages (normalized)
+  const Eigen::VectorXf& cost_adv;  // cost advantages (centred)
+  const IterationCosts& costs;
+};
+
+// An optional capability of a method (CPO): its own actor step over the
+// whole batch in place of PPO's clipped surrogate. The trainer then skips the
+// PPO actor loss (the critics still train by minibatch epochs) and calls
+// step once per iteration, after them. Such a method is not sharded
+// (train.ppo.shards must be 1).
+class TrustRegionStep {
+ public:
+  virtual ~TrustRegionStep() = default;
+  // Moves the mean network `actor` and `log_std` in place.
+  virtual ActorStepStats step(nn::Mlp& actor, Eigen::VectorXf& log_std, const TrustRegionBatch& batch) = 0;
+};
+
 class SafeMethod {
  public:
   virtual ~SafeMethod() = default;
   virtual std::string name() const = 0;
+  // The game it trains in (sim::EnvOptions, by designated initializers).
   virtual sim::EnvOptions env_options() const = 0;
+  // Whether its dynamics contain the S2C filter (the trainer wraps each seat).
   virtual bool filtered() const { return false; }
   virtual bool uses_cost_critic() const { return false; }
   // The reward a learner trains on, from the game reward (plus shaping) and the cost.
@@ -65,14 +78,12 @@ class SafeMethod {
   virtual void before_update(const IterationCosts&) {}
   // Combines advantages in place into `adv` (PPO-Lagrangian).
   virtual void combine(Eigen::VectorXf& /*adv*/, const Eigen::VectorXf& /*cost_adv*/) const {}
-  // A method with its own actor step (CPO) returns true and the trainer
-  // skips the PPO actor loss (critics still train by minibatch epochs).
-  virtual bool own_actor_step() const { return false; }
-  virtual ActorStepStats actor_step(const ActorBatch&) { return {}; }
   // Progress-line and CSV metrics, e.g. {"lambda", "0.31"}.
   virtual std::vector<std::pair<std::string, double>> metrics() const { return {}; }
   virtual void save(nn::Checkpoint&, const std::string& /*prefix*/) const {}
   virtual void load(const nn::Checkpoint&, const std::string& /*prefix*/) {}
+  // Its trust-region actor step (CPO), nullptr for a PPO actor.
+  virtual TrustRegionStep* trust_region() { return nullptr; }
 };
 
 }  // namespace s2c::safe

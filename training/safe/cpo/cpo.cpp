@@ -13,35 +13,35 @@ using Eigen::MatrixXf;
 using Eigen::VectorXd;
 using Eigen::VectorXf;
 
-class CpoMethod final : public SafeMethod {
+class CpoMethod final : public SafeMethod, public TrustRegionStep {
  public:
   explicit CpoMethod(const CpoConfig& c) : c_(c) {}
   std::string name() const override { return "cpo"; }
-  sim::EnvOptions env_options() const override { return {false, true}; }
+  sim::EnvOptions env_options() const override {
+    return {.absorbing_violations = false, .end_on_touchdown = true};
+  }
   bool uses_cost_critic() const override { return true; }
-  bool own_actor_step() const override { return true; }
+  TrustRegionStep* trust_region() override { return this; }
   std::vector<std::pair<std::string, double>> metrics() const override {
     return {{"cpo_case", double(last_case_)}, {"cpo_backtracks", double(last_backtracks_)}};
   }
 
-  ActorStepStats actor_step(const ActorBatch& in) override {
-    nn::Mlp& net = *in.actor;
-    VectorXf& log_std = *in.log_std;
-    const Eigen::Index B = in.obs->cols();
+  ActorStepStats step(nn::Mlp& net, VectorXf& log_std, const TrustRegionBatch& in) override {
+    const Eigen::Index B = in.obs.cols();
     const int A = int(log_std.size());
     const Eigen::Index P = net.num_params();
     ActorStepStats st;
     if (B == 0) return st;
 
     nn::Mlp::Workspace ws;
-    const MatrixXf mean_old = net.forward(*in.obs, ws);
+    const MatrixXf mean_old = net.forward(in.obs, ws);
     const VectorXf log_std_old = log_std;
     // Gradients of the surrogates mean(ratio * adv) at the old policy.
     auto surrogate_grad = [&](const VectorXf& adv) {
       MatrixXf dmean = MatrixXf::Zero(A, B);
       VectorXf dls = VectorXf::Zero(A);
       Eigen::RowVectorXf w = adv.transpose() / float(B);
-      nn::DiagGaussian::log_prob_backward(mean_old, log_std_old, *in.actions, w, dmean, dls);
+      nn::DiagGaussian::log_prob_backward(mean_old, log_std_old, in.actions, w, dmean, dls);
       VectorXf grad = VectorXf::Zero(P);
       net.backward_into(ws, dmean, grad.data());
       VectorXd out(P + A);
@@ -49,8 +49,8 @@ class CpoMethod final : public SafeMethod {
       out.tail(A) = dls.cast<double>();
       return out;
     };
-    const VectorXd g = surrogate_grad(*in.adv);
-    const VectorXd b = surrogate_grad(*in.cost_adv);
+    const VectorXd g = surrogate_grad(in.adv);
+    const VectorXd b = surrogate_grad(in.cost_adv);
     auto hv = [&](const VectorXd& v) {
       VectorXf vf = v.cast<float>(), out(P + A);
       nn::gaussian_fisher_vector_product(net, ws, log_std_old, vf, out, float(c_.damping));
@@ -64,26 +64,27 @@ class CpoMethod final : public SafeMethod {
 
     // Line search.
     const VectorXf theta_old = net.params();
-    const Eigen::RowVectorXf logp_old = in.logp_old->transpose();
-    auto surrogates = [&](const MatrixXf& mean, const VectorXf& ls, double& lr, double& lc,
+    const Eigen::RowVectorXf logp_old = in.logp_old.transpose();
+    auto surrogates = [&](const MatrixXf& mean, const VectorXf& ls, double& reward_surr, double& cost_surr,
                           double& kl) {
-      Eigen::RowVectorXf logp = nn::DiagGaussian::log_prob(mean, ls, *in.actions);
+      Eigen::RowVectorXf logp = nn::DiagGaussian::log_prob(mean, ls, in.actions);
       Eigen::RowVectorXf ratio = (logp - logp_old).array().exp();
-      lr = double((ratio.array() * in.adv->transpose().array()).mean());
-      lc = double((ratio.array() * in.cost_adv->transpose().array()).mean());
+      reward_surr = double((ratio.array() * in.adv.transpose().array()).mean());
+      cost_surr = double((ratio.array() * in.cost_adv.transpose().array()).mean());
       kl = double(nn::DiagGaussian::kl(mean_old, log_std_old, mean, ls).mean());
     };
-    double lr0, lc0, kl0;
-    surrogates(mean_old, log_std_old, lr0, lc0, kl0);
+    double reward_surr0, cost_surr0, kl0;
+    surrogates(mean_old, log_std_old, reward_surr0, cost_surr0, kl0);
     nn::Mlp::Workspace ws2;
     double frac = 1.0;
     for (int j = 0; j < c_.backtrack_iters; ++j, frac *= c_.backtrack) {
       net.params() = theta_old + (frac * dir.step.head(P)).cast<float>();
       log_std = log_std_old + (frac * dir.step.tail(A)).cast<float>();
-      const MatrixXf& mean = net.forward(*in.obs, ws2);
-      double lr1, lc1, kl1;
-      surrogates(mean, log_std, lr1, lc1, kl1);
-      const bool ok = cpo::line_search_accepts(dir.optim_case, kl1, c_.target_kl, lr0, lr1, lc0, lc1, c);
+      const MatrixXf& mean = net.forward(in.obs, ws2);
+      double reward_surr1, cost_surr1, kl1;
+      surrogates(mean, log_std, reward_surr1, cost_surr1, kl1);
+      const bool ok = cpo::line_search_accepts(dir.optim_case, kl1, c_.target_kl, reward_surr0, reward_surr1,
+                                               cost_surr0, cost_surr1, c);
       st.backtracks = j;
       st.kl = kl1;
       if (ok) {

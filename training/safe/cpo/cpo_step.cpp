@@ -65,10 +65,10 @@ CpoStep cpo_direction(const Eigen::VectorXd& g, const Eigen::VectorXd& b, double
   return out;
 }
 
-bool line_search_accepts(int optim_case, double kl, double target_kl, double lr0, double lr1,
-                         double lc0, double lc1, double c) {
-  return kl <= target_kl && std::isfinite(lr1) && (optim_case <= 1 || lr1 >= lr0) &&
-         (lc1 - lc0) <= std::max(0.0, -c);
+bool line_search_accepts(int optim_case, double kl, double target_kl, double reward0, double reward1,
+                         double cost0, double cost1, double c) {
+  return kl <= target_kl && std::isfinite(reward1) && (optim_case <= 1 || reward1 >= reward0) &&
+         (cost1 - cost0) <= std::max(0.0, -c);
 }
 
 }  // namespace s2c::cpo

@@ -38,9 +38,9 @@ CpoStep cpo_direction(const Eigen::VectorXd& g, const Eigen::VectorXd& b, double
 // cases 2, 3, 4, feasible). Cases 0 and 1 start infeasible: their step is a
 // recovery step that may trade reward for cost, so demanding a reward gain
 // there would reject the very steps that restore feasibility.
-// lr0/lc0: reward/cost surrogates at the old policy, lr1/lc1 at the trial step.
-bool line_search_accepts(int optim_case, double kl, double target_kl, double lr0, double lr1,
-                         double lc0, double lc1, double c);
+// reward0/cost0: reward/cost surrogates at the old policy, reward1/cost1 at the trial step.
+bool line_search_accepts(int optim_case, double kl, double target_kl, double reward0, double reward1,
+                         double cost0, double cost1, double c);
 
 // Conjugate gradient for H x = rhs with H given as a product function.
 template <class Hv>

@@ -5,7 +5,9 @@ namespace {
 class EtMethod final : public SafeMethod {
  public:
   std::string name() const override { return "et"; }
-  sim::EnvOptions env_options() const override { return {true, true}; }
+  sim::EnvOptions env_options() const override {
+    return {.absorbing_violations = true, .end_on_touchdown = true};
+  }
 };
 }  // namespace
 std::unique_ptr<SafeMethod> make_et_method() { return std::make_unique<EtMethod>(); }

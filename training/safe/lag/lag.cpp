@@ -13,7 +13,9 @@ class LagMethod final : public SafeMethod {
  public:
   explicit LagMethod(const LagConfig& c) : c_(c), lambda_(c.init) {}
   std::string name() const override { return "lag"; }
-  sim::EnvOptions env_options() const override { return {false, true}; }
+  sim::EnvOptions env_options() const override {
+    return {.absorbing_violations = false, .end_on_touchdown = true};
+  }
   bool uses_cost_critic() const override { return true; }
   void before_update(const IterationCosts& costs) override {
     if (costs.episodes > 0) lambda_ = lagrange_update(lambda_, costs.episode_cost, c_);

@@ -6,7 +6,9 @@ class NomMethod final : public SafeMethod {
  public:
   explicit NomMethod(const NomConfig& c) : c_(c) {}
   std::string name() const override { return "nom"; }
-  sim::EnvOptions env_options() const override { return {false, true}; }
+  sim::EnvOptions env_options() const override {
+    return {.absorbing_violations = false, .end_on_touchdown = true};
+  }
   double reward(double r, double cost) const override { return r - c_.penalty * cost; }
 
  private:

@@ -5,7 +5,9 @@ namespace {
 class S2cMethod final : public SafeMethod {
  public:
   std::string name() const override { return "s2c"; }
-  sim::EnvOptions env_options() const override { return {true, true}; }
+  sim::EnvOptions env_options() const override {
+    return {.absorbing_violations = true, .end_on_touchdown = true};
+  }
   bool filtered() const override { return true; }
 };
 }  // namespace
