@@ -88,6 +88,7 @@ struct Candidate {
 
 }  // namespace
 
+// ------------------------------------------------------------ setup
 Trainer::Trainer(const TrainSetup& setup)
     : setup_(setup), config_(setup.train), ppo_config_(setup.train.ppo), out_dir_(setup.out_dir),
       threads_(ppo_config_.threads),
@@ -193,6 +194,96 @@ void Trainer::seed_shards() {
   }
 }
 
+void Trainer::load_filters() {
+  std::string dir = config_.filter;
+  if (dir.empty())
+    throw InputError("config: train.filter is empty: method s2c trains inside a stage-1 filter "
+                     "(run `s2c synthesize` first and pass --filter DIR)");
+  const sim::VecEnv& envs0 = *shards_[0]->envs;
+  for (int p = 0; p < 2; ++p) {
+    // The filter must be the ego's (robot, observation layout); its adversary
+    // may model the opponent with another motion model (synthesis.opponent_model).
+    filter::FilterMeta want;
+    want.robot = setup_.sim.player(p);
+    want.obs_dim = envs0.filter_obs_dim(p);
+    want.act_dim = envs0.action_dim(p);
+    std::shared_ptr<const filter::SafetyFilter> f = filter::load_filter(dir, setup_.filter, want);
+    for (auto& sh : shards_) sh->hook[p] = std::make_unique<FilterHook>(f, sh->n, threads_.size());
+    filter_[p] = f;
+  }
+}
+
+// A frozen seat: its policy (the tournament's loader) and, when given, its
+// filter (the deployment's loader) in place of the method's filter.
+void Trainer::load_frozen(int p) {
+  const FrozenSeat& fs = setup_.frozen[size_t(p)];
+  const std::string seat = "seat" + std::to_string(p);
+  const sim::VecEnv& envs0 = *shards_[0]->envs;
+  auto ck = nn::Checkpoint::load(fs.checkpoint);
+  if (!ck.has(seat + "/dims"))
+    throw InputError(bad_value(fs.checkpoint, "entry", seat, "a task policy for seat " + std::to_string(p)));
+  auto pol = std::make_shared<const policy::TaskPolicy>(policy::TaskPolicy::load(ck, seat));
+  policy::PolicyMeta want;
+  want.robot = setup_.sim.player(p);
+  want.variant = setup_.rules.variant;
+  want.player = p;
+  want.obs_dim = envs0.policy_obs_dim(p);
+  want.act_dim = envs0.action_dim(p);
+  pol->check_compatible(want, fs.checkpoint);
+  arena::Player& fp = frozen_[size_t(p)];
+  fp.label = "frozen seat" + std::to_string(p);
+  fp.policy = pol;
+  fp.deterministic = fs.deterministic;
+  fp.filter = nullptr;
+  for (auto& sh : shards_) sh->hook[p].reset();
+  if (!fs.filter.empty()) {
+    filter::FilterMeta fw;
+    fw.robot = setup_.sim.player(p);
+    fw.obs_dim = envs0.filter_obs_dim(p);
+    fw.act_dim = envs0.action_dim(p);
+    fp.filter = filter::load_filter(fs.filter, setup_.filter, fw);
+    for (auto& sh : shards_) sh->hook[p] = std::make_unique<FilterHook>(fp.filter, sh->n, threads_.size());
+  }
+  filter_[p] = fp.filter;
+}
+
+void Trainer::alloc_buffers(Shard& sh, int p) {
+  const size_t TN = size_t(rollout_steps_) * sh.n;
+  RolloutBuffer& b = sh.rollout[p];
+  b.obs.assign(TN * obs_dim_[p], 0.f);
+  b.raw.assign(TN * obs_dim_[p], 0.f);
+  b.act.assign(TN * act_dim_[p], 0.f);
+  for (auto* v : {&b.logp, &b.val, &b.cval, &b.rew, &b.cost, &b.done, &b.mask}) v->assign(TN, 0.f);
+}
+
+void Trainer::fresh_start() {
+  iteration_ = 0;
+  env_steps_ = 0;
+  elapsed_ = 0;
+  if (shard_group_.root()) {
+    write_file_atomic(out_dir_ + "/config.yaml", setup_.config_yaml);
+    for (const char* f : {"/log.csv", "/checkpoints/index.csv", "/train.json"})
+      if (file_exists(out_dir_ + f)) fs::remove(out_dir_ + f);
+  }
+  for (auto& sh : shards_)
+    for (int i = 0; i < sh->n; ++i) new_mode(*sh, i);
+  if (setup_.save_initial && shard_group_.root()) {
+    nn::Checkpoint ck;
+    for (int p = 0; p < 2; ++p)
+      if (learner_[p]) agent_[p].policy(meta(p, 0)).save(ck, "seat" + std::to_string(p));
+    ck.save(out_dir_ + "/initial.ckpt");
+  }
+  if (ppo_config_.stagger_starts) {
+    const int steps = setup_.rules.episode_steps();
+    for (auto& sh : shards_) {
+      Rng r(shard_seed(derive_seed(uint64_t(config_.seed), 8), sh->id));
+      for (int i = 0; i < sh->n; ++i) sh->envs->env(i).set_clock(int(r.below(uint64_t(steps))));
+      sh->envs->refresh_observations();
+    }
+  }
+  env_steps_at_start_ = 0;
+}
+
 // ------------------------------------------------------------ the loop
 // The loop: one iteration, its log row, its snapshot or resume state; an
 // early stop (stop_after) returns with the state saved.
@@ -269,7 +360,10 @@ void Trainer::choose_actions(Shard& sh, int t) {
   }
 }
 
-bool Trainer::controls(const Shard& sh, int p, int i) const { return learner_[p] && sh.mode[size_t(i)].pool_seat != p; }
+// Whether seat p's learner plays game i (not a pool member in its place).
+bool Trainer::controls(const Shard& sh, int p, int i) const {
+  return learner_[p] && sh.mode[size_t(i)].pool_seat != p;
+}
 
 void Trainer::new_mode(Shard& sh, int i) {
   EnvMode m;
@@ -341,6 +435,15 @@ void Trainer::act_learner(Shard& sh, int p, int t) {
   }
   for (int i = 0; i < n; ++i)
     for (int k = 0; k < A; ++k) sh.actions[p][size_t(i) * A + k] = std::clamp(a(k, i), -1.f, 1.f);
+}
+
+void Trainer::act_frozen(Shard& sh, int p) {
+  const arena::Player& fp = frozen_[size_t(p)];
+  const int D = obs_dim_[p], A = act_dim_[p], n = sh.n;
+  MatrixXf a;
+  fp.policy->act(Map<const MatrixXf>(sh.envs->policy_obs(p), D, n), fp.deterministic, &sh.rng_act[p], a, workspace_);
+  for (int i = 0; i < n; ++i)
+    for (int k = 0; k < A; ++k) sh.actions[p][size_t(i) * A + k] = a(k, i);
 }
 
 void Trainer::act_pool(Shard& sh, int seat) {
@@ -595,8 +698,8 @@ void Trainer::update(int p, const std::vector<Batch>& batches) {
   }
   std::vector<ShardBatch> mine;
   for (size_t s = 0; s < shards_.size(); ++s) mine.push_back({&batches[s], &shards_[s]->rng_update[p]});
-  update_stats_[p] = ppo_update_sharded(ag, mine, ppo_config_, learning_rate_, *method_[p],
-                                        [this](std::vector<std::string> m) { return shard_group_.gather(std::move(m)); });
+  const ShardGather exchange = [this](std::vector<std::string> m) { return shard_group_.gather(std::move(m)); };
+  update_stats_[p] = ppo_update_sharded(ag, mine, ppo_config_, learning_rate_, *method_[p], exchange);
 }
 
 // Snapshots of both learners join the pool; members no game still plays may leave it.
@@ -624,108 +727,6 @@ void Trainer::grow_pool() {
   }
 }
 
-// ------------------------------------------------------------ setup
-// ------------------------------------------------------------ setup
-void Trainer::load_filters() {
-  std::string dir = config_.filter;
-  if (dir.empty())
-    throw InputError("config: train.filter is empty: method s2c trains inside a stage-1 filter "
-                     "(run `s2c synthesize` first and pass --filter DIR)");
-  const sim::VecEnv& envs0 = *shards_[0]->envs;
-  for (int p = 0; p < 2; ++p) {
-    // The filter must be the ego's (robot, observation layout); its adversary
-    // may model the opponent with another motion model (synthesis.opponent_model).
-    filter::FilterMeta want;
-    want.robot = setup_.sim.player(p);
-    want.obs_dim = envs0.filter_obs_dim(p);
-    want.act_dim = envs0.action_dim(p);
-    std::shared_ptr<const filter::SafetyFilter> f = filter::load_filter(dir, setup_.filter, want);
-    for (auto& sh : shards_) sh->hook[p] = std::make_unique<FilterHook>(f, sh->n, threads_.size());
-    filter_[p] = f;
-  }
-}
-
-// A frozen seat: its policy (the tournament's loader) and, when given, its
-// filter (the deployment's loader) in place of the method's filter.
-void Trainer::load_frozen(int p) {
-  const FrozenSeat& fs = setup_.frozen[size_t(p)];
-  const std::string seat = "seat" + std::to_string(p);
-  const sim::VecEnv& envs0 = *shards_[0]->envs;
-  auto ck = nn::Checkpoint::load(fs.checkpoint);
-  if (!ck.has(seat + "/dims"))
-    throw InputError(bad_value(fs.checkpoint, "entry", seat, "a task policy for seat " + std::to_string(p)));
-  auto pol = std::make_shared<const policy::TaskPolicy>(policy::TaskPolicy::load(ck, seat));
-  policy::PolicyMeta want;
-  want.robot = setup_.sim.player(p);
-  want.variant = setup_.rules.variant;
-  want.player = p;
-  want.obs_dim = envs0.policy_obs_dim(p);
-  want.act_dim = envs0.action_dim(p);
-  pol->check_compatible(want, fs.checkpoint);
-  arena::Player& fp = frozen_[size_t(p)];
-  fp.label = "frozen seat" + std::to_string(p);
-  fp.policy = pol;
-  fp.deterministic = fs.deterministic;
-  fp.filter = nullptr;
-  for (auto& sh : shards_) sh->hook[p].reset();
-  if (!fs.filter.empty()) {
-    filter::FilterMeta fw;
-    fw.robot = setup_.sim.player(p);
-    fw.obs_dim = envs0.filter_obs_dim(p);
-    fw.act_dim = envs0.action_dim(p);
-    fp.filter = filter::load_filter(fs.filter, setup_.filter, fw);
-    for (auto& sh : shards_) sh->hook[p] = std::make_unique<FilterHook>(fp.filter, sh->n, threads_.size());
-  }
-  filter_[p] = fp.filter;
-}
-
-void Trainer::act_frozen(Shard& sh, int p) {
-  const arena::Player& fp = frozen_[size_t(p)];
-  const int D = obs_dim_[p], A = act_dim_[p], n = sh.n;
-  MatrixXf a;
-  fp.policy->act(Map<const MatrixXf>(sh.envs->policy_obs(p), D, n), fp.deterministic, &sh.rng_act[p], a, workspace_);
-  for (int i = 0; i < n; ++i)
-    for (int k = 0; k < A; ++k) sh.actions[p][size_t(i) * A + k] = a(k, i);
-}
-
-void Trainer::alloc_buffers(Shard& sh, int p) {
-  const size_t TN = size_t(rollout_steps_) * sh.n;
-  RolloutBuffer& b = sh.rollout[p];
-  b.obs.assign(TN * obs_dim_[p], 0.f);
-  b.raw.assign(TN * obs_dim_[p], 0.f);
-  b.act.assign(TN * act_dim_[p], 0.f);
-  for (auto* v : {&b.logp, &b.val, &b.cval, &b.rew, &b.cost, &b.done, &b.mask}) v->assign(TN, 0.f);
-}
-
-void Trainer::fresh_start() {
-  iteration_ = 0;
-  env_steps_ = 0;
-  elapsed_ = 0;
-  if (shard_group_.root()) {
-    write_file_atomic(out_dir_ + "/config.yaml", setup_.config_yaml);
-    for (const char* f : {"/log.csv", "/checkpoints/index.csv", "/train.json"})
-      if (file_exists(out_dir_ + f)) fs::remove(out_dir_ + f);
-  }
-  for (auto& sh : shards_)
-    for (int i = 0; i < sh->n; ++i) new_mode(*sh, i);
-  if (setup_.save_initial && shard_group_.root()) {
-    nn::Checkpoint ck;
-    for (int p = 0; p < 2; ++p)
-      if (learner_[p]) agent_[p].policy(meta(p, 0)).save(ck, "seat" + std::to_string(p));
-    ck.save(out_dir_ + "/initial.ckpt");
-  }
-  if (ppo_config_.stagger_starts) {
-    const int steps = setup_.rules.episode_steps();
-    for (auto& sh : shards_) {
-      Rng r(shard_seed(derive_seed(uint64_t(config_.seed), 8), sh->id));
-      for (int i = 0; i < sh->n; ++i) sh->envs->env(i).set_clock(int(r.below(uint64_t(steps))));
-      sh->envs->refresh_observations();
-    }
-  }
-  env_steps_at_start_ = 0;
-}
-
-// ------------------------------------------------------------ outputs
 // ------------------------------------------------------------ outputs
 policy::PolicyMeta Trainer::meta(int p, int64_t iteration) const {
   policy::PolicyMeta m;
@@ -772,7 +773,8 @@ Trainer::Summary Trainer::summary() const {
 void Trainer::log_row() {
   if (!log_csv_) log_csv_ = std::make_unique<CsvAppender>(out_dir_ + "/log.csv", log_header());
   std::vector<std::string> r = {std::to_string(iteration_ + 1), std::to_string(env_steps_), fmt(elapsed_),
-                                fmt(double(env_steps_ - env_steps_at_start_) / std::max(1e-9, elapsed_ - elapsed_at_start_)),
+                                fmt(double(env_steps_ - env_steps_at_start_) /
+                                    std::max(1e-9, elapsed_ - elapsed_at_start_)),
                                 fmt(learning_rate_), fmt(shaping_factor_)};
   const Summary m = summary();
   for (double x : {m.ret, m.win, m.safe, m.interv}) r.push_back(fmt(x));
