@@ -84,14 +84,15 @@ void add_vec(BlobReader& r, VectorXf& sum, VectorXf& tmp, bool first) {
 
 }  // namespace
 
-UpdateStats ppo_update(Agent& ag, const Batch& b, const PpoConfig& c, double lr,
+UpdateStats ppo_update(Agent& ag, const Batch& b, const PpoConfig& c, double learning_rate,
                        safe::SafeMethod& method, const safe::IterationCosts& costs, Rng& rng) {
   UpdateStats st;
   const Index B = b.size();
   if (B == 0) return st;
-  for (nn::Adam* o : {&ag.actor_opt, &ag.log_std_opt, &ag.critic_opt, &ag.cost_opt}) o->set_lr(lr);
+  for (nn::Adam* o : {&ag.actor_opt, &ag.log_std_opt, &ag.critic_opt, &ag.cost_opt}) o->set_lr(learning_rate);
   const bool cost = method.uses_cost_critic() && ag.has_cost_critic;
-  const bool ppo_actor = !method.own_actor_step();
+  safe::TrustRegionStep* trust_region = method.trust_region();
+  const bool ppo_actor = trust_region == nullptr;
   VectorXf cost_adv;
   if (cost) cost_adv = b.cost_adv.array() - b.cost_adv.mean();  // centred, not scaled
 
@@ -133,14 +134,14 @@ UpdateStats ppo_update(Agent& ag, const Batch& b, const PpoConfig& c, double lr,
         RowVectorXf w(mb);
         double pl = 0, kl = 0, cf = 0;
         for (Index j = 0; j < mb; ++j) {
-          double lr_ = double(logp[j]) - logp_old[j];
-          double ratio = std::exp(lr_);
+          double log_ratio = double(logp[j]) - logp_old[j];
+          double ratio = std::exp(log_ratio);
           double a = adv[j];
           double s1 = ratio * a, s2 = std::clamp(ratio, 1 - c.clip, 1 + c.clip) * a;
           pl += -std::min(s1, s2);
           // d(-min)/dlogp = -ratio * a where the unclipped term is active.
           w[j] = (s1 <= s2) ? float(-ratio * a / mb) : 0.f;
-          kl += (ratio - 1) - lr_;
+          kl += (ratio - 1) - log_ratio;
           cf += std::fabs(ratio - 1) > c.clip;
         }
         dmean = MatrixXf::Zero(ag.act_dim, mb);
@@ -193,19 +194,20 @@ UpdateStats ppo_update(Agent& ag, const Batch& b, const PpoConfig& c, double lr,
     float m = a.mean(), sd = std::sqrt((a.array() - m).square().mean());
     a = (a.array() - m) / (sd + 1e-8f);
     VectorXf ca = cost ? cost_adv : VectorXf::Zero(B);
-    safe::ActorBatch ab{&ag.actor, &ag.log_std, &b.obs, &b.actions, &b.logp, &a, &ca, costs};
-    st.actor_step = method.actor_step(ab);
+    const safe::TrustRegionBatch batch{.obs = b.obs, .actions = b.actions, .logp_old = b.logp, .adv = a,
+                                       .cost_adv = ca, .costs = costs};
+    st.actor_step = trust_region->step(ag.actor, ag.log_std, batch);
     st.approx_kl = st.actor_step.kl;
   }
   return st;
 }
 
 UpdateStats ppo_update_sharded(Agent& ag, const std::vector<ShardBatch>& mine, const PpoConfig& c,
-                               double lr, safe::SafeMethod& method, const ShardGather& exchange) {
-  if (method.own_actor_step())
-    throw std::logic_error("ppo_update_sharded: methods with their own actor step are not sharded");
+                               double learning_rate, safe::SafeMethod& method, const ShardGather& exchange) {
+  if (method.trust_region())
+    throw std::logic_error("ppo_update_sharded: methods with a trust-region actor step are not sharded");
   UpdateStats st;
-  for (nn::Adam* o : {&ag.actor_opt, &ag.log_std_opt, &ag.critic_opt, &ag.cost_opt}) o->set_lr(lr);
+  for (nn::Adam* o : {&ag.actor_opt, &ag.log_std_opt, &ag.critic_opt, &ag.cost_opt}) o->set_lr(learning_rate);
   const bool cost = method.uses_cost_critic() && ag.has_cost_critic;
   // Every shard's sample count and cost-advantage sum (the cost advantages
   // are centred on the mean over all shards).
@@ -335,13 +337,13 @@ UpdateStats ppo_update_sharded(Agent& ag, const std::vector<ShardBatch>& mine, c
           RowVectorXf logp = nn::DiagGaussian::log_prob(mean, ag.log_std, Aa);
           RowVectorXf w(n);
           for (Index j = 0; j < n; ++j) {
-            double lr_ = double(logp[j]) - logp_old[j];
-            double ratio = std::exp(lr_);
+            double log_ratio = double(logp[j]) - logp_old[j];
+            double ratio = std::exp(log_ratio);
             double a = adv[j];
             double s1 = ratio * a, s2 = std::clamp(ratio, 1 - c.clip, 1 + c.clip) * a;
             pl += -std::min(s1, s2);
             w[j] = (s1 <= s2) ? float(-ratio * a / double(total)) : 0.f;
-            kl += (ratio - 1) - lr_;
+            kl += (ratio - 1) - log_ratio;
             cf += std::fabs(ratio - 1) > c.clip;
           }
           dmean = MatrixXf::Zero(ag.act_dim, n);

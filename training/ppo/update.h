@@ -2,7 +2,8 @@
 // shuffled split into minibatches; per minibatch advantage normalization, the
 // clipped surrogate, the clipped value loss, an entropy bonus, one global
 // gradient-norm clip and Adam steps. A cost critic is fitted the same way when
-// the method has one; methods with their own actor step (CPO) take it after.
+// the method has one; a method with a trust-region actor step (CPO,
+// SafeMethod::trust_region) takes it after, in place of the PPO actor loss.
 #pragma once
 
 #include "backend/nn/eigen.h"
@@ -33,7 +34,7 @@ struct UpdateStats {
   safe::ActorStepStats actor_step;
 };
 
-UpdateStats ppo_update(Agent& agent, const Batch& batch, const PpoConfig& c, double lr,
+UpdateStats ppo_update(Agent& agent, const Batch& batch, const PpoConfig& c, double learning_rate,
                        safe::SafeMethod& method, const safe::IterationCosts& costs, Rng& rng);
 
 // The data-parallel update (train.ppo.shards S > 1; docs/CLUSTER.md). The
@@ -47,14 +48,14 @@ UpdateStats ppo_update(Agent& agent, const Batch& batch, const PpoConfig& c, dou
 // `exchange` hands every shard's bytes, in shard order, to every process (the
 // argument: this process's shards' bytes, in order). Every process computes
 // the same sums in the same order, so the parameters agree bit for bit
-// whatever the number of processes. Methods with their own actor step (CPO)
-// are not supported (the caller refuses them).
+// whatever the number of processes. Methods with a trust-region actor step
+// (CPO) are not supported (the caller refuses them).
 struct ShardBatch {
   const Batch* batch = nullptr;
   Rng* rng = nullptr;
 };
 using ShardGather = std::function<std::vector<std::string>(std::vector<std::string>)>;
 UpdateStats ppo_update_sharded(Agent& agent, const std::vector<ShardBatch>& mine, const PpoConfig& c,
-                               double lr, safe::SafeMethod& method, const ShardGather& exchange);
+                               double learning_rate, safe::SafeMethod& method, const ShardGather& exchange);
 
 }  // namespace s2c::ppo
