@@ -4,6 +4,8 @@
 // configs longest), unless --profile gives one saved by --save-profile.
 #include <unistd.h>
 
+#include <nlohmann/json.hpp>
+
 #include <cstdio>
 #include <filesystem>
 #include <sstream>
@@ -68,6 +70,14 @@ CostProfile measure(const ExperimentSetup& full, const PlanOptions& o) {
     std::fprintf(stderr, "plan: measuring, %s, in %s\n", r.what, s.out_dir.c_str());
     r.work = experiment_work(s);
     r.times = run_experiment(s).stages;
+    double stepping = -1;
+    try {
+      const auto j = nlohmann::json::parse(read_file(s.out_dir + "/stage1/synthesis.json"));
+      stepping = j.at("seconds").get<double>();
+    } catch (const std::exception&) {
+      // no stage 1 (no method needs the filter)
+    }
+    r.times = split_stage1(r.times, stepping);
   }
   if (!o.keep) fs::remove_all(dir);
   std::printf("measured on this machine (%ld cores online), one experiment per row:\n", sysconf(_SC_NPROCESSORS_ONLN));
@@ -145,7 +155,7 @@ void add_plan_command(CLI::App& app) {
   cmd->add_option("--cores", o.cores, "cores per node (the rank's threads)")->capture_default_str();
   cmd->add_option("--profile", o.profile, "a cost profile saved by --save-profile (skips the measuring)");
   cmd->add_option("--save-profile", o.save_profile, "write the measured cost profile here (JSON)");
-  cmd->add_option("--max-games", o.max_games, "parallel games of the measuring runs' stage 1 and 2, at most")
+  cmd->add_option("--max-games", o.max_games, "parallel games of the measuring runs' stage 2, at most")
       ->capture_default_str();
   cmd->add_option("--work-dir", o.work_dir, "folder for the measuring runs (default: a temporary one)");
   cmd->add_flag("--keep", o.keep, "keep the measuring runs' folders");

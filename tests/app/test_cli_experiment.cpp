@@ -9,6 +9,8 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 
 #include "backend/base/csv.h"
 #include "backend/base/fileio.h"
@@ -142,4 +144,56 @@ TEST(Experiment, UnseenOpponentsOnAGo2ConfigAreAConfigError) {
   EXPECT_NE(r.out.find("go2 cannot"), std::string::npos) << r.out;
   EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << "one line: " << r.out;
   EXPECT_FALSE(fs::exists(out));
+}
+
+// `s2c plan` on the quick config: it measures (three small experiments),
+// saves the profile, and predicts every stage; more nodes never take longer;
+// the saved profile gives the same prediction without measuring; bad input is
+// one line naming the file or flag, exit 2.
+TEST(Plan, MeasuresTheQuickConfigAndPredictsEveryStage) {
+  const fs::path dir = fs::temp_directory_path() / "s2c_plan_quick";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string cfg = std::string(S2C_SOURCE_DIR) + "/assets/experiments/symmetric-planar-quick.yaml";
+  const std::string prof = (dir / "profile.json").string();
+  auto r = run("plan --config " + cfg + " --nodes 1 4 --cores 2 --save-profile " + prof + " --work-dir " +
+               (dir / "work").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_FALSE(fs::exists(dir / "work")) << "the measuring runs are removed";
+  ASSERT_TRUE(fs::exists(prof));
+  for (const char* stage : {"stage 1", "stage 2", "tournament: symmetric", "transfer: symmetric",
+                            "unseen: symmetric", "best responses: symmetric", "report"})
+    EXPECT_NE(r.out.find("\n  " + std::string(stage) + " "), std::string::npos) << stage << "\n" << r.out;
+  EXPECT_EQ(r.out.find("no cost in the profile"), std::string::npos) << r.out;
+  // The totals row: "  total   A   B" (1 and 4 nodes), each "N s|min|h".
+  auto totals = [](const std::string& out) {
+    std::vector<double> v;
+    const size_t at = out.rfind("\n  total ");
+    if (at == std::string::npos) return v;
+    std::istringstream in(out.substr(at + 8, out.find('\n', at + 1) - at - 8));
+    double x;
+    std::string unit;
+    while (in >> x >> unit) v.push_back(x * (unit == "h" ? 3600 : unit == "min" ? 60 : 1));
+    return v;
+  };
+  const auto t = totals(r.out);
+  ASSERT_EQ(t.size(), 2u) << r.out;
+  EXPECT_GT(t[0], 0);
+  EXPECT_LE(t[1], t[0]) << "4 nodes predicted slower than 1";
+
+  auto again = run("plan --config " + cfg + " --nodes 1 4 --cores 2 --profile " + prof);
+  ASSERT_EQ(again.code, 0) << again.out;
+  EXPECT_EQ(again.out.find("measured on this machine"), std::string::npos) << "a profile skips the measuring";
+  EXPECT_EQ(totals(again.out), t);
+
+  {
+    std::ofstream(dir / "bad.json") << "{\"format\": \"s2c plan profile 1\", \"stages\": {\"report\": {\"fixed_s\": \"x\"}}}";
+  }
+  auto bad = run("plan --config " + cfg + " --profile " + (dir / "bad.json").string());
+  EXPECT_EQ(bad.code, 2) << bad.out;
+  EXPECT_NE(bad.out.find("bad.json"), std::string::npos) << bad.out;
+  EXPECT_NE(bad.out.find("stages.report.fixed_s"), std::string::npos) << bad.out;
+  auto nodes = run("plan --config " + cfg + " --profile " + prof + " --nodes 0");
+  EXPECT_EQ(nodes.code, 2) << nodes.out;
+  EXPECT_NE(nodes.out.find("--nodes"), std::string::npos) << nodes.out;
 }

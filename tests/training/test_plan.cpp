@@ -85,7 +85,11 @@ TEST(Plan, WorkFollowsTheExperimentsStructure) {
   ASSERT_TRUE(s1);
   ASSERT_EQ(s1->items.size(), 1u);
   EXPECT_DOUBLE_EQ(s1->items[0].units, 1000);
-  EXPECT_DOUBLE_EQ(s1->items[0].fixed_times, 3) << "floor(1000 / 300) evaluations";
+  const WorkStage* s1e = stage(w, "stage 1 evaluations");
+  ASSERT_TRUE(s1e);
+  ASSERT_EQ(s1e->items.size(), 1u);
+  EXPECT_EQ(s1e->items[0].stage, "stage 1 evaluation");
+  EXPECT_DOUBLE_EQ(s1e->items[0].units, 3) << "floor(1000 / 300) evaluations";
   const WorkStage* s2 = stage(w, "stage 2");
   ASSERT_TRUE(s2);
   EXPECT_TRUE(s2->spread);
@@ -164,6 +168,19 @@ TEST(Plan, FitRecoversALinearCostAndTheSerialShare) {
   EXPECT_EQ(predict(big, p, Cluster{3, 4}).missing, std::vector<std::string>{"stage 2 nom"});
 }
 
+TEST(Plan, Stage1SplitsIntoSteppingAndEvaluations) {
+  std::vector<StageTime> t{{"stage 1: filter synthesis", 10, false}, {"stage 2: symmetric et seed 1", 2, false}};
+  auto s = split_stage1(t, 7.5);
+  ASSERT_EQ(s.size(), 3u);
+  EXPECT_EQ(s[0].stage, "stage 1: filter synthesis");
+  EXPECT_DOUBLE_EQ(s[0].seconds, 7.5);
+  EXPECT_EQ(s[1].stage, "stage 1 evaluations");
+  EXPECT_DOUBLE_EQ(s[1].seconds, 2.5);
+  EXPECT_EQ(s[2].stage, "stage 2: symmetric et seed 1");
+  EXPECT_EQ(split_stage1(t, -1).size(), 2u) << "no stepping time: unchanged";
+  EXPECT_DOUBLE_EQ(split_stage1(t, 20)[1].seconds, 0) << "never negative";
+}
+
 TEST(Plan, ProfileRoundTripsAndBadProfilesNameTheField) {
   CostProfile p{{"stage 1", {12.5, 1e-3, 0.3}}, {"report", {0.5, 0.01, 1}}};
   const CostProfile q = parse_profile(profile_json(p, "x.yaml"), "p.json");
@@ -197,6 +214,8 @@ TEST(Plan, ScaledSetupKeepsTheNetworksAndShrinksTheCounts) {
   const auto a = scaled_setup(s, 1, 64, 1), b = scaled_setup(s, 2, 64, 2);
   EXPECT_EQ(a.experiment.seeds, std::vector<int>{1});
   EXPECT_EQ(a.train.ppo.num_envs, 64);
+  EXPECT_EQ(a.synthesis.num_envs, 1024) << "stage 1 keeps its updates per environment step";
+  EXPECT_EQ(a.synthesis.env_steps, 1024 * 16);
   EXPECT_EQ(a.train.ppo.rollout_steps, 24);
   EXPECT_EQ(a.train.ppo.hidden, s.train.ppo.hidden);
   EXPECT_EQ(a.synthesis.actor_hidden, s.synthesis.actor_hidden);

@@ -41,14 +41,20 @@ std::vector<WorkStage> experiment_work(const ExperimentSetup& s) {
   std::vector<WorkStage> out;
 
   if (uses_filter(e)) {
+    // A synthesis: its stepping (environment steps and gradient updates),
+    // then its evaluations (one per eval_every steps), on the same rank.
     WorkStage st{"stage 1", "stage 1", "environment steps", true, false, {}};
+    WorkStage ev{"stage 1 evaluations", "stage 1 evaluation", "evaluations", true, false, {}};
     const double evaluations = std::max<double>(1, std::floor(double(s.synthesis.env_steps) / s.synthesis.eval_every));
-    st.items.push_back(item("stage 1", "filter synthesis", double(s.synthesis.env_steps), evaluations));
+    st.items.push_back(item("stage 1", "filter synthesis", double(s.synthesis.env_steps)));
+    ev.items.push_back(item("stage 1 evaluation", "filter synthesis", evaluations, 0));
     for (const auto& a : ablations)
-      if (a.own_filter())
-        st.items.push_back(
-            item("stage 1", "filter synthesis (" + a.id + ")", double(s.synthesis.env_steps), evaluations));
+      if (a.own_filter()) {
+        st.items.push_back(item("stage 1", "filter synthesis (" + a.id + ")", double(s.synthesis.env_steps)));
+        ev.items.push_back(item("stage 1 evaluation", "filter synthesis (" + a.id + ")", evaluations, 0));
+      }
     out.push_back(std::move(st));
+    out.push_back(std::move(ev));
   }
 
   // Checkpoint selection (train.select): each seat's snapshots play the
@@ -119,11 +125,11 @@ ExperimentSetup scaled_setup(const ExperimentSetup& s, int k, int max_games, int
   }
   e.bootstrap = int(small(c.bootstrap, 10));
 
-  // Stage 1: 64 k vector steps, one evaluation (at the end), warm-up as
-  // configured but at most a quarter of the steps of the smaller run.
+  // Stage 1: 16 k vector steps of all its parallel games (the gradient
+  // updates per environment step stay the config's), one evaluation (at the
+  // end), warm-up as configured but at most 4 vector steps.
   synthesis::SynthesisConfig& y = t.synthesis;
-  y.num_envs = std::min(y.num_envs, max_games);
-  y.env_steps = std::min<int64_t>(s.synthesis.env_steps, int64_t(y.num_envs) * 64) * k;
+  y.env_steps = std::min<int64_t>(s.synthesis.env_steps, int64_t(y.num_envs) * 16) * k;
   y.eval_every = int(std::min<int64_t>(y.env_steps, int64_t(1) << 30));
   y.warmup_steps = int(std::min<int64_t>(y.warmup_steps, int64_t(y.num_envs) * 4));
   y.patience = 0;
@@ -169,11 +175,11 @@ std::map<std::string, std::pair<double, double>> per_kind(const std::vector<Work
       }
       continue;
     }
-    double sec = stage_seconds(times, st.name == "stage 1" ? "stage 1" : st.name);
+    double sec = stage_seconds(times, st.name);
     if (sec < 0) continue;
     double units = 0;
     for (const auto& it : st.items) units += it.units;
-    if (st.name == "stage 1") units /= double(st.items.size()), sec /= double(st.items.size());
+    if (st.name.rfind("stage 1", 0) == 0) units /= double(st.items.size()), sec /= double(st.items.size());
     auto& o = out[st.kind];
     o.first += units;  // several games: the kinds of each add up
     o.second += sec;
@@ -182,6 +188,19 @@ std::map<std::string, std::pair<double, double>> per_kind(const std::vector<Work
 }
 
 }  // namespace
+
+std::vector<StageTime> split_stage1(std::vector<StageTime> times, double stepping_seconds) {
+  if (stepping_seconds < 0) return times;
+  for (size_t i = 0; i < times.size(); ++i)
+    if (times[i].stage.rfind("stage 1:", 0) == 0) {
+      const double whole = times[i].seconds;
+      const double stepping = std::min(whole, stepping_seconds);
+      times[i].seconds = stepping;
+      times.insert(times.begin() + long(i) + 1, StageTime{"stage 1 evaluations", whole - stepping, times[i].cached});
+      break;
+    }
+  return times;
+}
 
 CostProfile fit_profile(const std::vector<WorkStage>& small_work, const std::vector<StageTime>& small,
                         const std::vector<WorkStage>& large_work, const std::vector<StageTime>& large,

@@ -34,8 +34,8 @@ struct StageCost {
   double serial = 1;  // share that does not shrink with threads, in [0, 1]
 };
 
-// Per stage kind: "stage 1", "stage 2 METHOD" (one per method and ablation
-// id), "tournament", "ablations", "transfer", "unseen", "best responses",
+// Per stage kind: "stage 1", "stage 1 evaluation", "stage 2 METHOD" (one per
+// method and ablation id), "tournament", "ablations", "transfer", "unseen", "best responses",
 // "report".
 using CostProfile = std::map<std::string, StageCost>;
 
@@ -66,14 +66,20 @@ struct WorkStage {
 std::vector<WorkStage> experiment_work(const ExperimentSetup& s);
 
 // The same config at a small size for measuring: k (1 or 2) times a few
-// units of each kind (stage 1: 64 vector steps with one evaluation; stage 2:
+// units of each kind (stage 1: 16 vector steps with one evaluation; stage 2:
 // 2 iterations without checkpoint selection; 2 games per cell; 1 best-response iteration and 2 evaluation
 // games; 1 transfer and unseen game; 10 bootstrap replicates; each at most
 // the config's own), the first seed, no ablations, figures, video or deploy;
-// the parallel games of stage 1 and 2 capped at `max_games`, and `threads`
+// the parallel games of stage 2 capped at `max_games`, and `threads`
 // threads. Everything else (networks, robots, rules, evaluation states) is
 // the config's own.
 ExperimentSetup scaled_setup(const ExperimentSetup& s, int k, int max_games, int threads);
+
+// A measuring experiment's stage times as the fit reads them: "stage 1: ..."
+// split into its stepping ("stage 1", synthesis.json's seconds: everything
+// before the last evaluation, which the measuring runs make at their last
+// step) and "stage 1 evaluations" (the rest). `stepping_seconds` < 0: no split.
+std::vector<StageTime> split_stage1(std::vector<StageTime> times, double stepping_seconds);
 
 // Fits each stage kind from the stage times of the two scaled experiments
 // (`small` at the units of `small_work`, `large` likewise) on one thread, and
