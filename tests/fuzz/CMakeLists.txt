@@ -26,9 +26,9 @@ set(S2C_FUZZ_LIBS_go2 s2c_unitree_idl s2c_sim s2c_comm s2c_base)
 # training/safe: the methods need only nn and sim, not the rest of s2c_training,
 # which the fuzz build does not build).
 set(S2C_FUZZ_CONFIG_SOURCES ${PROJECT_SOURCE_DIR}/hardware/twin/human.cpp)
-foreach(f registry.cpp s2c/s2c.cpp et/et.cpp nom/nom.cpp lag/lag.cpp cpo/cpo.cpp cpo/cpo_step.cpp)
-  list(APPEND S2C_FUZZ_CONFIG_SOURCES ${PROJECT_SOURCE_DIR}/training/safe/${f})
-endforeach()
+# Every method folder, as training/safe/CMakeLists.txt finds them.
+file(GLOB S2C_FUZZ_METHOD_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/training/safe/*/*.cpp)
+list(APPEND S2C_FUZZ_CONFIG_SOURCES ${PROJECT_SOURCE_DIR}/training/safe/registry.cpp ${S2C_FUZZ_METHOD_SOURCES})
 
 foreach(t ${S2C_FUZZ_TARGETS})
   set(exe fuzz_${t})
