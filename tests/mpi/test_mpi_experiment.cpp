@@ -319,3 +319,26 @@ TEST(MpiStage1, AFailingSynthesisStopsEveryRankWithOneErrorAndTheRerunResumes) {
   expect_same_filters(reference(kTwoFilters), two);
   remove_run(two);
 }
+
+// One synthesis to do and synthesis.shards = 2: both ranks synthesize it
+// together (data-parallel, as `mpirun -np 2 s2c synthesize`), and the filter
+// and everything after it are one process's with the same shards.
+TEST(MpiStage1, OneFilterWithShardsIsSynthesizedByEveryRankTogether) {
+  const std::string kShards = " --set synthesis.shards=2";
+  const std::string two = out_dir("s1_together");
+  Result r = two_ranks(two, "", kShards);
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("stage 1, synthesizing the safety filter on all 2 ranks"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("synthesizing the safety filter (rank"), std::string::npos) << "spread as an item" << r.out;
+  expect_same_results(reference(kShards), two);
+  for (const char* f : {"stage1/filter/filter.yaml", "stage1/synth.csv"})
+    EXPECT_TRUE(read_file(reference(kShards) + "/" + f) == read_file(two + "/" + f)) << f << " differs";
+  // (Two shards are another synthesis than one: the test sees the shards.)
+  EXPECT_NE(read_file(reference(kShards) + "/stage1/filter/networks.ckpt"),
+            read_file(reference("") + "/stage1/filter/networks.ckpt"));
+  // A rerun on two ranks finds the filter cached.
+  Result again = two_ranks(two, "", kShards);
+  ASSERT_EQ(again.code, 0) << again.out;
+  EXPECT_EQ(again.out.find("synthesizing the safety filter"), std::string::npos) << again.out;
+  remove_run(two);
+}

@@ -168,6 +168,23 @@ TEST(Plan, FitRecoversALinearCostAndTheSerialShare) {
   EXPECT_EQ(predict(big, p, Cluster{3, 4}).missing, std::vector<std::string>{"stage 2 nom"});
 }
 
+TEST(Plan, ASingleShardedSynthesisSplitsOverRanksThatDivideItsShards) {
+  auto s = setup_from("synthesis: {env_steps: 1000, shards: 4}\n");
+  auto w = experiment_work(s);
+  const WorkStage* s1 = stage(w, "stage 1");
+  ASSERT_TRUE(s1);
+  EXPECT_EQ(s1->data_parallel, 4);
+  CostProfile p{{"stage 1", {0, 0.01, 0}}, {"stage 1 evaluation", {0, 5, 0}}};
+  std::vector<WorkStage> only{*s1};
+  EXPECT_NEAR(predict(only, p, Cluster{1, 1}).wall_seconds, 10, 1e-9);
+  EXPECT_NEAR(predict(only, p, Cluster{2, 1}).wall_seconds, 5, 1e-9) << "2 divides 4";
+  EXPECT_NEAR(predict(only, p, Cluster{4, 1}).wall_seconds, 2.5, 1e-9);
+  EXPECT_NEAR(predict(only, p, Cluster{3, 1}).wall_seconds, 10, 1e-9) << "3 does not: one rank";
+  // With an ablation's own filter there are two syntheses: spread, not split.
+  auto two = setup_from("synthesis: {shards: 4}\nexperiment: {ablations: [hull_margin]}\n");
+  EXPECT_EQ(stage(experiment_work(two), "stage 1")->data_parallel, 1);
+}
+
 TEST(Plan, Stage1SplitsIntoSteppingAndEvaluations) {
   std::vector<StageTime> t{{"stage 1: filter synthesis", 10, false}, {"stage 2: symmetric et seed 1", 2, false}};
   auto s = split_stage1(t, 7.5);

@@ -563,6 +563,40 @@ class Experiment {
     synthesis::synthesize(y.ss);
   }
 
+  // Under MPI with a single synthesis to do and synthesis.shards a multiple
+  // of the ranks (> 1): every rank synthesizes it together, data-parallel as
+  // `mpirun -np K s2c synthesize` does (its rule for equality: the filter of
+  // S shards is the same bytes on any K that divides S, so the cache holds
+  // for every K). Rank 0 writes the folder and resumes a partial one; the
+  // others hold their shards only. false: the syntheses spread as items.
+  bool synthesize_together(const std::vector<Synthesis>& items, std::map<size_t, double>& seconds) {
+    const int shards = s_.synthesis.shards, K = dist::size();
+    if (shards <= 1 || shards % K != 0) return false;
+    const std::string todo = on_root([&] {
+      std::string t;
+      for (size_t i = 0; i < items.size(); ++i)
+        if (!synthesis_done(items[i])) t += std::to_string(i) + " ";
+      return t;
+    });
+    std::istringstream in(todo);
+    std::vector<size_t> left;
+    for (size_t i; in >> i;) left.push_back(i);
+    if (left.size() != 1 || items[left[0]].ss.cfg.shards % K != 0) return false;
+    const size_t i = left[0];
+    synthesis::SynthesisSetup ss = items[i].ss;
+    ss.data_parallel = true;
+    ss.resume = true;  // rank 0 resumes from state.ckpt when there is one
+    if (root()) {
+      prepare_stage(ss.out_dir, items[i].hash);
+      std::fprintf(stderr, "experiment: stage 1, synthesizing the safety filter%s on all %d ranks\n",
+                   items[i].what.c_str(), K);
+    }
+    const auto t0 = Clock::now();
+    synthesis::synthesize(ss);
+    seconds[i] = since(t0);
+    return true;
+  }
+
   // Stage 1 (every rank). Under MPI the syntheses that are not cached go
   // round robin to the ranks like the stage-2 runs (a partial folder travels
   // to the rank that resumes it, the finished one back without its resume
@@ -570,7 +604,9 @@ class Experiment {
   void stage1() {
     const std::vector<Synthesis> items = syntheses();
     std::map<size_t, double> spread_seconds;  // the items some rank did in this run
-    if (dist::active()) {
+    if (dist::active() && synthesize_together(items, spread_seconds)) {
+      // every rank took part in the one synthesis (the run level)
+    } else if (dist::active()) {
       std::vector<std::string> labels;
       for (const auto& y : items) labels.push_back(y.label());
       std::vector<std::pair<size_t, Item>> todo;

@@ -21,7 +21,9 @@
 // the trained best responses, one per pool member) that are not cached go
 // round robin to the ranks in a fixed order, and their results travel to
 // rank 0 as bytes (no shared filesystem: a rank works in a folder of its own
-// under `scratch`). Every item is seeded by what it is, never by the rank
+// under `scratch`). A single synthesis with synthesis.shards a multiple of K
+// (> 1) is made by every rank together instead, data-parallel (the filter is
+// the bytes of one process with those shards). Every item is seeded by what it is, never by the rank
 // that runs it, so DIR's results are those of one process. The ablation,
 // transfer and unseen games and the report run on rank 0. An item that fails
 // stops every rank with one error naming the stage, the item and the rank;

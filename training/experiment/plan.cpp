@@ -53,6 +53,7 @@ std::vector<WorkStage> experiment_work(const ExperimentSetup& s) {
         st.items.push_back(item("stage 1", "filter synthesis (" + a.id + ")", double(s.synthesis.env_steps)));
         ev.items.push_back(item("stage 1 evaluation", "filter synthesis (" + a.id + ")", evaluations, 0));
       }
+    if (st.items.size() == 1) st.data_parallel = s.synthesis.shards;
     out.push_back(std::move(st));
     out.push_back(std::move(ev));
   }
@@ -268,6 +269,10 @@ Plan predict(const std::vector<WorkStage>& work, const CostProfile& profile, con
     const int ranks = st.spread ? std::max(1, cluster.nodes) : 1;
     sp.ranks_busy = int(std::min<size_t>(size_t(ranks), std::max<size_t>(1, st.items.size())));
     sp.wall_seconds = once * once_factor + round_robin_makespan(secs, ranks);
+    if (st.items.size() == 1 && st.data_parallel > 1 && ranks > 1 && st.data_parallel % ranks == 0) {
+      sp.ranks_busy = ranks;
+      sp.wall_seconds = once * once_factor + secs[0] / ranks;
+    }
     plan.wall_seconds += sp.wall_seconds;
     plan.stages.push_back(std::move(sp));
   }

@@ -59,6 +59,10 @@ struct WorkStage {
   bool spread = false;     // items go round robin over the ranks
   bool fixed_once = false; // the kind's fixed cost is paid once per stage, not per item
   std::vector<WorkItem> items;
+  // > 1: a lone item splits over K ranks where K divides this (a single
+  // synthesis with synthesis.shards: every rank together; its exchanges are
+  // not counted).
+  int data_parallel = 1;
 };
 
 // The work of `s`'s experiment, stage by stage, from the resolved config
