@@ -429,7 +429,11 @@ class Experiment {
           receive(dist::kAnySource);
           idle = false;
         }
-        if (idle) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+        // A short pause: another rank's eager send of a small result
+        // (a tournament cell's CSV) waits for rank 0 to progress MPI, so a
+        // 20 ms pause cost each such item ~10 ms (the tournament lost 13 %
+        // of its K = 2 speed-up to it; docs/BENCHMARKS.md).
+        if (idle) std::this_thread::sleep_for(std::chrono::milliseconds(1));
       }
     } else {
       for (size_t k : mine) {
