@@ -58,15 +58,8 @@ void run_experiment_command(const ExperimentOptions& o) {
   load_everywhere(o, c);
   const bool root = dist::rank() == 0;
   Progress::set_quiet(o.quiet || !root);
-  experiment::ExperimentSetup s;
-  s.game = c.game;
-  s.sim = c.sim;
-  s.synthesis = c.synthesis;
-  s.filter = c.filter;
-  s.train = c.train;
-  s.experiment = c.experiment;
+  experiment::ExperimentSetup s = experiment_setup(c, "s2c experiment: resolved configuration");
   s.out_dir = o.out;
-  s.config_yaml = config::to_yaml(c, "s2c experiment: resolved configuration");
   s.command = "s2c experiment" + (o.cfg.file.empty() ? std::string() : " --config " + o.cfg.file) +
               " --out " + o.out;
   s.scratch = o.scratch;

@@ -32,18 +32,6 @@ struct PlanOptions {
   bool keep = false;
 };
 
-ExperimentSetup setup_of(Config& c) {
-  ExperimentSetup s;
-  s.game = c.game;
-  s.sim = c.sim;
-  s.synthesis = c.synthesis;
-  s.filter = c.filter;
-  s.train = c.train;
-  s.experiment = c.experiment;
-  s.config_yaml = config::to_yaml(c, "s2c plan: measuring run");
-  return s;
-}
-
 std::string hms(double s) {
   if (s < 120) return Progress::num(s, 3) + " s";
   if (s < 7200) return Progress::num(s / 60, 3) + " min";
@@ -100,7 +88,7 @@ void run_plan(const PlanOptions& o) {
   for (int n : o.cores)
     if (n < 1 || n > 4096) throw_input("--cores", "cores", std::to_string(n), "expected 1..4096");
   if (o.max_games < 1) throw_input("--max-games", "games", std::to_string(o.max_games), "expected >= 1");
-  const ExperimentSetup full = setup_of(c);
+  const ExperimentSetup full = experiment_setup(c, "s2c plan: measuring run");
   const std::vector<WorkStage> work = experiment_work(full);
   CostProfile profile;
   if (!o.profile.empty()) {

@@ -9,6 +9,7 @@
 #include "backend/filter/filter.h"
 #include "backend/sim/config.h"
 #include "training/experiment/config.h"
+#include "training/experiment/experiment.h"
 #include "training/ppo/config.h"
 #include "training/synthesis/config.h"
 #include "hardware/go2/config.h"
@@ -42,5 +43,19 @@ struct Config {
     config::section(v, "ui", ui, "operator UI and videos: camera, quality, overlays, colours");
   }
 };
+
+// The experiment's part of a loaded configuration (s2c experiment, s2c plan);
+// its config_yaml is the whole resolved configuration, headed `what`.
+inline experiment::ExperimentSetup experiment_setup(Config& c, const std::string& what) {
+  experiment::ExperimentSetup s;
+  s.game = c.game;
+  s.sim = c.sim;
+  s.synthesis = c.synthesis;
+  s.filter = c.filter;
+  s.train = c.train;
+  s.experiment = c.experiment;
+  s.config_yaml = config::to_yaml(c, what);
+  return s;
+}
 
 }  // namespace s2c::app
