@@ -238,6 +238,13 @@ double round_robin_makespan(const std::vector<double>& seconds, int ranks) {
 
 Plan predict(const std::vector<WorkStage>& work, const CostProfile& profile, const Cluster& cluster) {
   Plan plan;
+  // The kind's cost, or nullptr (and the kind noted once as missing).
+  auto cost = [&](const std::string& kind) -> const StageCost* {
+    auto c = profile.find(kind);
+    if (c != profile.end()) return &c->second;
+    if (std::find(plan.missing.begin(), plan.missing.end(), kind) == plan.missing.end()) plan.missing.push_back(kind);
+    return nullptr;
+  };
   for (const auto& st : work) {
     StagePlan sp;
     sp.name = st.name;
@@ -245,34 +252,27 @@ Plan predict(const std::vector<WorkStage>& work, const CostProfile& profile, con
     std::vector<double> secs;
     double once = 0, once_factor = 1;  // a stage's fixed cost paid once (one thread), its thread factor
     for (const auto& it : st.items) {
-      auto c = profile.find(it.stage);
-      if (c == profile.end()) {
-        if (std::find(plan.missing.begin(), plan.missing.end(), it.stage) == plan.missing.end())
-          plan.missing.push_back(it.stage);
+      const StageCost* c = cost(it.stage);
+      if (!c) {
         secs.push_back(0);
         continue;
       }
-      const double f = thread_factor(c->second.serial, cluster.cores);
-      double core = c->second.per_unit * it.units;
-      if (st.fixed_once && c->second.fixed > once) once = c->second.fixed, once_factor = f;
-      else if (!st.fixed_once) core += c->second.fixed * it.fixed_times;
-      for (const auto& [kind, units] : it.priced_as) {
-        auto o = profile.find(kind);
-        if (o != profile.end()) core += o->second.per_unit * units;
-        else if (units > 0 && std::find(plan.missing.begin(), plan.missing.end(), kind) == plan.missing.end())
-          plan.missing.push_back(kind);
-      }
+      const double f = thread_factor(c->serial, cluster.cores);
+      double core = c->per_unit * it.units;
+      if (!st.fixed_once) core += c->fixed * it.fixed_times;
+      else if (c->fixed > once) once = c->fixed, once_factor = f;
+      for (const auto& [kind, units] : it.priced_as)
+        if (units > 0)
+          if (const StageCost* o = cost(kind)) core += o->per_unit * units;
       sp.core_seconds += core;
       secs.push_back(core * f);
     }
     sp.core_seconds += once;
     const int ranks = st.spread ? std::max(1, cluster.nodes) : 1;
-    sp.ranks_busy = int(std::min<size_t>(size_t(ranks), std::max<size_t>(1, st.items.size())));
-    sp.wall_seconds = once * once_factor + round_robin_makespan(secs, ranks);
-    if (st.items.size() == 1 && st.data_parallel > 1 && ranks > 1 && st.data_parallel % ranks == 0) {
-      sp.ranks_busy = ranks;
-      sp.wall_seconds = once * once_factor + secs[0] / ranks;
-    }
+    // A lone data-parallel item splits over ranks that divide its shards.
+    const bool split = st.items.size() == 1 && st.data_parallel > 1 && ranks > 1 && st.data_parallel % ranks == 0;
+    sp.ranks_busy = split ? ranks : int(std::min<size_t>(size_t(ranks), std::max<size_t>(1, st.items.size())));
+    sp.wall_seconds = once * once_factor + (split ? secs[0] / ranks : round_robin_makespan(secs, ranks));
     plan.wall_seconds += sp.wall_seconds;
     plan.stages.push_back(std::move(sp));
   }
