@@ -1,6 +1,7 @@
 // `s2c compare A B`: do two runs of one experiment reach the same conclusions
 // within seed-level noise (training/eval/compare.h)? A and B are experiment
-// folders (their tournament/GAME/games.csv) or games.csv files. Exit code 1
+// folders (their tournament/GAME/games.csv, and exploit/GAME/NAME/seedK when
+// they ran trained best responses) or games.csv files. Exit code 1
 // when they contradict each other, 0 when they agree within noise.
 #include <cstdio>
 #include <filesystem>
@@ -9,6 +10,7 @@
 #include "backend/base/error.h"
 #include "backend/base/fileio.h"
 #include "training/eval/compare.h"
+#include "training/exploit/exploit.h"
 
 namespace s2c::app {
 
@@ -55,14 +57,18 @@ void run_compare(const CompareCli& c) {
     for (const auto& [h, f] : fb)
       if (h == g) file_b = f;
     if (file_b.empty()) continue;
-    auto load = [&](const std::string& f) {
+    auto load = [&](const std::string& f, const std::string& run) {
+      namespace fs = std::filesystem;
       eval::GameResults r;
       r.game = g;
       r.source = f;
       r.games = eval::read_games(f);
+      // A run folder's trained best responses, when it has them (the
+      // claim on them is compared too).
+      if (fs::is_directory(run)) r.responses = exploit::read_responses(run, g);
       return eval::evaluate(r, o);
     };
-    const auto ea = load(file_a), eb = load(file_b);
+    const auto ea = load(file_a, c.a), eb = load(file_b, c.b);
     games.push_back(eval::compare_runs(ea, eb, file_b));
   }
   if (games.empty()) throw_input(c.b, "tournament", fb.front().first, "no game in common with " + c.a);

@@ -96,8 +96,10 @@ TEST(Experiment, QuickConfigProducesACompleteConsistentReport) {
   }
 
   // The trained best responses (experiment.exploit_budget 2 in the quick
-  // config): one per pool member, both seats, with its report section.
-  EXPECT_NE(md.find("## Exploitability by a trained best response: symmetric game"), std::string::npos);
+  // config): one per pool member, both seats, with its report section inside
+  // the game's results and its claim in the headline.
+  EXPECT_NE(md.find("### Exploitability by a trained best response"), std::string::npos);
+  EXPECT_NE(md.find("- S2C the lowest exploitability (trained best response)"), std::string::npos);
   {
     auto erows = s2c::csv_parse(s2c::read_file(out + "/report/exploit_symmetric.csv"));
     ASSERT_GT(erows.size(), 1u);

@@ -110,3 +110,37 @@ TEST(CompareCli, AgreesContradictsAndRefusesBadInput) {
   EXPECT_NE(few.out.find("replicates = '10'"), std::string::npos) << few.out;
   EXPECT_FALSE(file_exists(d + "/cmp2.md"));
 }
+
+// `s2c compare` of two run folders that ran trained best responses
+// (RUN/exploit/GAME/NAME/seedK/exploit.json): the claim on them is compared
+// too. Run A's S2C is the least exploitable in every seed, run B's the most.
+TEST(CompareCli, ComparesTheTrainedBestResponseClaimOfRunFolders) {
+  test::ScratchDir d_scratch("compare_trained");
+  const std::string& d = d_scratch.path;
+  const std::vector<test::SynthMethod> ms = {{"s2c", 150, 0.05}, {"et", -50, 0.2}, {"cpo", -80, 0.3}};
+  auto games = test::synthetic_games(ms, 5, 6, false, 1);
+  auto write_run = [&](const std::string& run, double s2c_j) {
+    eval::write_games(run + "/tournament/asymmetric/games.csv", games);
+    for (const auto& m : ms)
+      for (int s = 0; s < 5; ++s) {
+        const double j = m.name == "s2c" ? s2c_j : 0.5;
+        const int n = 200, w = int(std::lround(n * (1 + j) / 2));
+        const std::string est = "{\"games\": " + std::to_string(n) + ", \"wins\": " + std::to_string(w) +
+                                ", \"losses\": " + std::to_string(n - w) + ", \"draws\": 0, \"j\": " +
+                                std::to_string(j) + ", \"lo\": 0, \"hi\": 1}";
+        write_file_atomic(run + "/exploit/asymmetric/" + m.name + "/seed" + std::to_string(s) + "/exploit.json",
+                          "{\"complete\": true, \"method\": \"et\", \"budget\": 5, \"trained\": " + est +
+                              ", \"untrained\": " + est + ", \"gain\": " + est + ", \"seats\": []}\n");
+      }
+  };
+  write_run(d + "/a", 0.1);
+  write_run(d + "/b", 0.9);
+  auto r = test::run("compare " + d + "/a " + d + "/b --out " + d + "/cmp.md --bootstrap 200");
+  EXPECT_EQ(r.code, 1) << r.out;  // holds in A, fails in B
+  const std::string md = read_file(d + "/cmp.md");
+  const size_t row = md.find("| S2C the lowest exploitability (trained best response)");
+  ASSERT_NE(row, std::string::npos) << md;
+  const std::string line = md.substr(row, md.find('\n', row) - row);
+  EXPECT_NE(line.find("holds"), std::string::npos) << line;
+  EXPECT_NE(line.find("**contradict**"), std::string::npos) << line;
+}

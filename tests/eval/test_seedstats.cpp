@@ -360,3 +360,82 @@ TEST(ReportSeedStats, SectionsAndCsvFiles) {
                                              "exploitability_std", "paper_wr_mean", "paper_wr_std", "paper_sr_mean",
                                              "paper_sr_std"}));
 }
+
+namespace {
+
+// Trained best responses to every player of claim_games(seeds): S2C's J
+// (0.1 + 0.02 s) below every other method's (ET† 0.5 + 0.02 s, the lowest of
+// the rest), 200 games each.
+std::vector<TrainedResponse> claim_responses(int seeds) {
+  std::vector<TrainedResponse> out;
+  auto add = [&](const std::string& m, int s, double j) {
+    TrainedResponse r;
+    r.player = {m, s};
+    const int64_t n = 200, w = int64_t(std::lround(n * (1 + j) / 2));
+    r.trained = {w, 0, n - w};
+    r.untrained = {n / 4, 0, n - n / 4};
+    r.ci = {j - 0.1, j + 0.1};
+    out.push_back(r);
+  };
+  for (int s = 0; s < seeds; ++s) {
+    add("s2c", s, 0.1 + 0.02 * s);
+    add("et", s, 0.7 + 0.02 * s);
+    add("et+f", s, 0.5 + 0.02 * s);
+    add("nom", s, 0.9);
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST(ReportSeedStats, TrainedBestResponsesGiveAClaimASectionAndAFile) {
+  test::ScratchDir dir("trained_report");
+  ReportInput in;
+  in.title = "Trained";
+  GameResults r{"symmetric", claim_games(6), {}, "six.csv"};
+  r.responses = claim_responses(6);
+  r.responses_about = "A fresh ET policy trained for 5 iterations.";
+  in.results = {r};
+  auto out = write_report(in, opts(200), dir.path);
+  const auto& e = out.evaluations.at(0);
+  auto cs = headline_claims(e);
+  const Claim* c = find_claim(cs, "lowest_trained");
+  ASSERT_NE(c, nullptr);
+  EXPECT_EQ(c->versus, "et+f");
+  EXPECT_EQ(c->verdict, Verdict::holds) << c->detail;
+  EXPECT_NEAR(c->estimate, 0.4, 0.01);
+  EXPECT_GT(c->ci.lo, 0.3);
+  EXPECT_DOUBLE_EQ(c->p, 1.0 / 64);  // every seed of S2C below ET†'s
+  EXPECT_EQ(c->seeds, 6);
+  const std::string md = read_file(dir.path + "/report.md");
+  for (const char* s : {"### Exploitability by a trained best response", "A fresh ET policy trained for 5 iterations.",
+                        "J trained, mean [95 % CI]", "CI width", "`exploit_symmetric.csv`",
+                        "S2C the lowest exploitability (trained best response), below the lowest other method (ET†)"})
+    EXPECT_NE(md.find(s), std::string::npos) << "report.md lacks: " << s;
+  EXPECT_LT(md.find("### Empirical exploitability"), md.find("### Exploitability by a trained best response"));
+  EXPECT_EQ(md.find("nan"), std::string::npos);
+  auto rows = csv_parse(read_file(dir.path + "/exploit_symmetric.csv"));
+  ASSERT_EQ(rows.size(), 1u + 24);
+  EXPECT_EQ(rows[0][6], "j");
+  auto ex = csv_parse(read_file(dir.path + "/exploit.csv"));
+  ASSERT_EQ(ex[0].back(), "trained_hi");
+  // The method row of S2C: J mean 0.15 with an interval that holds it.
+  bool found = false;
+  for (const auto& row : ex)
+    if (row[1] == "method" && row[2] == "s2c") {
+      found = true;
+      EXPECT_NEAR(std::stod(row[ex[0].size() - 4]), 0.15, 1e-9);
+      EXPECT_LT(std::stod(row[ex[0].size() - 2]), 0.15);
+      EXPECT_GT(std::stod(row[ex[0].size() - 1]), 0.15);
+    }
+  EXPECT_TRUE(found);
+
+  // Without responses: no claim, no section, no file.
+  test::ScratchDir plain("trained_report_none");
+  ReportInput none;
+  none.results = {{"symmetric", claim_games(6), {}, "six.csv"}};
+  auto o2 = write_report(none, opts(50), plain.path);
+  EXPECT_EQ(find_claim(headline_claims(o2.evaluations.at(0)), "lowest_trained"), nullptr);
+  EXPECT_EQ(read_file(plain.path + "/report.md").find("trained best response,"), std::string::npos);
+  EXPECT_FALSE(std::filesystem::exists(plain.path + "/exploit_symmetric.csv"));
+}

@@ -221,6 +221,8 @@ GameEvaluation evaluate(const GameResults& r, const ReportOptions& o) {
   e.expl = exploitability(e.table);
   e.split = split_exploitability(e.table, r.games, o.bootstrap);
   e.seeds = seed_bootstrap(e.table, o.elo, o.aggregate, o.bootstrap);
+  e.trained = trained_exploitability(e.table, r.responses, o.bootstrap);
+  e.trained_about = r.responses_about;
   e.level = o.bootstrap.level;
   e.curves = curve_bands(r.curves, o.curve_points);
   return e;
@@ -243,6 +245,7 @@ std::vector<double> player_values(const GameEvaluation& e, const char* what) {
     if (w == "elo") v.push_back(e.elo.player_rating[size_t(i)]);
     else if (w == "wr") v.push_back(e.agg.players[size_t(i)].all.win_rate);
     else if (w == "sr") v.push_back(e.agg.players[size_t(i)].all.safe_rate);
+    else if (w == "trained") v.push_back(e.trained.player[size_t(i)]);
     else v.push_back(e.split.player[size_t(i)].value);
   }
   return v;
@@ -328,31 +331,34 @@ std::vector<Claim> headline_claims(const GameEvaluation& e) {
   first_by("elo_first", "Elo", e.elo.method_rating, e.seeds.elo_reps, "elo", true);
   first_by("wr_first", "win rate", method_wr(e), e.seeds.wr_reps, "wr", false);
 
-  {
+  // S2C below the lowest other method by an exploitability estimate.
+  auto lowest_by = [&](const std::string& id, const std::string& what, const std::vector<MeanStd>& est,
+                       const std::vector<std::vector<double>>& reps, const char* per_player,
+                       const std::string& stages) {
     std::vector<double> key;
-    for (const auto& m : e.split.method) key.push_back(m.mean);
+    for (const auto& m : est) key.push_back(m.mean);
     const int l = best_other(key, s, false);
-    if (s < 0 || l < 0) {
-      untested("lowest_expl", "S2C the lowest exploitability");
-    } else {
-      Claim c;
-      c.id = "lowest_expl";
-      c.versus = M[size_t(l)];
-      c.statement = "S2C the lowest exploitability (split sample), below the lowest other method (" + D(l) + ")";
-      c.estimate = key[size_t(l)] - key[size_t(s)];
-      c.ci = difference_interval(e.split.method_reps, l, s, L);
-      auto pc = paired_by_seed(e.table, player_values(e, "split"), M[size_t(l)], "s2c", bo);
-      c.p = pc.p;
-      c.seeds = std::min({seeds_of(s), seeds_of(l), int(pc.seeds.size())});
-      c.verdict = decide_above(c.ci, c.p, L, c.seeds);
-      c.detail = "S2C " + fixed(key[size_t(s)], 2) + ", " + D(l) + " " + fixed(key[size_t(l)], 2) + "; " + D(l) +
-                 " − S2C = " + signed_num(c.estimate, 2) + ", " + pct_level + " interval (" +
-                 (c.seeds < 2 ? "games only: one seed" : "games, then seeds") + ") [" +
-                 signed_num(c.ci.lo, 2) + ", " + signed_num(c.ci.hi, 2) + "]; paired by seed, sign-flip p = " +
-                 p_text(c.p) + ".";
-      out.push_back(c);
-    }
-  }
+    if (s < 0 || l < 0) return untested(id, "S2C the lowest exploitability (" + what + ")");
+    Claim c;
+    c.id = id;
+    c.versus = M[size_t(l)];
+    c.statement = "S2C the lowest exploitability (" + what + "), below the lowest other method (" + D(l) + ")";
+    c.estimate = key[size_t(l)] - key[size_t(s)];
+    c.ci = difference_interval(reps, l, s, L);
+    auto pc = paired_by_seed(e.table, player_values(e, per_player), M[size_t(l)], "s2c", bo);
+    c.p = pc.p;
+    c.seeds = std::min({seeds_of(s), seeds_of(l), int(pc.seeds.size())});
+    c.verdict = decide_above(c.ci, c.p, L, c.seeds);
+    c.detail = "S2C " + fixed(key[size_t(s)], 2) + ", " + D(l) + " " + fixed(key[size_t(l)], 2) + "; " + D(l) +
+               " − S2C = " + signed_num(c.estimate, 2) + ", " + pct_level + " interval (" +
+               (c.seeds < 2 ? "games only: one seed" : stages) + ") [" + signed_num(c.ci.lo, 2) + ", " +
+               signed_num(c.ci.hi, 2) + "]; paired by seed, sign-flip p = " + p_text(c.p) + ".";
+    out.push_back(c);
+  };
+  lowest_by("lowest_expl", "split sample", e.split.method, e.split.method_reps, "split", "games, then seeds");
+  if (e.trained.any())
+    lowest_by("lowest_trained", "trained best response", e.trained.method, e.trained.method_reps, "trained",
+              "seeds, then games");
 
   {
     std::vector<Verdict> all;
@@ -523,14 +529,17 @@ std::string players_csv(const GameEvaluation& e) {
 std::string exploit_csv(const std::vector<GameEvaluation>& evals) {
   std::string out = csv_line({"game", "level", "method", "seed", "seeds", "split", "split_std", "split_lo", "split_hi",
                               "selected_by_method", "selected_by_seed", "selected_net", "scored_games", "full_max",
-                              "full_max_std", "full_max_by_method", "full_max_by_seed"});
+                              "full_max_std", "full_max_by_method", "full_max_by_seed", "trained", "trained_std",
+                              "trained_lo", "trained_hi"});
   for (const auto* e : in_table_order(evals)) {
     const auto& t = e->table;
     for (size_t m = 0; m < t.methods.size(); ++m) {
       const auto& x = e->split.method[m];
       out += csv_line({e->game, "method", t.methods[m], "", std::to_string(x.n), cnum(x.mean), cnum(x.std),
                        cnum(e->split.method_ci[m].lo), cnum(e->split.method_ci[m].hi), "", "", "", "",
-                       cnum(e->expl.method[m].mean), cnum(e->expl.method[m].std), "", ""});
+                       cnum(e->expl.method[m].mean), cnum(e->expl.method[m].std), "", "",
+                       cnum(e->trained.method[m].mean), cnum(e->trained.method[m].std),
+                       cnum(e->trained.method_ci[m].lo), cnum(e->trained.method_ci[m].hi)});
     }
     for (int i : players_in_order(t)) {
       const auto& x = e->split.player[size_t(i)];
@@ -541,8 +550,22 @@ std::string exploit_csv(const std::vector<GameEvaluation>& evals) {
                        x.by >= 0 ? std::to_string(t.players[size_t(x.by)].seed) : "", cnum(x.selected_net),
                        std::to_string(x.scored_games), cnum(f.value), "",
                        f.by >= 0 ? t.players[size_t(f.by)].method : "",
-                       f.by >= 0 ? std::to_string(t.players[size_t(f.by)].seed) : ""});
+                       f.by >= 0 ? std::to_string(t.players[size_t(f.by)].seed) : "",
+                       cnum(e->trained.player[size_t(i)]), "", "", ""});
     }
+  }
+  return out;
+}
+
+std::string trained_csv(const GameEvaluation& e) {
+  std::string out = csv_line({"method", "seed", "games", "wins", "losses", "draws", "j", "lo", "hi", "untrained_j",
+                              "untrained_lo", "untrained_hi", "gain_j", "gain_lo", "gain_hi"});
+  for (const auto& r : e.trained.responses) {
+    const Outcomes& o = r.trained;
+    out += csv_line({r.player.method, std::to_string(r.player.seed), std::to_string(o.games()),
+                     std::to_string(o.wins), std::to_string(o.losses), std::to_string(o.draws), cnum(o.net()),
+                     cnum(r.ci.lo), cnum(r.ci.hi), cnum(r.untrained.net()), cnum(r.untrained_ci.lo),
+                     cnum(r.untrained_ci.hi), cnum(r.gain), cnum(r.gain_ci.lo), cnum(r.gain_ci.hi)});
   }
   return out;
 }
@@ -1045,6 +1068,49 @@ void section_exploitability(std::ostream& s, const GameEvaluation& e) {
   s << "\n\n";
 }
 
+bool has_trained(const GameEvaluation& e) { return e.trained.any(); }
+void section_trained(std::ostream& s, const GameEvaluation& e) {
+  const auto& T = e.trained;
+  const auto& M = e.table.methods;
+  const std::string lv = fixed(100 * e.level, 0) + " %";
+  if (!e.trained_about.empty()) s << e.trained_about << " ";
+  s << "J = (wins − losses) / games of the exploiter against the member, both seats pooled; lower is better. A "
+       "method's J is the mean over its seeds, with a "
+    << lv << " interval from a bootstrap over seeds and then each seed's games (" << T.replicates
+    << " replicates); \"untrained\" is the same exploiter before any update, on the same start states. Unlike the "
+       "pool estimates above, J does not depend on which other policies happen to be in the pool; it is still a "
+       "lower bound on the true exploitability (a longer-trained response could do better). The paper: S2C "
+    << fixed(paper::kS2cExploitability, 2) << ", the baselines " << fixed(paper::kBaselineExploitabilityLo, 2) << "–"
+    << fixed(paper::kBaselineExploitabilityHi, 2) << ".\n\n";
+  auto f2 = [](double x) { return std::isfinite(x) ? signed_num(x, 2) : std::string(kDash); };
+  std::vector<std::vector<std::string>> rows;
+  double widest = 0;
+  for (size_t m = 0; m < M.size(); ++m) {
+    if (!T.method[m].n) continue;
+    const Interval& ci = T.method_ci[m];
+    const double w = std::isfinite(ci.lo) ? ci.hi - ci.lo : kNaN;
+    if (std::isfinite(w)) widest = std::max(widest, w);
+    std::string per;
+    for (const auto& r : T.responses) {
+      if (r.player.method != M[m]) continue;
+      per += (per.empty() ? "" : "; ") + ("s" + std::to_string(r.player.seed)) + ": " + f2(r.trained.net()) + " [" +
+             f2(r.ci.lo) + ", " + f2(r.ci.hi) + "]";
+    }
+    rows.push_back({method_display(M[m]), std::to_string(T.method[m].n),
+                    f2(T.method[m].mean) + (std::isfinite(ci.lo) ? " [" + f2(ci.lo) + ", " + f2(ci.hi) + "]" : ""),
+                    std::isfinite(w) ? fixed(w, 2) : std::string(kDash),
+                    f2(T.seed_min[m]) + " .. " + f2(T.seed_max[m]), f2(T.untrained[m].mean), per});
+  }
+  s << md_table({"Method", "Seeds", "J trained, mean [" + lv + " CI]", "CI width", "Seed range", "J untrained, mean",
+                 "Per seed: J [" + lv + " CI over games]"},
+                rows)
+    << "\n";
+  if (widest > 0)
+    s << "The widest method interval is " << fixed(widest, 2)
+      << " wide; it narrows with the square root of the seeds (the seed-to-seed spread) and of the games per "
+         "seat (`experiment.exploit_games`).\n\n";
+}
+
 // Each baseline against the same policy behind the S2C filter.
 void section_ablation(std::ostream& s, const GameEvaluation& e) {
   const auto& M = e.table.methods;
@@ -1150,6 +1216,7 @@ const Part<GameEvaluation> kGameSections[] = {
     {"Elo", section_elo},
     {"Seed-level statistics", section_seed_stats},
     {"Empirical exploitability", section_exploitability},
+    {"Exploitability by a trained best response", section_trained, has_trained},
     {"Filtered ablation", section_ablation},
     {"By seat", section_by_seat},
     {"How games end", section_game_ends},
@@ -1197,10 +1264,15 @@ void section_files(std::ostream& s, const ReportContext& c) {
        "paper's values.\n"
     << "- `table.tex`: the Table I analogue (booktabs).\n"
     << "- `exploit.csv`: split-sample exploitability (interval, chosen opponent, its selection-half score) beside "
-       "the full-sample max, per method and per seed.\n"
+       "the full-sample max and, when they were run, the trained best responses' J, per method and per seed.\n"
     << "- `cells.csv`: one-sided (pair, seat) cells per game.\n"
     << "- `seedstats.csv`: Elo with game-level and seed-level intervals, WR and SR with seed-level intervals.\n"
     << "- `claims.csv`: the headline's claims: verdict, estimate, interval, paired p, seeds.\n";
+  for (const auto* e : games)
+    if (e->trained.any())
+      s << "- `exploit_" << e->game << ".csv`: the trained best responses of the " << e->game
+        << " game, one row per (method, seed); their games are in the run folder's exploit/" << e->game
+        << "/NAME/seedK/games.csv.\n";
   for (const auto* e : games)
     s << "- `matrix_" << e->game << ".csv`, `methods_" << e->game << ".csv`, `players_" << e->game
       << ".csv`: the win-rate matrix, every per-method and per-seed number of the " << e->game << " game.\n";
@@ -1319,6 +1391,7 @@ ReportOutput write_report(const ReportInput& in, const ReportOptions& o, const s
     put("matrix_" + e->game + ".csv", matrix_csv(*e));
     put("methods_" + e->game + ".csv", methods_csv(*e));
     put("players_" + e->game + ".csv", players_csv(*e));
+    if (e->trained.any()) put("exploit_" + e->game + ".csv", trained_csv(*e));
   }
   out.files.insert(out.files.end(), pngs.begin(), pngs.end());
   return out;

@@ -8,7 +8,10 @@
 //   table.csv          one row per (game, method): WR, SR, Elo, exploitability
 //                      (rates as fractions) and the paper's values
 //   exploit.csv        split-sample exploitability with intervals, per player and
-//                      per method, beside the full-sample max
+//                      per method, beside the full-sample max and the trained
+//                      best responses' J
+//   exploit_GAME.csv   the trained best responses of a game, one row per
+//                      (method, seed) (only when the game has them)
 //   cells.csv          one-sided (pair, seat) cells per game
 //   seedstats.csv      seed-level (cluster bootstrap) intervals of Elo, WR, SR
 //   claims.csv         the headline's claims: verdict, estimate, interval, p
@@ -39,6 +42,10 @@ struct GameResults {
   std::vector<GameRecord> games;      // merged (merge_games)
   std::vector<TrainingCurve> curves;  // optional: training logs of the pool's runs
   std::string source;                 // where the games came from, shown in the report
+  // Optional: trained best responses to pool members (experiment.exploit_budget),
+  // and a Markdown sentence saying how they were trained (method, budget, games).
+  std::vector<TrainedResponse> responses = {};
+  std::string responses_about = {};
 };
 
 struct ReportInput {
@@ -77,6 +84,8 @@ struct GameEvaluation {
   ExploitResult expl;          // full-sample max (the biased upper estimate)
   SplitResult split;           // split-sample exploitability with intervals
   SeedStats seeds;             // cluster bootstrap over training seeds
+  TrainedResult trained;       // trained best responses (empty without them)
+  std::string trained_about;   // GameResults::responses_about
   double level = 0.95;         // confidence of the intervals and claims
   std::vector<CurveBand> curves;
 };
@@ -87,6 +96,8 @@ struct GameEvaluation {
 //   wr_first     the same with the win rate
 //   lowest_expl  S2C the lowest split-sample exploitability (interval of
 //                lowest other − S2C above 0, paired p < 1 − level)
+//   lowest_trained  the same with the trained best responses' J (only when
+//                the game has them)
 //   filtered_sr:B / filtered_wr:B   per baseline B: SR of B† above B (paired
 //                by seed); WR of B† − B below the paper's largest change
 //                (7.4 pp), i.e. no real gain in win rate
@@ -123,6 +134,7 @@ std::string matrix_csv(const GameEvaluation& e);
 std::string methods_csv(const GameEvaluation& e);
 std::string players_csv(const GameEvaluation& e);
 std::string exploit_csv(const std::vector<GameEvaluation>& evals);
+std::string trained_csv(const GameEvaluation& e);  // exploit_GAME.csv
 std::string cells_csv(const std::vector<GameEvaluation>& evals);
 std::string seedstats_csv(const std::vector<GameEvaluation>& evals);
 std::string claims_csv(const std::vector<GameEvaluation>& evals);

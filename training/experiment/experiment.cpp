@@ -233,7 +233,7 @@ class Experiment {
       if (!ablations_.empty()) ablation_stage(v, results.back().games);
       if (!e_.transfer.empty()) transfer(v);
       if (!e_.unseen.empty()) unseen(v);
-      if (e_.exploit_budget > 0) best_responses(v);
+      if (e_.exploit_budget > 0) best_responses(v, &results.back());
       if (e_.deploy) deploy(v);
       if (e_.render) record_game(v);
     }
@@ -1357,75 +1357,30 @@ class Experiment {
     return !todo.empty();
   }
 
-  // The best responses of game `v` and their report section. Under MPI they
-  // are spread first; one process (or what remains) runs them here.
-  void best_responses(const std::string& v) {
+  // The best responses of game `v`, into its results (the report's section
+  // "Exploitability by a trained best response"). Under MPI they are spread
+  // first; one process (or what remains) runs them here.
+  void best_responses(const std::string& v, eval::GameResults* into = nullptr) {
     auto t0 = Clock::now();
     bool all_cached = true;
     if (dist::active() && spread_best_responses(v)) all_cached = false;
     if (!root()) return;
-    struct Row {
-      std::string name;
-      int seed = 0;
-      exploit::ExploitResult r;
-    };
-    std::vector<Row> rows;
     for (const Entry& p : pool_members(v)) {
       const BestResponse b = best_response(v, p);
-      Row row{p.id.method, p.id.seed, {}};
-      if (!best_response_done(b, &row.r)) {
-        row.r = train_best_response(v, p, b);
+      exploit::ExploitResult r;
+      if (!best_response_done(b, &r)) {
+        r = train_best_response(v, p, b);
         all_cached = false;
       }
-      rows.push_back(std::move(row));
+      if (into) into->responses.push_back(exploit::trained_response(r, p.id));
     }
     res_.stages.push_back({"best responses: " + v, since(t0), all_cached});
-    // Per pool name: mean over seeds and the seed range; per seed J and its interval.
-    auto f3 = [](double x) {
-      char b[16];
-      std::snprintf(b, sizeof b, "%+.2f", x);
-      return std::string(b);
-    };
-    std::ostringstream md, csv;
-    md << "A fresh " << safe::display_name(e_.exploit_method) << " policy trained for " << e_.exploit_budget
-       << " iterations per seat against each pool member held fixed (behind its filter when it is deployed with "
-          "one), then "
-       << e_.exploit_games << " games per seat from fixed start states: the exploiter's net win rate J = (wins - "
-          "losses) / games, both seats pooled, with a 95 % bootstrap interval over games; \"untrained\" is the same "
-          "exploiter before training, on the same start states. J estimates the member's exploitability by "
-          "training (compare the pool estimate above, a max over the other pool members); the paper reports S2C "
-          "0.11, the baselines 0.54-0.75.\n\n";
-    md << "| method | seeds | J trained (mean) | seed range | J untrained (mean) | per seed: J [95 % CI] |\n"
-          "|---|---|---|---|---|---|\n";
-    csv << "method,seed,games,wins,losses,draws,j,lo,hi,untrained_j,untrained_lo,untrained_hi,gain_j,gain_lo,gain_hi\n";
-    std::vector<std::string> names;
-    for (const auto& r : rows)
-      if (std::find(names.begin(), names.end(), r.name) == names.end()) names.push_back(r.name);
-    for (const auto& n : names) {
-      double sum = 0, usum = 0, lo = 1e9, hi = -1e9;
-      int k = 0;
-      std::string per;
-      for (const auto& r : rows) {
-        if (r.name != n) continue;
-        const auto& t = r.r.trained;
-        sum += t.j;
-        usum += r.r.untrained.j;
-        lo = std::min(lo, t.j);
-        hi = std::max(hi, t.j);
-        ++k;
-        per += (per.empty() ? "" : "; ") + std::to_string(r.seed) + ": " + f3(t.j) + " [" + f3(t.lo) + ", " +
-               f3(t.hi) + "]";
-        csv << n << "," << r.seed << "," << t.games << "," << t.wins << "," << t.losses << "," << t.draws << ","
-            << t.j << "," << t.lo << "," << t.hi << "," << r.r.untrained.j << "," << r.r.untrained.lo << ","
-            << r.r.untrained.hi << "," << r.r.gain.j << "," << r.r.gain.lo << "," << r.r.gain.hi << "\n";
-      }
-      md << "| " << safe::display_name(n) << " | " << k << " | " << f3(sum / k) << " | " << f3(lo) << " .. "
-         << f3(hi) << " | " << f3(usum / k) << " | " << per << " |\n";
-    }
-    exploit_sections_.push_back({"Exploitability by a trained best response: " + v + " game", md.str()});
-    transfer_files_.push_back({"exploit_" + v + ".csv", csv.str(),
-                               "the trained best responses of the " + v + " game, one row per (method, seed); "
-                               "their games are in exploit/" + v + "/NAME/seedK/games.csv"});
+    if (into)
+      into->responses_about = "A fresh " + safe::display_name(e_.exploit_method) + " policy trained for " +
+                              std::to_string(e_.exploit_budget) +
+                              " iterations per seat against each pool member held fixed (behind its filter when it "
+                              "is deployed with one), then " + std::to_string(e_.exploit_games) +
+                              " games per seat from fixed start states.";
   }
 
   void deploy(const std::string& v) {
@@ -1520,7 +1475,6 @@ class Experiment {
     in.setup = st.str();
     in.results = results;
     for (const auto& sec : transfer_sections_) in.sections.push_back({sec.first, sec.second});
-    for (const auto& sec : exploit_sections_) in.sections.push_back({sec.first, sec.second});
     for (const auto& sec : ablation_sections_) in.sections.push_back({sec.first, sec.second});
     in.files = transfer_files_;
     eval::ReportOptions ro;
@@ -1544,7 +1498,6 @@ class Experiment {
   std::map<std::string, double> spread_seconds_;  // stage-2 runs done by the ranks: seconds each
   std::vector<std::pair<std::string, std::string>> transfer_sections_;  // (heading, Markdown) per game
   std::vector<eval::ReportInput::File> transfer_files_;
-  std::vector<std::pair<std::string, std::string>> exploit_sections_;  // (heading, Markdown) per game
   std::vector<Ablation> ablations_;                                     // experiment.ablations, resolved
   std::map<std::string, std::pair<std::string, std::string>> ablation_filter_;  // id -> (filter folder, hash)
   std::vector<std::pair<std::string, std::string>> ablation_sections_;  // (heading, Markdown) per game
