@@ -6,6 +6,7 @@
 #include <mpi.h>
 
 #include <algorithm>
+#include <climits>
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
@@ -123,6 +124,41 @@ void broadcast(std::string& bytes, int root) {
     const int len = int(std::min(kChunk, bytes.size() - off));
     check(MPI_Bcast(bytes.data() + off, len, MPI_BYTE, root, MPI_COMM_WORLD), "MPI_Bcast");
   }
+}
+
+std::vector<std::string> allgather(const std::string& bytes) {
+  if (!g_mpi || g_size == 1) return {bytes};
+  const size_t K = size_t(g_size);
+  std::vector<uint64_t> sizes(K);
+  uint64_t mine = bytes.size();
+  check(MPI_Allgather(&mine, 1, MPI_UINT64_T, sizes.data(), 1, MPI_UINT64_T, MPI_COMM_WORLD), "MPI_Allgather");
+  std::vector<std::string> out(K);
+  uint64_t longest = 0;
+  for (size_t r = 0; r < K; ++r) {
+    out[r].resize(size_t(sizes[r]));
+    longest = std::max(longest, sizes[r]);
+  }
+  // Each round moves up to `per` bytes of every rank: the round's total and
+  // displacements stay within int.
+  const size_t per = std::min(kChunk, size_t(INT32_MAX) / K);
+  std::vector<int> counts(K), displs(K);
+  std::string round;
+  for (size_t off = 0; off < longest; off += per) {
+    int total = 0;
+    for (size_t r = 0; r < K; ++r) {
+      counts[r] = int(sizes[r] > off ? std::min<uint64_t>(per, sizes[r] - off) : 0);
+      displs[r] = total;
+      total += counts[r];
+    }
+    round.resize(size_t(total));
+    const size_t me = size_t(g_rank);
+    check(MPI_Allgatherv(bytes.data() + std::min<size_t>(off, bytes.size()), counts[me], MPI_BYTE, round.data(),
+                         counts.data(), displs.data(), MPI_BYTE, MPI_COMM_WORLD),
+          "MPI_Allgatherv");
+    for (size_t r = 0; r < K; ++r)
+      if (counts[r]) std::memcpy(out[r].data() + off, round.data() + displs[r], size_t(counts[r]));
+  }
+  return out;
 }
 
 void barrier() {

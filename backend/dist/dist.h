@@ -63,6 +63,9 @@ bool waiting(int tag, int* from = nullptr);
 // `bytes` of rank `root` reach every rank.
 void broadcast(std::string& bytes, int root = 0);
 void barrier();
+// Every rank's bytes on every rank, in rank order (one MPI_Allgatherv per
+// round; messages above the int counts travel in rounds). Without MPI: {bytes}.
+std::vector<std::string> allgather(const std::string& bytes);
 // Element-wise sum over the ranks in rank order (rank 0 + rank 1 + ...),
 // the same on every rank and independent of MPI's reduction tree.
 void allreduce_sum(std::vector<double>& x);

@@ -24,12 +24,9 @@ std::vector<std::string> ShardGroup::gather(std::vector<std::string> mine) {
   const auto t0 = std::chrono::steady_clock::now();
   BlobWriter w;
   for (const std::string& m : mine) w.put_array(m.data(), m.size());
-  const std::string own = w.take();
   std::vector<std::string> all;
   all.reserve(size_t(shards_));
-  for (int r = 0; r < size_; ++r) {
-    std::string b = r == rank_ ? own : std::string();
-    dist::broadcast(b, r);
+  for (const std::string& b : dist::allgather(w.take())) {
     BlobReader rd(b);
     for (int k = 0; k < local_shards(); ++k) {
       std::vector<char> v;

@@ -1,8 +1,8 @@
 // The processes of one data-parallel run (stage 2's train.ppo.shards, stage
 // 1's synthesis.shards; docs/CLUSTER.md, "Run level"): rank r of K holds the
 // shards [r S / K, (r + 1) S / K), and what the shards share travels as
-// bytes, each rank's part broadcast in turn, so every rank ends with every
-// shard's part in shard order whatever K is. Without MPI (or when the run is
+// bytes, every rank's part gathered on every rank by one allgather, so
+// every rank ends with every shard's part in shard order whatever K is. Without MPI (or when the run is
 // not data-parallel) one process holds every shard and nothing is sent.
 #pragma once
 

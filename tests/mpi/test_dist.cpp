@@ -200,3 +200,14 @@ TEST_F(DistRanks, AllreduceSumAddsInRankOrderOnEveryRank) {
   dist::allreduce_sum(big);
   for (double v : big) ASSERT_EQ(v, 3.0);
 }
+
+TEST_F(DistRanks, AllgatherGivesEveryRankEveryRanksBytesInRankOrder) {
+  // Different sizes per rank, one of them empty, then a few megabytes.
+  for (size_t n : {size_t(0), size_t(1), size_t(70000), size_t(3) << 20}) {
+    const std::string mine = dist::rank() == 0 ? bytes(n, 4) : bytes(n / 3 + 7, 5);
+    const auto all = dist::allgather(mine);
+    ASSERT_EQ(all.size(), 2u);
+    EXPECT_EQ(all[0], bytes(n, 4)) << n;
+    EXPECT_EQ(all[1], bytes(n / 3 + 7, 5)) << n;
+  }
+}
