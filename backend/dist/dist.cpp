@@ -168,22 +168,39 @@ void barrier() {
 
 void allreduce_sum(std::vector<double>& x) {
   if (!g_mpi || g_size == 1) return;
-  // Gather every rank's vector on rank 0, add them in rank order, broadcast:
-  // the sum does not depend on MPI's reduction algorithm.
+  // Reduce-scatter, then allgather: rank j receives slice j of every rank's
+  // vector, adds them in rank order (r0 + r1 + ...), and every rank gathers
+  // the summed slices. The sum does not depend on MPI's reduction algorithm,
+  // and each rank moves about 2 |x| doubles whatever the number of ranks.
+  const size_t K = size_t(g_size), me = size_t(g_rank);
   constexpr size_t kElems = kChunk / sizeof(double);
-  std::vector<double> part;
+  std::vector<int> counts(K), displs(K), recv_counts(K), recv_displs(K);
+  std::vector<double> parts, mine;
   for (size_t off = 0; off < x.size(); off += kElems) {
     const size_t len = std::min(kElems, x.size() - off);
-    part.assign(g_rank == 0 ? len * size_t(g_size) : 0, 0.0);
-    check(MPI_Gather(x.data() + off, int(len), MPI_DOUBLE, part.data(), int(len), MPI_DOUBLE, 0, MPI_COMM_WORLD),
-          "MPI_Gather");
-    if (g_rank == 0)
-      for (size_t i = 0; i < len; ++i) {
-        double s = part[i];
-        for (int r = 1; r < g_size; ++r) s += part[size_t(r) * len + i];
-        x[off + i] = s;
-      }
-    check(MPI_Bcast(x.data() + off, int(len), MPI_DOUBLE, 0, MPI_COMM_WORLD), "MPI_Bcast");
+    // Slice j of this round: [j len / K, (j + 1) len / K).
+    for (size_t j = 0; j < K; ++j) {
+      displs[j] = int(j * len / K);
+      counts[j] = int((j + 1) * len / K) - displs[j];
+    }
+    const int my_len = counts[me];
+    for (size_t r = 0; r < K; ++r) {
+      recv_counts[r] = my_len;
+      recv_displs[r] = int(r) * my_len;
+    }
+    parts.assign(size_t(my_len) * K, 0.0);
+    check(MPI_Alltoallv(x.data() + off, counts.data(), displs.data(), MPI_DOUBLE, parts.data(), recv_counts.data(),
+                        recv_displs.data(), MPI_DOUBLE, MPI_COMM_WORLD),
+          "MPI_Alltoallv");
+    mine.assign(size_t(my_len), 0.0);
+    for (int i = 0; i < my_len; ++i) {
+      double s = parts[size_t(i)];
+      for (size_t r = 1; r < K; ++r) s += parts[r * size_t(my_len) + size_t(i)];
+      mine[size_t(i)] = s;
+    }
+    check(MPI_Allgatherv(mine.data(), my_len, MPI_DOUBLE, x.data() + off, counts.data(), displs.data(), MPI_DOUBLE,
+                         MPI_COMM_WORLD),
+          "MPI_Allgatherv");
   }
 }
 

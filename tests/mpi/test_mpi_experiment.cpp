@@ -342,3 +342,24 @@ TEST(MpiStage1, OneFilterWithShardsIsSynthesizedByEveryRankTogether) {
   EXPECT_EQ(again.out.find("synthesizing the safety filter"), std::string::npos) << again.out;
   remove_run(two);
 }
+
+// train.ppo.shards a multiple of the ranks: every stage-2 run is trained by
+// both ranks together (data-parallel), one after another, and equals one
+// process's run with the same shards; a rerun finds every run cached.
+TEST(MpiStage2, ShardedRunsAreTrainedByEveryRankTogether) {
+  const std::string kShards = " --set train.ppo.shards=2";
+  const std::string two = out_dir("s2_together");
+  Result r = two_ranks(two, "", kShards);
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("stage 2, symmetric game, s2c seed 1 on all 2 ranks"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("stage 2, symmetric game, et seed 1 on all 2 ranks"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("seed 1 (rank 1)"), std::string::npos) << "a run spread as an item" << r.out;
+  expect_same_results(reference(kShards), two);
+  // (Two shards are another run than one: the test sees the shards.)
+  EXPECT_NE(read_file(reference(kShards) + "/stage2/symmetric/et/seed1/final.ckpt"),
+            read_file(reference("") + "/stage2/symmetric/et/seed1/final.ckpt"));
+  Result again = two_ranks(two, "", kShards);
+  ASSERT_EQ(again.code, 0) << again.out;
+  EXPECT_EQ(again.out.find("experiment: stage 2,"), std::string::npos) << again.out;
+  remove_run(two);
+}

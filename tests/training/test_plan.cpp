@@ -185,6 +185,30 @@ TEST(Plan, ASingleShardedSynthesisSplitsOverRanksThatDivideItsShards) {
   EXPECT_EQ(stage(experiment_work(two), "stage 1")->data_parallel, 1);
 }
 
+TEST(Plan, ShardedStage2RunsSplitOneAfterAnotherOverRanksThatDivideTheShards) {
+  auto s = setup_from("train: {ppo: {shards: 4}}\nexperiment: {methods: [et], seeds: [1, 2, 3], filtered: []}\n");
+  auto w = experiment_work(s);
+  const WorkStage* s2 = stage(w, "stage 2");
+  ASSERT_TRUE(s2);
+  EXPECT_EQ(s2->data_parallel, 4);
+  EXPECT_TRUE(s2->every_item);
+  ASSERT_EQ(s2->items.size(), 3u);
+  // Three runs of 10 s each (no selection games priced: tournament cost 0).
+  const double units = s2->items[0].units;
+  CostProfile p{{"stage 2 et", {0, 10 / units, 0}}, {"tournament", {0, 0, 0}}};
+  std::vector<WorkStage> only{*s2};
+  EXPECT_NEAR(predict(only, p, Cluster{1, 1}).wall_seconds, 30, 1e-6);
+  EXPECT_NEAR(predict(only, p, Cluster{2, 1}).wall_seconds, 15, 1e-6) << "every run on both ranks";
+  EXPECT_EQ(predict(only, p, Cluster{2, 1}).stages[0].ranks_busy, 2);
+  EXPECT_NEAR(predict(only, p, Cluster{4, 1}).wall_seconds, 7.5, 1e-6);
+  EXPECT_NEAR(predict(only, p, Cluster{3, 1}).wall_seconds, 10, 1e-6) << "3 does not divide 4: one run per rank";
+  // One shard: the runs spread, one per rank.
+  auto plain = setup_from("experiment: {methods: [et], seeds: [1, 2, 3], filtered: []}\n");
+  std::vector<WorkStage> spread{*stage(experiment_work(plain), "stage 2")};
+  EXPECT_EQ(spread[0].data_parallel, 1);
+  EXPECT_NEAR(predict(spread, p, Cluster{2, 1}).wall_seconds, 20, 1e-6);
+}
+
 TEST(Plan, Stage1SplitsIntoSteppingAndEvaluations) {
   std::vector<StageTime> t{{"stage 1: filter synthesis", 10, false}, {"stage 2: symmetric et seed 1", 2, false}};
   auto s = split_stage1(t, 7.5);

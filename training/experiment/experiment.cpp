@@ -770,11 +770,47 @@ class Experiment {
     }
   }
 
-  // Every stage-2 run of every game that is not cached, spread over the ranks.
-  // A run's folder travels as a pack: a partial one (state.ckpt) from rank 0
-  // to the rank that resumes it, the finished one back to rank 0.
+  // Under MPI with train.ppo.shards a multiple of the ranks (> 1): every
+  // stage-2 run that is not cached is trained by all the ranks together, one
+  // run after another, data-parallel as `mpirun -np K s2c train` (its rule
+  // for equality: a run of S shards is the same bytes on any K that divides
+  // S, so the cache holds for every K). Rank 0 writes the run folders and
+  // resumes a partial one; the others hold their shards only. false: the
+  // runs spread as items, one per rank.
+  bool train_together(const std::vector<Run>& runs) {
+    const int shards = s_.train.ppo.shards, K = dist::size();
+    if (shards <= 1 || shards % K != 0) return false;
+    const std::string todo = on_root([&] {
+      std::string t;
+      for (size_t i = 0; i < runs.size(); ++i)
+        if (!run_done(runs[i])) t += std::to_string(i) + " ";
+      return t;
+    });
+    std::istringstream in(todo);
+    for (size_t i; in >> i;) {
+      if (i >= runs.size()) throw std::runtime_error("experiment: stage 2: rank 0 names run " + std::to_string(i));
+      Run r = runs[i];
+      r.ts.data_parallel = true;
+      if (root()) {
+        prepare_stage(r.dir, r.hash);
+        r.ts.resume = file_exists(r.dir + "/state.ckpt");
+        std::fprintf(stderr, "experiment: stage 2, %s game, %s seed %d on all %d ranks\n", r.variant.c_str(),
+                     r.method.c_str(), r.seed, K);
+      }
+      const auto t0 = Clock::now();
+      ppo::train(r.ts);
+      if (root()) spread_seconds_[r.dir] = since(t0);
+    }
+    return true;
+  }
+
+  // Every stage-2 run of every game that is not cached, spread over the ranks
+  // (or trained by all of them together: train_together). A run's folder
+  // travels as a pack: a partial one (state.ckpt) from rank 0 to the rank
+  // that resumes it, the finished one back to rank 0.
   void spread_stage2() {
     const std::vector<Run> runs = stage2_runs();
+    if (train_together(runs)) return;
     std::vector<std::string> labels;
     for (const auto& r : runs) labels.push_back(r.label);
     std::vector<std::pair<size_t, Item>> todo;

@@ -75,6 +75,8 @@ std::vector<WorkStage> experiment_work(const ExperimentSetup& s) {
         runs.items.push_back(item("stage 2 s2c", v + " " + a.id + " seed " + std::to_string(seed), run_units, 1,
                                   {{"tournament", selection_games}}));
   }
+  runs.data_parallel = s.train.ppo.shards;
+  runs.every_item = true;
   out.push_back(std::move(runs));
 
   for (const auto& v : e.variants) {
@@ -269,10 +271,14 @@ Plan predict(const std::vector<WorkStage>& work, const CostProfile& profile, con
     }
     sp.core_seconds += once;
     const int ranks = st.spread ? std::max(1, cluster.nodes) : 1;
-    // A lone data-parallel item splits over ranks that divide its shards.
-    const bool split = st.items.size() == 1 && st.data_parallel > 1 && ranks > 1 && st.data_parallel % ranks == 0;
+    // Data-parallel items split over ranks that divide their shards, one
+    // item after another (a lone one, or every one).
+    const bool split = (st.every_item || st.items.size() == 1) && !st.items.empty() && st.data_parallel > 1 &&
+                       ranks > 1 && st.data_parallel % ranks == 0;
+    double total = 0;
+    for (double x : secs) total += x;
     sp.ranks_busy = split ? ranks : int(std::min<size_t>(size_t(ranks), std::max<size_t>(1, st.items.size())));
-    sp.wall_seconds = once * once_factor + (split ? secs[0] / ranks : round_robin_makespan(secs, ranks));
+    sp.wall_seconds = once * once_factor + (split ? total / ranks : round_robin_makespan(secs, ranks));
     plan.wall_seconds += sp.wall_seconds;
     plan.stages.push_back(std::move(sp));
   }

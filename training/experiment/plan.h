@@ -59,10 +59,13 @@ struct WorkStage {
   bool spread = false;     // items go round robin over the ranks
   bool fixed_once = false; // the kind's fixed cost is paid once per stage, not per item
   std::vector<WorkItem> items;
-  // > 1: a lone item splits over K ranks where K divides this (a single
-  // synthesis with synthesis.shards: every rank together; its exchanges are
-  // not counted).
+  // > 1: items split over K ranks where K divides this, one item after
+  // another on every rank together: a lone item only (a single synthesis with
+  // synthesis.shards), or every item with `every_item` (the stage-2 runs with
+  // train.ppo.shards). Their exchanges are not counted (docs/BENCHMARKS.md,
+  // "MPI (run level)", measures them).
   int data_parallel = 1;
+  bool every_item = false;
 };
 
 // The work of `s`'s experiment, stage by stage, from the resolved config
