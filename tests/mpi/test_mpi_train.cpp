@@ -153,10 +153,26 @@ TEST(MpiTrain, BadShardSettingsExitTwoWithOneLine) {
   Result r = one_process(out, "--set train.ppo.shards=3");  // 8 games
   expect_one_error_line(r, "'3': must divide train.ppo.num_envs (8)");
   EXPECT_EQ(s2c::test::lines(r.out), 1) << r.out;
-  Result c = one_process(out, "--method cpo");
-  expect_one_error_line(c, "method cpo takes its own actor step");
-  EXPECT_EQ(s2c::test::lines(c.out), 1) << c.out;
   EXPECT_FALSE(fs::exists(out));
+}
+
+// CPO's trust-region step, sharded: two ranks train what one process trains
+// with the same two shards, and its steps are taken (accepted in some
+// iteration: the log's cpo_backtracks is not -1 everywhere).
+TEST(MpiTrain, CpoTrainsOnTwoRanksWhatOneProcessTrainsWithTheSameShards) {
+  const std::string a = out_dir("cpo1"), b = out_dir("cpo2");
+  Result r1 = one_process(a, "--method cpo");
+  ASSERT_EQ(r1.code, 0) << r1.out;
+  Result r2 = two_ranks(b, "--method cpo");
+  ASSERT_EQ(r2.code, 0) << r2.out;
+  expect_same_run(a, b);
+  auto rows = s2c::csv_parse(read_file(a + "/log.csv"));
+  int accepted = 0;
+  for (size_t c = 0; c < rows[0].size(); ++c)
+    if (rows[0][c].find("cpo_backtracks") != std::string::npos)
+      for (size_t r = 1; r < rows.size(); ++r) accepted += rows[r][c] != "-1";
+  EXPECT_GT(accepted, 0) << read_file(a + "/log.csv");
+  for (const auto& d : {a, b}) fs::remove_all(d);
 }
 
 }  // namespace

@@ -102,6 +102,81 @@ TEST(Methods, CpoTrustRegionStepStaysInItsTrustRegion) {
   EXPECT_GT((ratio.array() * adv.transpose().array()).mean(), adv.mean());
 }
 
+// The same step over a batch split into shards (a data-parallel run): the
+// shards' sums through ShardSum give the whole batch's means, so the step
+// lands where the unsplit one does (other float sums: close, not equal), with
+// costs in play (an infeasible start: the recovery case). An uneven split and
+// an empty shard change nothing.
+TEST(Methods, CpoShardedStepMatchesTheWholeBatchStep) {
+  safe::MethodsConfig mc;
+  Rng rng(11);
+  ppo::Agent base(3, 2, ppo::PpoConfig{}, true, rng);
+  const int B = 300;
+  Eigen::MatrixXf obs(3, B);
+  for (int i = 0; i < B; ++i)
+    for (int k = 0; k < 3; ++k) obs(k, i) = float(rng.normal());
+  nn::Mlp::Workspace ws;
+  const Eigen::MatrixXf mean_old = base.actor.forward(obs, ws);
+  Eigen::MatrixXf actions(2, B);
+  for (int i = 0; i < B; ++i)
+    for (int k = 0; k < 2; ++k) actions(k, i) = mean_old(k, i) + std::exp(base.log_std[k]) * float(rng.normal());
+  const Eigen::VectorXf logp_old = nn::DiagGaussian::log_prob(mean_old, base.log_std, actions).transpose();
+  Eigen::VectorXf adv(B), cost_adv(B);
+  for (int i = 0; i < B; ++i) {
+    adv[i] = actions(0, i) - mean_old(0, i);
+    cost_adv[i] = actions(1, i) - mean_old(1, i);  // cost rises with the second component
+  }
+  for (double episode_cost : {0.0, 3.0}) {
+    safe::IterationCosts costs;
+    costs.episodes = 4;
+    costs.episode_cost = episode_cost;  // budget 1: feasible, then infeasible
+    costs.mean_episode_length = 10;
+    ppo::Agent whole = base;
+    auto m1 = safe::make_method("cpo", mc);
+    const safe::ActorStepStats st1 = m1->trust_region()->step(
+        whole.actor, whole.log_std,
+        {.obs = obs, .actions = actions, .logp_old = logp_old, .adv = adv, .cost_adv = cost_adv, .costs = costs});
+    ASSERT_TRUE(st1.accepted) << episode_cost;
+    for (const std::vector<int>& cuts : {std::vector<int>{0, 120, 300}, std::vector<int>{0, 0, 77, 300}}) {
+      std::vector<Eigen::MatrixXf> o, a;
+      std::vector<Eigen::VectorXf> lp, ad, ca;
+      for (size_t k = 0; k + 1 < cuts.size(); ++k) {
+        const int b0 = cuts[k], n = cuts[k + 1] - cuts[k];
+        o.push_back(obs.middleCols(b0, n));
+        a.push_back(actions.middleCols(b0, n));
+        lp.push_back(logp_old.segment(b0, n));
+        ad.push_back(adv.segment(b0, n));
+        ca.push_back(cost_adv.segment(b0, n));
+      }
+      std::vector<safe::TrustRegionBatch> parts;
+      for (size_t k = 0; k < o.size(); ++k)
+        parts.push_back({.obs = o[k], .actions = a[k], .logp_old = lp[k], .adv = ad[k], .cost_adv = ca[k],
+                         .costs = costs});
+      int calls = 0;
+      const safe::ShardSum sum = [&](const std::vector<Eigen::VectorXd>& v) {
+        ++calls;
+        EXPECT_EQ(v.size(), parts.size());
+        Eigen::VectorXd t = v.front();
+        for (size_t k = 1; k < v.size(); ++k) t += v[k];
+        return t;
+      };
+      ppo::Agent sharded = base;
+      auto m2 = safe::make_method("cpo", mc);
+      const safe::ActorStepStats st2 = m2->trust_region()->step_sharded(sharded.actor, sharded.log_std, parts, B, sum);
+      EXPECT_EQ(st2.optim_case, st1.optim_case) << episode_cost;
+      EXPECT_EQ(st2.accepted, st1.accepted);
+      EXPECT_EQ(st2.backtracks, st1.backtracks);
+      EXPECT_NEAR(st2.kl, st1.kl, 1e-5 + 1e-3 * st1.kl);
+      const Eigen::VectorXf d1 = whole.actor.params() - base.actor.params();
+      const Eigen::VectorXf d2 = sharded.actor.params() - base.actor.params();
+      ASSERT_GT(d1.norm(), 0.f);
+      EXPECT_LT((d2 - d1).norm(), 1e-3f * d1.norm()) << episode_cost;
+      EXPECT_LT((sharded.log_std - whole.log_std).norm(), 1e-5f);
+      EXPECT_GT(calls, 3);  // the gradients, the products of both solves, the line search
+    }
+  }
+}
+
 TEST(Pool, PfspPrefersEvenMatchesAndTracksScores) {
   EXPECT_DOUBLE_EQ(ppo::pfsp_weight(0.5), 0.25);
   EXPECT_LT(ppo::pfsp_weight(0.95), ppo::pfsp_weight(0.6));

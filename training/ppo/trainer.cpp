@@ -103,10 +103,6 @@ Trainer::Trainer(const TrainSetup& setup)
   nn::set_threads(ppo_config_.threads);
   world_ = sim::World::build(setup.sim, setup.rules);
   for (int p = 0; p < 2; ++p) method_[p] = safe::make_method(config_.method, config_.methods);
-  if (num_shards_ > 1 && method_[0]->trust_region())
-    throw InputError(bad_value("config", "train.ppo.shards", std::to_string(num_shards_),
-                               "method " + config_.method +
-                                   " takes its own actor step over the whole batch and is not sharded; use 1"));
   num_envs_ = ppo_config_.num_envs;
   rollout_steps_ = ppo_config_.rollout_steps;
   make_shards();
@@ -699,7 +695,7 @@ void Trainer::update(int p, const std::vector<Batch>& batches) {
   std::vector<ShardBatch> mine;
   for (size_t s = 0; s < shards_.size(); ++s) mine.push_back({&batches[s], &shards_[s]->rng_update[p]});
   const ShardGather exchange = [this](std::vector<std::string> m) { return shard_group_.gather(std::move(m)); };
-  update_stats_[p] = ppo_update_sharded(ag, mine, ppo_config_, learning_rate_, *method_[p], exchange);
+  update_stats_[p] = ppo_update_sharded(ag, mine, ppo_config_, learning_rate_, *method_[p], costs, exchange);
 }
 
 // Snapshots of both learners join the pool; members no game still plays may leave it.

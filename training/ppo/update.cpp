@@ -203,9 +203,10 @@ UpdateStats ppo_update(Agent& ag, const Batch& b, const PpoConfig& c, double lea
 }
 
 UpdateStats ppo_update_sharded(Agent& ag, const std::vector<ShardBatch>& mine, const PpoConfig& c,
-                               double learning_rate, safe::SafeMethod& method, const ShardGather& exchange) {
-  if (method.trust_region())
-    throw std::logic_error("ppo_update_sharded: methods with a trust-region actor step are not sharded");
+                               double learning_rate, safe::SafeMethod& method, const safe::IterationCosts& costs,
+                               const ShardGather& exchange) {
+  safe::TrustRegionStep* trust_region = method.trust_region();
+  const bool ppo_actor = trust_region == nullptr;
   UpdateStats st;
   for (nn::Adam* o : {&ag.actor_opt, &ag.log_std_opt, &ag.critic_opt, &ag.cost_opt}) o->set_lr(learning_rate);
   const bool cost = method.uses_cost_critic() && ag.has_cost_critic;
@@ -266,7 +267,8 @@ UpdateStats ppo_update_sharded(Agent& ag, const std::vector<ShardBatch>& mine, c
         std::swap(idx[size_t(i)], idx[size_t(rng.below(uint64_t(i + 1)))]);
     }
     // Every minibatch's advantage sums of this epoch (one exchange per epoch):
-    // the union's mean and deviation normalize its advantages.
+    // the union's mean and deviation normalize its advantages (the PPO actor's
+    // loss only: a trust-region step normalizes over the whole batch).
     out.clear();
     for (size_t s = 0; s < mine.size(); ++s) {
       BlobWriter w;
@@ -333,6 +335,7 @@ UpdateStats ppo_update_sharded(Agent& ag, const std::vector<ShardBatch>& mine, c
             gather(L.cost_adv, L.idx, L.b0, n, cadv);
             method.combine(adv, cadv);
           }
+          if (ppo_actor) {
           const MatrixXf& mean = ag.actor.forward(X, ws_a);
           RowVectorXf logp = nn::DiagGaussian::log_prob(mean, ag.log_std, Aa);
           RowVectorXf w(n);
@@ -349,6 +352,7 @@ UpdateStats ppo_update_sharded(Agent& ag, const std::vector<ShardBatch>& mine, c
           dmean = MatrixXf::Zero(ag.act_dim, n);
           nn::DiagGaussian::log_prob_backward(mean, ag.log_std, Aa, w, dmean, gls);
           ag.actor.backward_into(ws_a, dmean, ga.data());
+          }
           const MatrixXf& v = ag.critic.forward(X, ws_c);
           vl = value_loss_sum(v.row(0), vold, ret, c.clip, c.clip_value, c.vf_coef, total, dv);
           ag.critic.backward_into(ws_c, dv, gc.data());
@@ -378,10 +382,15 @@ UpdateStats ppo_update_sharded(Agent& ag, const std::vector<ShardBatch>& mine, c
         add_vec(r, g_critic, tmp_c, j == 0);
         add_vec(r, g_cost, tmp_cc, j == 0);
       }
-      if (c.ent_coef > 0) nn::DiagGaussian::entropy_backward(ag.log_std, float(-c.ent_coef), g_ls);
-      st.grad_norm += clip_global_norm(c.max_grad_norm, g_actor, g_ls, g_critic);
-      ag.actor_opt.step(ag.actor.params(), g_actor);
-      ag.log_std_opt.step(ag.log_std, g_ls);
+      if (ppo_actor) {
+        if (c.ent_coef > 0) nn::DiagGaussian::entropy_backward(ag.log_std, float(-c.ent_coef), g_ls);
+        st.grad_norm += clip_global_norm(c.max_grad_norm, g_actor, g_ls, g_critic);
+        ag.actor_opt.step(ag.actor.params(), g_actor);
+        ag.log_std_opt.step(ag.log_std, g_ls);
+      } else {
+        // The critic alone (the trust-region step moves the actor below).
+        nn::clip_grad_norm(g_critic, float(c.max_grad_norm > 0 ? c.max_grad_norm : 1e30));
+      }
       ag.critic_opt.step(ag.critic.params(), g_critic);
       if (cost) {
         nn::clip_grad_norm(g_cost, float(c.max_grad_norm > 0 ? c.max_grad_norm : 1e30));
@@ -398,7 +407,7 @@ UpdateStats ppo_update_sharded(Agent& ag, const std::vector<ShardBatch>& mine, c
       ++epoch_mb;
     }
     ++st.epochs;
-    if (c.target_kl > 0 && epoch_mb > 0 && epoch_kl / epoch_mb > c.target_kl) stop = true;
+    if (c.target_kl > 0 && ppo_actor && epoch_mb > 0 && epoch_kl / epoch_mb > c.target_kl) stop = true;
   }
   if (n_mb > 0) {
     for (double* x : {&st.policy_loss, &st.value_loss, &st.cost_value_loss, &st.approx_kl,
@@ -406,6 +415,65 @@ UpdateStats ppo_update_sharded(Agent& ag, const std::vector<ShardBatch>& mine, c
       *x /= n_mb;
   }
   st.entropy = nn::DiagGaussian::entropy(ag.log_std);
+  if (!ppo_actor) {
+    // The whole batch's advantages, normalized over every shard (as
+    // ppo_update does over its one batch), and the cost advantages centred.
+    out.clear();
+    for (const ShardBatch& sb : mine) {
+      BlobWriter w;
+      double sum = 0, sq = 0;
+      for (Index j = 0; j < sb.batch->size(); ++j) {
+        const double a = double(sb.batch->adv[j]);
+        sum += a;
+        sq += a * a;
+      }
+      w.put(sum);
+      w.put(sq);
+      out.push_back(w.take());
+    }
+    double sum = 0, sq = 0;
+    for (const std::string& m : exchange(std::move(out))) {
+      BlobReader r(m);
+      sum += r.get<double>();
+      sq += r.get<double>();
+    }
+    const double mean_d = sum / double(B);
+    const float am = float(mean_d), asd = float(std::sqrt(std::max(0.0, sq / double(B) - mean_d * mean_d)));
+    std::vector<VectorXf> tr_adv(mine.size()), tr_cadv(mine.size());
+    std::vector<safe::TrustRegionBatch> parts;
+    for (size_t s = 0; s < mine.size(); ++s) {
+      const Batch& b = *mine[s].batch;
+      tr_adv[s] = (b.adv.array() - am) / (asd + 1e-8f);
+      tr_cadv[s] = cost ? loc[s].cost_adv : VectorXf::Zero(b.size());
+    }
+    for (size_t s = 0; s < mine.size(); ++s) {
+      const Batch& b = *mine[s].batch;
+      parts.push_back({.obs = b.obs, .actions = b.actions, .logp_old = b.logp, .adv = tr_adv[s], .cost_adv = tr_cadv[s],
+                       .costs = costs});
+    }
+    const safe::ShardSum shard_sum = [&](const std::vector<Eigen::VectorXd>& v) {
+      std::vector<std::string> blobs;
+      for (const auto& x : v) {
+        BlobWriter w;
+        w.put<int64_t>(x.size());
+        w.put_array(x.data(), size_t(x.size()));
+        blobs.push_back(w.take());
+      }
+      Eigen::VectorXd total;
+      bool first = true;
+      for (const std::string& m : exchange(std::move(blobs))) {
+        BlobReader r(m);
+        Eigen::VectorXd x(Index(r.get<int64_t>()));
+        r.get_array(x.data(), size_t(x.size()));
+        if (first) total = x;
+        else total += x;
+        first = false;
+      }
+      return total;
+    };
+    st.actor_step = trust_region->step_sharded(ag.actor, ag.log_std, parts, B, shard_sum);
+    st.approx_kl = st.actor_step.kl;
+  }
   return st;
 }
 

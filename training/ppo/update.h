@@ -48,14 +48,18 @@ UpdateStats ppo_update(Agent& agent, const Batch& batch, const PpoConfig& c, dou
 // `exchange` hands every shard's bytes, in shard order, to every process (the
 // argument: this process's shards' bytes, in order). Every process computes
 // the same sums in the same order, so the parameters agree bit for bit
-// whatever the number of processes. Methods with a trust-region actor step
-// (CPO) are not supported (the caller refuses them).
+// whatever the number of processes. A method with a trust-region actor step
+// (CPO): the critics train so by minibatch, without the PPO actor loss; then
+// its step_sharded over the whole batch (advantages normalized over every
+// shard, `costs` those of the whole batch), each of its means a sum over the
+// shards through `exchange`.
 struct ShardBatch {
   const Batch* batch = nullptr;
   Rng* rng = nullptr;
 };
 using ShardGather = std::function<std::vector<std::string>(std::vector<std::string>)>;
 UpdateStats ppo_update_sharded(Agent& agent, const std::vector<ShardBatch>& mine, const PpoConfig& c,
-                               double learning_rate, safe::SafeMethod& method, const ShardGather& exchange);
+                               double learning_rate, safe::SafeMethod& method, const safe::IterationCosts& costs,
+                               const ShardGather& exchange);
 
 }  // namespace s2c::ppo

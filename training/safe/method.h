@@ -11,6 +11,7 @@
 // (training/safe/registry.h).
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <utility>
@@ -51,16 +52,30 @@ struct TrustRegionBatch {
   const IterationCosts& costs;
 };
 
+// Sums over every shard of a data-parallel run (train.ppo.shards), in shard
+// order and the same on every rank: one vector per shard of this process in
+// (in shard order), the total over all shards out.
+using ShardSum = std::function<Eigen::VectorXd(const std::vector<Eigen::VectorXd>&)>;
+
 // An optional capability of a method (CPO): its own actor step over the
 // whole batch in place of PPO's clipped surrogate. The trainer then skips the
 // PPO actor loss (the critics still train by minibatch epochs) and calls
-// step once per iteration, after them. Such a method is not sharded
-// (train.ppo.shards must be 1).
+// step once per iteration, after them.
 class TrustRegionStep {
  public:
   virtual ~TrustRegionStep() = default;
   // Moves the mean network `actor` and `log_std` in place.
   virtual ActorStepStats step(nn::Mlp& actor, Eigen::VectorXf& log_std, const TrustRegionBatch& batch) = 0;
+  // The same step when the batch is split into shards (a data-parallel run):
+  // `mine` holds this process's shards' parts in shard order (advantages
+  // already normalized and centred over all shards, the costs those of the
+  // whole batch), `total` the samples of all shards, and every mean over the
+  // batch is taken as a sum over the shards (`sum`) divided by `total`. The
+  // result is the same bits on any number of ranks that divides the shards
+  // (not the same bits as step() on one unsplit batch: other sums).
+  virtual ActorStepStats step_sharded(nn::Mlp& actor, Eigen::VectorXf& log_std,
+                                      const std::vector<TrustRegionBatch>& mine, Eigen::Index total,
+                                      const ShardSum& sum) = 0;
 };
 
 class SafeMethod {

@@ -1,6 +1,8 @@
 #include "training/safe/cpo/cpo.h"
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "backend/nn/distributions.h"
 #include "backend/nn/fisher.h"
@@ -30,8 +32,7 @@ class CpoMethod final : public SafeMethod, public TrustRegionStep {
     const Eigen::Index B = in.obs.cols();
     const int A = int(log_std.size());
     const Eigen::Index P = net.num_params();
-    ActorStepStats st;
-    if (B == 0) return st;
+    if (B == 0) return {};
 
     nn::Mlp::Workspace ws;
     const MatrixXf mean_old = net.forward(in.obs, ws);
@@ -56,33 +57,120 @@ class CpoMethod final : public SafeMethod, public TrustRegionStep {
       nn::gaussian_fisher_vector_product(net, ws, log_std_old, vf, out, float(c_.damping));
       return VectorXd(out.cast<double>());
     };
-    const VectorXd x = cpo::conjugate_gradient(hv, g, c_.cg_iters);
-    const VectorXd p = cpo::conjugate_gradient(hv, b, c_.cg_iters);
-    const double c = (in.costs.episode_cost - c_.budget) / std::max(1.0, in.costs.mean_episode_length);
-    cpo::CpoStep dir = cpo::cpo_direction(g, b, c, c_.target_kl, x, p);
-    st.optim_case = dir.optim_case;
-
-    // Line search.
-    const VectorXf theta_old = net.params();
     const Eigen::RowVectorXf logp_old = in.logp_old.transpose();
-    auto surrogates = [&](const MatrixXf& mean, const VectorXf& ls, double& reward_surr, double& cost_surr,
-                          double& kl) {
+    nn::Mlp::Workspace ws2;
+    // The surrogates and the KL at the old policy, or at the net's present parameters.
+    auto surrogates = [&](bool at_old, double& reward_surr, double& cost_surr, double& kl) {
+      const MatrixXf& mean = at_old ? mean_old : net.forward(in.obs, ws2);
+      const VectorXf& ls = at_old ? log_std_old : log_std;
       Eigen::RowVectorXf logp = nn::DiagGaussian::log_prob(mean, ls, in.actions);
       Eigen::RowVectorXf ratio = (logp - logp_old).array().exp();
       reward_surr = double((ratio.array() * in.adv.transpose().array()).mean());
       cost_surr = double((ratio.array() * in.cost_adv.transpose().array()).mean());
       kl = double(nn::DiagGaussian::kl(mean_old, log_std_old, mean, ls).mean());
     };
+    return search(net, log_std, in.costs, g, b, hv, surrogates);
+  }
+
+  ActorStepStats step_sharded(nn::Mlp& net, VectorXf& log_std, const std::vector<TrustRegionBatch>& mine,
+                              Eigen::Index total, const ShardSum& sum) override {
+    const int A = int(log_std.size());
+    const Eigen::Index P = net.num_params();
+    if (total == 0 || mine.empty()) return {};
+    const size_t S = mine.size();
+    std::vector<nn::Mlp::Workspace> ws(S);
+    std::vector<MatrixXf> mean_old(S);
+    for (size_t k = 0; k < S; ++k)
+      if (mine[k].obs.cols() > 0) mean_old[k] = net.forward(mine[k].obs, ws[k]);
+    const VectorXf log_std_old = log_std;
+    const double Bt = double(total);
+    // Each shard's part of both surrogates' gradients (weights adv / total),
+    // summed over the shards: [g; b].
+    std::vector<VectorXd> part(S);
+    for (size_t k = 0; k < S; ++k) {
+      part[k] = VectorXd::Zero(2 * (P + A));
+      const Eigen::Index n = mine[k].obs.cols();
+      if (n == 0) continue;
+      for (int which = 0; which < 2; ++which) {
+        const VectorXf& adv = which == 0 ? mine[k].adv : mine[k].cost_adv;
+        MatrixXf dmean = MatrixXf::Zero(A, n);
+        VectorXf dls = VectorXf::Zero(A);
+        Eigen::RowVectorXf w = (adv.cast<double>() / Bt).cast<float>().transpose();
+        nn::DiagGaussian::log_prob_backward(mean_old[k], log_std_old, mine[k].actions, w, dmean, dls);
+        VectorXf grad = VectorXf::Zero(P);
+        net.backward_into(ws[k], dmean, grad.data());
+        part[k].segment(which * (P + A), P) = grad.cast<double>();
+        part[k].segment(which * (P + A) + P, A) = dls.cast<double>();
+      }
+    }
+    const VectorXd gb = sum(part);
+    const VectorXd g = gb.head(P + A), b = gb.tail(P + A);
+    // F v + damping v of the whole batch: each shard's (its own mean) weighted
+    // by its share of the samples.
+    auto hv = [&](const VectorXd& v) {
+      std::vector<VectorXd> parts(S);
+      const VectorXf vf = v.cast<float>();
+      VectorXf out(P + A);
+      for (size_t k = 0; k < S; ++k) {
+        const Eigen::Index n = mine[k].obs.cols();
+        if (n == 0) {
+          parts[k] = VectorXd::Zero(P + A);
+          continue;
+        }
+        nn::gaussian_fisher_vector_product(net, ws[k], log_std_old, vf, out, float(c_.damping));
+        parts[k] = out.cast<double>() * (double(n) / Bt);
+      }
+      return sum(parts);
+    };
+    std::vector<nn::Mlp::Workspace> ws2(S);
+    auto surrogates = [&](bool at_old, double& reward_surr, double& cost_surr, double& kl) {
+      std::vector<VectorXd> parts(S);
+      for (size_t k = 0; k < S; ++k) {
+        parts[k] = VectorXd::Zero(3);
+        if (mine[k].obs.cols() == 0) continue;
+        const MatrixXf& mean = at_old ? mean_old[k] : net.forward(mine[k].obs, ws2[k]);
+        const VectorXf& ls = at_old ? log_std_old : log_std;
+        Eigen::RowVectorXf logp = nn::DiagGaussian::log_prob(mean, ls, mine[k].actions);
+        Eigen::RowVectorXf ratio = (logp - mine[k].logp_old.transpose()).array().exp();
+        parts[k][0] = (ratio.array().cast<double>() * mine[k].adv.transpose().array().cast<double>()).sum();
+        parts[k][1] = (ratio.array().cast<double>() * mine[k].cost_adv.transpose().array().cast<double>()).sum();
+        parts[k][2] = nn::DiagGaussian::kl(mean_old[k], log_std_old, mean, ls).cast<double>().sum();
+      }
+      const VectorXd t = sum(parts);
+      reward_surr = t[0] / Bt;
+      cost_surr = t[1] / Bt;
+      kl = t[2] / Bt;
+    };
+    return search(net, log_std, mine.front().costs, g, b, hv, surrogates);
+  }
+
+ private:
+  // From the surrogates' gradients g, b, the Fisher product hv and the
+  // surrogates at the old or the present parameters: the direction, then the
+  // backtracking line search (the parameters restored when it finds nothing).
+  template <class Hv, class Surrogates>
+  ActorStepStats search(nn::Mlp& net, VectorXf& log_std, const IterationCosts& costs, const VectorXd& g,
+                        const VectorXd& b, const Hv& hv, const Surrogates& surrogates) {
+    const Eigen::Index P = net.num_params();
+    const int A = int(log_std.size());
+    ActorStepStats st;
+    const VectorXd x = cpo::conjugate_gradient(hv, g, c_.cg_iters);
+    const VectorXd p = cpo::conjugate_gradient(hv, b, c_.cg_iters);
+    const double c = (costs.episode_cost - c_.budget) / std::max(1.0, costs.mean_episode_length);
+    cpo::CpoStep dir = cpo::cpo_direction(g, b, c, c_.target_kl, x, p);
+    st.optim_case = dir.optim_case;
+
+    // Line search.
+    const VectorXf theta_old = net.params();
+    const VectorXf log_std_old = log_std;
     double reward_surr0, cost_surr0, kl0;
-    surrogates(mean_old, log_std_old, reward_surr0, cost_surr0, kl0);
-    nn::Mlp::Workspace ws2;
+    surrogates(true, reward_surr0, cost_surr0, kl0);
     double frac = 1.0;
     for (int j = 0; j < c_.backtrack_iters; ++j, frac *= c_.backtrack) {
       net.params() = theta_old + (frac * dir.step.head(P)).cast<float>();
       log_std = log_std_old + (frac * dir.step.tail(A)).cast<float>();
-      const MatrixXf& mean = net.forward(in.obs, ws2);
       double reward_surr1, cost_surr1, kl1;
-      surrogates(mean, log_std, reward_surr1, cost_surr1, kl1);
+      surrogates(false, reward_surr1, cost_surr1, kl1);
       const bool ok = cpo::line_search_accepts(dir.optim_case, kl1, c_.target_kl, reward_surr0, reward_surr1,
                                                cost_surr0, cost_surr1, c);
       st.backtracks = j;
@@ -102,7 +190,6 @@ class CpoMethod final : public SafeMethod, public TrustRegionStep {
     return st;
   }
 
- private:
   CpoConfig c_;
   int last_case_ = -1, last_backtracks_ = 0;
 };
