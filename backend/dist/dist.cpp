@@ -161,6 +161,52 @@ std::vector<std::string> allgather(const std::string& bytes) {
   return out;
 }
 
+std::vector<std::string> alltoall(const std::vector<std::string>& to) {
+  if (!g_mpi || g_size == 1) {
+    if (to.size() != 1) throw std::invalid_argument("dist::alltoall: one message per rank expected");
+    return {to[0]};
+  }
+  const size_t K = size_t(g_size);
+  if (to.size() != K) throw std::invalid_argument("dist::alltoall: one message per rank expected");
+  std::vector<uint64_t> send_sizes(K), recv_sizes(K);
+  for (size_t j = 0; j < K; ++j) send_sizes[j] = to[j].size();
+  check(MPI_Alltoall(send_sizes.data(), 1, MPI_UINT64_T, recv_sizes.data(), 1, MPI_UINT64_T, MPI_COMM_WORLD),
+        "MPI_Alltoall");
+  std::vector<std::string> out(K);
+  uint64_t longest = 0;
+  for (size_t r = 0; r < K; ++r) {
+    out[r].resize(size_t(recv_sizes[r]));
+    longest = std::max({longest, recv_sizes[r], send_sizes[r]});
+  }
+  uint64_t global = 0;
+  check(MPI_Allreduce(&longest, &global, 1, MPI_UINT64_T, MPI_MAX, MPI_COMM_WORLD), "MPI_Allreduce");
+  // Each round moves up to `per` bytes of every message: the totals stay within int.
+  const size_t per = std::min(kChunk, size_t(INT32_MAX) / K);
+  std::vector<int> sc(K), sd(K), rc(K), rd(K);
+  std::string sbuf, rbuf;
+  for (size_t off = 0; off < global; off += per) {
+    int st = 0, rt = 0;
+    for (size_t j = 0; j < K; ++j) {
+      sc[j] = int(send_sizes[j] > off ? std::min<uint64_t>(per, send_sizes[j] - off) : 0);
+      sd[j] = st;
+      st += sc[j];
+      rc[j] = int(recv_sizes[j] > off ? std::min<uint64_t>(per, recv_sizes[j] - off) : 0);
+      rd[j] = rt;
+      rt += rc[j];
+    }
+    sbuf.resize(size_t(st));
+    for (size_t j = 0; j < K; ++j)
+      if (sc[j]) std::memcpy(sbuf.data() + sd[j], to[j].data() + off, size_t(sc[j]));
+    rbuf.resize(size_t(rt));
+    check(MPI_Alltoallv(sbuf.data(), sc.data(), sd.data(), MPI_BYTE, rbuf.data(), rc.data(), rd.data(), MPI_BYTE,
+                        MPI_COMM_WORLD),
+          "MPI_Alltoallv");
+    for (size_t r = 0; r < K; ++r)
+      if (rc[r]) std::memcpy(out[r].data() + off, rbuf.data() + rd[r], size_t(rc[r]));
+  }
+  return out;
+}
+
 void barrier() {
   if (!g_mpi || g_size == 1) return;
   check(MPI_Barrier(MPI_COMM_WORLD), "MPI_Barrier");

@@ -66,6 +66,10 @@ void barrier();
 // Every rank's bytes on every rank, in rank order (one MPI_Allgatherv per
 // round; messages above the int counts travel in rounds). Without MPI: {bytes}.
 std::vector<std::string> allgather(const std::string& bytes);
+// Personalized exchange: `to[j]` of every rank reaches rank j (to.size() must
+// be size()); entry r of the result is what rank r sent to this one (one
+// MPI_Alltoallv per round). Without MPI: {to[0]}.
+std::vector<std::string> alltoall(const std::vector<std::string>& to);
 // Element-wise sum over the ranks in rank order (rank 0 + rank 1 + ...),
 // the same on every rank and independent of MPI's reduction tree.
 void allreduce_sum(std::vector<double>& x);

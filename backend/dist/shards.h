@@ -31,6 +31,14 @@ class ShardGroup {
   std::vector<std::string> gather(std::vector<std::string> mine);
   // Rank 0's bytes on every rank.
   void broadcast(std::string& bytes);
+  // The element-wise sum of one vector per shard, in shard order (shard 0 +
+  // shard 1 + ...), on every rank; `mine`: this rank's shards' vectors, in
+  // order, all of one length. Rank j adds slice j of the vectors over every
+  // shard, then every rank gathers the slices: about (local shards + 1)
+  // vectors move per rank, however many shards there are, and the bits are
+  // those of one process adding the S vectors in order, on any K.
+  std::vector<float> sum(const std::vector<std::vector<float>>& mine);
+  std::vector<double> sum(const std::vector<std::vector<double>>& mine);
 
  private:
   int shards_ = 1, rank_ = 0, size_ = 1;

@@ -14,6 +14,7 @@
 #include "backend/base/fileio.h"
 #include "backend/dist/dist.h"
 #include "backend/dist/pack.h"
+#include "backend/dist/shards.h"
 
 namespace fs = std::filesystem;
 using namespace s2c;
@@ -117,6 +118,33 @@ TEST(Dist, WithoutALauncherOneProcessIsRankZeroOfOneAndCallsNoMpi) {
   EXPECT_THROW(dist::send(0, 1, "x"), std::logic_error);
 }
 
+namespace {
+// Four shards' vectors whose float sum depends on the order of the additions
+// (1e8 + 1 - 1e8 is 0 in float, 1e8 - 1e8 + 1 is 1), and that sum in shard order.
+std::vector<std::vector<float>> four_shards() {
+  return {{1e8f, 3.f, 0.5f, 7.f, -2.f}, {1.f, -3.f, 0.25f, 0.f, 1.f}, {-1e8f, 1e-3f, 0.125f, 1.f, 2.f},
+          {1.f, 2.f, -0.875f, -8.f, 4.f}};
+}
+std::vector<float> in_order(const std::vector<std::vector<float>>& v) {
+  std::vector<float> s = v[0];
+  for (size_t k = 1; k < v.size(); ++k)
+    for (size_t i = 0; i < s.size(); ++i) s[i] += v[k][i];
+  return s;
+}
+}  // namespace
+
+TEST(Dist, OneProcessSumsItsShardsInShardOrder) {
+  if (dist::launched_by_mpi()) GTEST_SKIP() << "under mpirun";
+  dist::ShardGroup g(true, 4, "k");
+  EXPECT_EQ(g.size(), 1);
+  const auto v = four_shards();
+  EXPECT_EQ(g.sum(v), in_order(v));
+  EXPECT_EQ(g.sum(v)[0], 1.f);  // (1e8 + 1) - 1e8 + 1 in float
+  EXPECT_EQ(g.sum(std::vector<std::vector<double>>{{1.5}, {2}, {-1}, {0.25}}), (std::vector<double>{2.75}));
+  EXPECT_THROW(g.sum(std::vector<std::vector<float>>{{1.f}}), std::invalid_argument);  // not one per shard
+  EXPECT_EQ(dist::alltoall({"self"}), (std::vector<std::string>{"self"}));
+}
+
 TEST(Dist, TheLauncherIsRecognizedByItsEnvironmentAndS2cMpiOverridesIt) {
   if (dist::launched_by_mpi()) GTEST_SKIP() << "under mpirun";
   ::setenv("PMIX_RANK", "0", 1);
@@ -210,4 +238,35 @@ TEST_F(DistRanks, AllgatherGivesEveryRankEveryRanksBytesInRankOrder) {
     EXPECT_EQ(all[0], bytes(n, 4)) << n;
     EXPECT_EQ(all[1], bytes(n / 3 + 7, 5)) << n;
   }
+}
+
+TEST_F(DistRanks, AlltoallDeliversEachRanksMessageToItsDestination) {
+  const int me = dist::rank();
+  for (size_t n : {size_t(0), size_t(5), size_t(2) << 20}) {
+    std::vector<std::string> to = {bytes(n + size_t(me), unsigned(10 * me)), bytes(n / 2 + size_t(me), unsigned(10 * me + 1))};
+    const auto got = dist::alltoall(to);
+    ASSERT_EQ(got.size(), 2u);
+    for (int r = 0; r < 2; ++r) {
+      const size_t len = me == 0 ? n + size_t(r) : n / 2 + size_t(r);
+      EXPECT_EQ(got[size_t(r)], bytes(len, unsigned(10 * r + me))) << "from " << r << " n " << n;
+    }
+  }
+}
+
+TEST_F(DistRanks, ShardSumsAreTheOneProcessShardOrderSumOnEveryRank) {
+  // Four shards on two ranks: rank r holds shards 2r and 2r + 1.
+  dist::ShardGroup g(true, 4, "k");
+  ASSERT_EQ(g.size(), 2);
+  const auto all = four_shards();
+  const std::vector<std::vector<float>> mine = {all[size_t(2 * g.rank())], all[size_t(2 * g.rank() + 1)]};
+  EXPECT_EQ(g.sum(mine), in_order(all));
+  EXPECT_EQ(g.sum(mine)[0], 1.f) << "added in shard order, not per rank first";
+  // Long vectors (slices of unequal lengths) and doubles.
+  std::vector<std::vector<double>> dv(2, std::vector<double>(100001));
+  for (int k = 0; k < 2; ++k)
+    for (size_t i = 0; i < dv[size_t(k)].size(); ++i) dv[size_t(k)][i] = double(i % 7) + 0.5 * (2 * g.rank() + k);
+  const auto ds = g.sum(dv);
+  ASSERT_EQ(ds.size(), 100001u);
+  for (size_t i = 0; i < ds.size(); i += 997) EXPECT_EQ(ds[i], 4.0 * double(i % 7) + 0.5 * (0 + 1 + 2 + 3)) << i;
+  EXPECT_GT(g.exchanges(), 0);
 }

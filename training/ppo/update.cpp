@@ -74,14 +74,6 @@ double clip_global_norm(double max_norm, VectorXf& g_actor, VectorXf& g_ls, Vect
   return norm;
 }
 
-void put_vec(BlobWriter& w, const VectorXf& v) { w.put_array(v.data(), size_t(v.size())); }
-// Adds (or, for the first shard, copies) a shard's vector into the sum.
-void add_vec(BlobReader& r, VectorXf& sum, VectorXf& tmp, bool first) {
-  r.get_array(tmp.data(), size_t(tmp.size()));
-  if (first) sum = tmp;
-  else sum += tmp;
-}
-
 }  // namespace
 
 UpdateStats ppo_update(Agent& ag, const Batch& b, const PpoConfig& c, double learning_rate,
@@ -204,7 +196,7 @@ UpdateStats ppo_update(Agent& ag, const Batch& b, const PpoConfig& c, double lea
 
 UpdateStats ppo_update_sharded(Agent& ag, const std::vector<ShardBatch>& mine, const PpoConfig& c,
                                double learning_rate, safe::SafeMethod& method, const safe::IterationCosts& costs,
-                               const ShardGather& exchange) {
+                               const ShardExchange& exchange) {
   safe::TrustRegionStep* trust_region = method.trust_region();
   const bool ppo_actor = trust_region == nullptr;
   UpdateStats st;
@@ -222,7 +214,7 @@ UpdateStats ppo_update_sharded(Agent& ag, const std::vector<ShardBatch>& mine, c
     w.put<double>(cs);
     out.push_back(w.take());
   }
-  std::vector<std::string> all = exchange(std::move(out));
+  std::vector<std::string> all = exchange.gather(std::move(out));
   std::vector<Index> sizes;
   Index B = 0;
   double cost_sum = 0;
@@ -253,7 +245,7 @@ UpdateStats ppo_update_sharded(Agent& ag, const std::vector<ShardBatch>& mine, c
   const Index Pa = ag.actor.num_params(), Pc = ag.critic.num_params(),
               Pcc = cost ? ag.cost_critic.num_params() : 0;
   VectorXf g_actor(Pa), g_ls(ag.act_dim), g_critic(Pc), g_cost(Pcc);
-  VectorXf ga(Pa), gls(ag.act_dim), gc(Pc), gcc(Pcc), tmp_a(Pa), tmp_ls(ag.act_dim), tmp_c(Pc), tmp_cc(Pcc);
+  VectorXf ga(Pa), gls(ag.act_dim), gc(Pc), gcc(Pcc);
   MatrixXf X, Aa, dmean, dv;
   VectorXf logp_old, vold, ret, cadv, cvold, cret;
   nn::Mlp::Workspace ws_a, ws_c, ws_cc;
@@ -286,7 +278,7 @@ UpdateStats ppo_update_sharded(Agent& ag, const std::vector<ShardBatch>& mine, c
       }
       out.push_back(w.take());
     }
-    all = exchange(std::move(out));
+    all = exchange.gather(std::move(out));
     std::vector<double> adv_sum(size_t(M), 0.0), adv_sq(size_t(M), 0.0);
     for (const std::string& m : all) {
       BlobReader r(m);
@@ -313,8 +305,10 @@ UpdateStats ppo_update_sharded(Agent& ag, const std::vector<ShardBatch>& mine, c
       const double mean_d = adv_sum[size_t(k)] / double(total);
       const float am = float(mean_d),
                   asd = float(std::sqrt(std::max(0.0, adv_sq[size_t(k)] / double(total) - mean_d * mean_d)));
-      // Each shard's part of the gradient of the union's mean loss.
-      out.clear();
+      // Each shard's part of the gradient of the union's mean loss (and of
+      // the loss statistics).
+      std::vector<std::vector<double>> stats(mine.size());
+      std::vector<std::vector<float>> grads(mine.size());
       for (size_t s = 0; s < mine.size(); ++s) {
         const Batch& b = *mine[s].batch;
         Local& L = loc[s];
@@ -364,23 +358,25 @@ UpdateStats ppo_update_sharded(Agent& ag, const std::vector<ShardBatch>& mine, c
             ag.cost_critic.backward_into(ws_cc, dv, gcc.data());
           }
         }
-        BlobWriter w;
-        for (double x : {pl, kl, cf, vl, cvl}) w.put(x);
-        put_vec(w, ga);
-        put_vec(w, gls);
-        put_vec(w, gc);
-        put_vec(w, gcc);
-        out.push_back(w.take());
+        stats[s] = {pl, kl, cf, vl, cvl};
+        std::vector<float>& g = grads[s];
+        g.resize(size_t(Pa + ag.act_dim + Pc + Pcc));
+        float* at = g.data();
+        for (const VectorXf* v : {&ga, &gls, &gc, &gcc}) {
+          std::copy(v->data(), v->data() + v->size(), at);
+          at += v->size();
+        }
       }
-      all = exchange(std::move(out));
-      double PL = 0, KL = 0, CF = 0, VL = 0, CVL = 0;
-      for (size_t j = 0; j < all.size(); ++j) {
-        BlobReader r(all[j]);
-        for (double* x : {&PL, &KL, &CF, &VL, &CVL}) *x += r.get<double>();
-        add_vec(r, g_actor, tmp_a, j == 0);
-        add_vec(r, g_ls, tmp_ls, j == 0);
-        add_vec(r, g_critic, tmp_c, j == 0);
-        add_vec(r, g_cost, tmp_cc, j == 0);
+      // Both sums in shard order (on every process alike).
+      const std::vector<double> tot = exchange.sum_doubles(stats);
+      const std::vector<float> gsum = exchange.sum_floats(grads);
+      const double PL = tot[0], KL = tot[1], CF = tot[2], VL = tot[3], CVL = tot[4];
+      {
+        const float* at = gsum.data();
+        for (VectorXf* v : {&g_actor, &g_ls, &g_critic, &g_cost}) {
+          std::copy(at, at + v->size(), v->data());
+          at += v->size();
+        }
       }
       if (ppo_actor) {
         if (c.ent_coef > 0) nn::DiagGaussian::entropy_backward(ag.log_std, float(-c.ent_coef), g_ls);
@@ -432,7 +428,7 @@ UpdateStats ppo_update_sharded(Agent& ag, const std::vector<ShardBatch>& mine, c
       out.push_back(w.take());
     }
     double sum = 0, sq = 0;
-    for (const std::string& m : exchange(std::move(out))) {
+    for (const std::string& m : exchange.gather(std::move(out))) {
       BlobReader r(m);
       sum += r.get<double>();
       sq += r.get<double>();
@@ -452,24 +448,10 @@ UpdateStats ppo_update_sharded(Agent& ag, const std::vector<ShardBatch>& mine, c
                        .costs = costs});
     }
     const safe::ShardSum shard_sum = [&](const std::vector<Eigen::VectorXd>& v) {
-      std::vector<std::string> blobs;
-      for (const auto& x : v) {
-        BlobWriter w;
-        w.put<int64_t>(x.size());
-        w.put_array(x.data(), size_t(x.size()));
-        blobs.push_back(w.take());
-      }
-      Eigen::VectorXd total;
-      bool first = true;
-      for (const std::string& m : exchange(std::move(blobs))) {
-        BlobReader r(m);
-        Eigen::VectorXd x(Index(r.get<int64_t>()));
-        r.get_array(x.data(), size_t(x.size()));
-        if (first) total = x;
-        else total += x;
-        first = false;
-      }
-      return total;
+      std::vector<std::vector<double>> vs;
+      for (const auto& x : v) vs.emplace_back(x.data(), x.data() + x.size());
+      const std::vector<double> t = exchange.sum_doubles(vs);
+      return Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(t.data(), Index(t.size())));
     };
     st.actor_step = trust_region->step_sharded(ag.actor, ag.log_std, parts, B, shard_sum);
     st.approx_kl = st.actor_step.kl;

@@ -45,8 +45,7 @@ UpdateStats ppo_update(Agent& agent, const Batch& batch, const PpoConfig& c, dou
 // Its advantages are normalized with the union's mean and deviation, and its
 // gradient is the sum, in shard order, of the shards' gradients of the
 // union's mean loss; then one norm clip and the Adam steps, as ppo_update.
-// `exchange` hands every shard's bytes, in shard order, to every process (the
-// argument: this process's shards' bytes, in order). Every process computes
+// `exchange` moves what the shards share (below). Every process computes
 // the same sums in the same order, so the parameters agree bit for bit
 // whatever the number of processes. A method with a trust-region actor step
 // (CPO): the critics train so by minibatch, without the PPO actor loss; then
@@ -57,9 +56,18 @@ struct ShardBatch {
   const Batch* batch = nullptr;
   Rng* rng = nullptr;
 };
-using ShardGather = std::function<std::vector<std::string>(std::vector<std::string>)>;
+// How the shards of the update talk (dist::ShardGroup in the trainer):
+// `gather` hands every shard's bytes, in shard order, to every process;
+// `sum_floats` / `sum_doubles` give the element-wise sum of one vector per
+// shard, added in shard order (the gradients: about one vector per shard of
+// this process moves, not one per shard of the run).
+struct ShardExchange {
+  std::function<std::vector<std::string>(std::vector<std::string>)> gather;
+  std::function<std::vector<float>(const std::vector<std::vector<float>>&)> sum_floats;
+  std::function<std::vector<double>(const std::vector<std::vector<double>>&)> sum_doubles;
+};
 UpdateStats ppo_update_sharded(Agent& agent, const std::vector<ShardBatch>& mine, const PpoConfig& c,
                                double learning_rate, safe::SafeMethod& method, const safe::IterationCosts& costs,
-                               const ShardGather& exchange);
+                               const ShardExchange& exchange);
 
 }  // namespace s2c::ppo
