@@ -106,6 +106,22 @@ std::vector<double> ShardGroup::sum(const std::vector<std::vector<double>>& mine
   return out;
 }
 
+ShardExchange local_exchange() {
+  ShardExchange e;
+  e.gather = [](std::vector<std::string> m) { return m; };
+  e.sum_floats = [](const std::vector<std::vector<float>>& v) { return shard_order_sum(v, 0, 1, int(v.size())); };
+  e.sum_doubles = [](const std::vector<std::vector<double>>& v) { return shard_order_sum(v, 0, 1, int(v.size())); };
+  return e;
+}
+
+ShardExchange ShardGroup::exchange() {
+  ShardExchange e;
+  e.gather = [this](std::vector<std::string> m) { return gather(std::move(m)); };
+  e.sum_floats = [this](const std::vector<std::vector<float>>& v) { return sum(v); };
+  e.sum_doubles = [this](const std::vector<std::vector<double>>& v) { return sum(v); };
+  return e;
+}
+
 void ShardGroup::broadcast(std::string& bytes) {
   if (size_ == 1) return;
   const auto t0 = std::chrono::steady_clock::now();

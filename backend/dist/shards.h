@@ -7,10 +7,26 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
 namespace s2c::dist {
+
+// How the shards of a data-parallel update talk, as plain functions (the
+// update's maths does not see MPI): `gather` hands every shard's bytes, in
+// shard order, to every process (the argument: this process's shards'
+// bytes, in order); `sum_floats` / `sum_doubles` give the element-wise sum of
+// one vector per shard, added in shard order.
+struct ShardExchange {
+  std::function<std::vector<std::string>(std::vector<std::string>)> gather;
+  std::function<std::vector<float>(const std::vector<std::vector<float>>&)> sum_floats;
+  std::function<std::vector<double>(const std::vector<std::vector<double>>&)> sum_doubles;
+};
+
+// One process holding every shard: the gathers return their input, the
+// sums add the vectors in order here.
+ShardExchange local_exchange();
 
 class ShardGroup {
  public:
@@ -39,6 +55,8 @@ class ShardGroup {
   // those of one process adding the S vectors in order, on any K.
   std::vector<float> sum(const std::vector<std::vector<float>>& mine);
   std::vector<double> sum(const std::vector<std::vector<double>>& mine);
+  // gather and sum of this group (it must outlive the functions).
+  ShardExchange exchange();
 
  private:
   int shards_ = 1, rank_ = 0, size_ = 1;

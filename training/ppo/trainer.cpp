@@ -694,10 +694,7 @@ void Trainer::update(int p, const std::vector<Batch>& batches) {
   }
   std::vector<ShardBatch> mine;
   for (size_t s = 0; s < shards_.size(); ++s) mine.push_back({&batches[s], &shards_[s]->rng_update[p]});
-  ShardExchange exchange;
-  exchange.gather = [this](std::vector<std::string> m) { return shard_group_.gather(std::move(m)); };
-  exchange.sum_floats = [this](const std::vector<std::vector<float>>& v) { return shard_group_.sum(v); };
-  exchange.sum_doubles = [this](const std::vector<std::vector<double>>& v) { return shard_group_.sum(v); };
+  const ShardExchange exchange = shard_group_.exchange();
   update_stats_[p] = ppo_update_sharded(ag, mine, ppo_config_, learning_rate_, *method_[p], costs, exchange);
 }
 

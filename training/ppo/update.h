@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "backend/base/rng.h"
+#include "backend/dist/shards.h"
 #include "training/ppo/agent.h"
 #include "training/safe/method.h"
 
@@ -56,16 +57,7 @@ struct ShardBatch {
   const Batch* batch = nullptr;
   Rng* rng = nullptr;
 };
-// How the shards of the update talk (dist::ShardGroup in the trainer):
-// `gather` hands every shard's bytes, in shard order, to every process;
-// `sum_floats` / `sum_doubles` give the element-wise sum of one vector per
-// shard, added in shard order (the gradients: about one vector per shard of
-// this process moves, not one per shard of the run).
-struct ShardExchange {
-  std::function<std::vector<std::string>(std::vector<std::string>)> gather;
-  std::function<std::vector<float>(const std::vector<std::vector<float>>&)> sum_floats;
-  std::function<std::vector<double>(const std::vector<std::vector<double>>&)> sum_doubles;
-};
+using ShardExchange = dist::ShardExchange;  // dist::ShardGroup::exchange() in the trainer
 UpdateStats ppo_update_sharded(Agent& agent, const std::vector<ShardBatch>& mine, const PpoConfig& c,
                                double learning_rate, safe::SafeMethod& method, const safe::IterationCosts& costs,
                                const ShardExchange& exchange);

@@ -186,23 +186,17 @@ double squared_error(const Eigen::Ref<const MatrixXf>& pred, const Eigen::Ref<co
   return sum;
 }
 
-void put_vec(BlobWriter& w, const VectorXf& v) { w.put_array(v.data(), size_t(v.size())); }
-// Adds (or, for the first shard, assigns) a vector read from `r` to `sum`.
-void add_vec(BlobReader& r, VectorXf& sum, Eigen::Index n, bool first) {
-  VectorXf v(n);
-  r.get_array(v.data(), size_t(n));
-  if (first) sum = v;
-  else sum += v;
-}
+void append(std::vector<float>& out, const VectorXf& v) { out.insert(out.end(), v.data(), v.data() + v.size()); }
 
 }  // namespace
 
 SacStats SafetyAgents::update(const Transitions& t, double gamma, Rng& rng) {
-  return update({Part{&t, &rng}}, t.obs.cols(), gamma,
-                [](std::vector<std::string> mine) { return mine; });
+  static const dist::ShardExchange local = dist::local_exchange();
+  return update({Part{&t, &rng}}, t.obs.cols(), gamma, local);
 }
 
-SacStats SafetyAgents::update(const std::vector<Part>& parts, int64_t total, double gamma, const Gather& gather) {
+SacStats SafetyAgents::update(const std::vector<Part>& parts, int64_t total, double gamma,
+                             const dist::ShardExchange& exchange) {
   SacStats st;
   const double n_total = double(total);
   const float Bt = float(total);
@@ -211,7 +205,8 @@ SacStats SafetyAgents::update(const std::vector<Part>& parts, int64_t total, dou
   std::vector<MatrixXf> Xs(parts.size());
 
   // --- critics: each part's target and gradient; the sums in shard order
-  std::vector<std::string> mine;
+  std::vector<std::vector<double>> dmine(parts.size());
+  std::vector<std::vector<float>> fmine(parts.size());
   for (size_t p = 0; p < parts.size(); ++p) {
     const Transitions& t = *parts[p].batch;
     Rng& rng = *parts[p].rng;
@@ -242,35 +237,26 @@ SacStats SafetyAgents::update(const std::vector<Part>& parts, int64_t total, dou
     MatrixXf xud(O + A + D, B);
     xud << X, t.u, t.d;
     MatrixXf g;
-    BlobWriter w;
+    // [squared error of q1, of q2] and [sum of q1's outputs, q1's gradient, q2's gradient].
+    std::vector<float>& f = fmine[p];
     for (int k = 0; k < 2; ++k) {
       nn::Mlp& q = k ? q2_ : q1_;
       nn::Mlp::Workspace& ws = k ? w2_ : w1_;
       const MatrixXf& out = q.forward(xud, ws);
-      w.put<double>(squared_error(out, y, n_total, g));
-      if (k == 0) w.put<float>(out.sum());
+      dmine[p].push_back(squared_error(out, y, n_total, g));
+      if (k == 0) f.push_back(out.sum());
       q.zero_grad();
       q.backward(ws, g);
-      put_vec(w, q.grads());
+      append(f, q.grads());
     }
-    mine.push_back(w.take());
   }
   {
-    VectorXf g1, g2;
-    double sq1 = 0, sq2 = 0;
-    float qsum = 0;
-    const std::vector<std::string> all = gather(std::move(mine));
-    for (size_t j = 0; j < all.size(); ++j) {
-      BlobReader r(all[j]);
-      const double a = r.get<double>();
-      const float qs = r.get<float>();
-      add_vec(r, g1, q1_.num_params(), j == 0);
-      const double b = r.get<double>();
-      add_vec(r, g2, q2_.num_params(), j == 0);
-      sq1 = j == 0 ? a : sq1 + a;
-      sq2 = j == 0 ? b : sq2 + b;
-      qsum = j == 0 ? qs : qsum + qs;
-    }
+    const std::vector<double> d = exchange.sum_doubles(dmine);
+    const std::vector<float> f = exchange.sum_floats(fmine);
+    const double sq1 = d[0], sq2 = d[1];
+    const float qsum = f[0];
+    const VectorXf g1 = Eigen::Map<const VectorXf>(f.data() + 1, q1_.num_params());
+    const VectorXf g2 = Eigen::Map<const VectorXf>(f.data() + 1 + q1_.num_params(), q2_.num_params());
     st.critic_loss += 0.5 * float(sq1 / n_total);
     st.critic_loss += 0.5 * float(sq2 / n_total);
     st.q_mean = qsum / Bt;
@@ -281,12 +267,14 @@ SacStats SafetyAgents::update(const std::vector<Part>& parts, int64_t total, dou
   // --- fallback (through the adversary's response), adversary and
   // temperatures, with the stepped critics: each part's gradients, then the
   // sums in shard order and the steps.
-  mine.clear();
+  for (auto& f : fmine) f.clear();
   for (size_t p = 0; p < parts.size(); ++p) {
     Rng& rng = *parts[p].rng;
     const MatrixXf& X = Xs[p];
     const Eigen::Index B = X.cols();
-    BlobWriter w;
+    // [the fallback's gradient, the adversary's, then six sums].
+    std::vector<float>& w = fmine[p];
+    float v[6];
     const MatrixXf& yf = fallback_.forward(X, wf_);
     nn::TanhGaussian::Sample su;
     dist_.sample(yf.topRows(A), yf.bottomRows(A), rng, su);
@@ -317,9 +305,9 @@ SacStats SafetyAgents::update(const std::vector<Part>& parts, int64_t total, dou
     dy << dmean, dls;
     fallback_.zero_grad();
     fallback_.backward(wf_, dy);
-    put_vec(w, fallback_.grads());
-    w.put<float>((alpha_c * su.log_prob.array()).sum());
-    w.put<float>(q.sum());
+    append(w, fallback_.grads());
+    v[0] = (alpha_c * su.log_prob.array()).sum();
+    v[1] = q.sum();
 
     // Adversary: a reparameterized response to the (held) fallback sample.
     nn::TanhGaussian::Sample sd;
@@ -339,28 +327,20 @@ SacStats SafetyAgents::update(const std::vector<Part>& parts, int64_t total, dou
     adversary_.forward(xu, wa_);  // the workspace still holds this input; refreshed for clarity
     adversary_.zero_grad();
     adversary_.backward(wa_, dya);
-    put_vec(w, adversary_.grads());
-    w.put<float>((alpha_d * sd.log_prob.array()).sum());
-    w.put<float>(qd.sum());
+    append(w, adversary_.grads());
+    v[2] = (alpha_d * sd.log_prob.array()).sum();
+    v[3] = qd.sum();
     // Temperatures: loss = -log(alpha) (log pi + target).
-    w.put<float>((su.log_prob.array() - float(A)).sum());
-    w.put<float>((sd.log_prob.array() - float(D)).sum());
-    mine.push_back(w.take());
+    v[4] = (su.log_prob.array() - float(A)).sum();
+    v[5] = (sd.log_prob.array() - float(D)).sum();
+    w.insert(w.end(), v, v + 6);
   }
   {
-    VectorXf gf, ga;
-    float s[6] = {0, 0, 0, 0, 0, 0};  // alpha_c logp, q, alpha_d logpd, qd, logp - A, logpd - D
-    const std::vector<std::string> all = gather(std::move(mine));
-    for (size_t j = 0; j < all.size(); ++j) {
-      BlobReader r(all[j]);
-      float v[6];
-      add_vec(r, gf, fallback_.num_params(), j == 0);
-      v[0] = r.get<float>();
-      v[1] = r.get<float>();
-      add_vec(r, ga, adversary_.num_params(), j == 0);
-      for (int k = 2; k < 6; ++k) v[k] = r.get<float>();
-      for (int k = 0; k < 6; ++k) s[k] = j == 0 ? v[k] : s[k] + v[k];
-    }
+    const std::vector<float> f = exchange.sum_floats(fmine);
+    const Eigen::Index Pf = fallback_.num_params(), Pa = adversary_.num_params();
+    const VectorXf gf = Eigen::Map<const VectorXf>(f.data(), Pf);
+    const VectorXf ga = Eigen::Map<const VectorXf>(f.data() + Pf, Pa);
+    const float* s = f.data() + Pf + Pa;  // alpha_c logp, q, alpha_d logpd, qd, logp - A, logpd - D
     fb_opt_.step(fallback_.params(), gf);
     st.fallback_loss = double(s[0] / Bt - s[1] / Bt);
     adv_opt_.step(adversary_.params(), ga);

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "backend/base/rng.h"
+#include "backend/dist/shards.h"
 #include "backend/filter/networks.h"
 #include "backend/nn/checkpoint.h"
 #include "backend/nn/distributions.h"
@@ -77,8 +78,8 @@ class SafetyAgents {
   // The data-parallel form (docs/CLUSTER.md, "Run level"): the minibatch is
   // the union of every shard's part (`total` samples in all). `mine` are this
   // process's shards' parts, in shard order, each with its shard's stream;
-  // `gather` returns every shard's bytes in shard order on every process,
-  // given this process's shards' (in order). Each shard computes its part of
+  // `exchange` sums one vector per shard in shard order on every process
+  // (dist::ShardGroup::exchange()). Each shard computes its part of
   // the gradient of the union's mean losses; every process sums the shards'
   // gradients and loss sums in shard order and takes the same Adam steps, so
   // the networks are the same bits on every process whatever the number of
@@ -89,8 +90,7 @@ class SafetyAgents {
     const Transitions* batch;
     Rng* rng;
   };
-  using Gather = std::function<std::vector<std::string>(std::vector<std::string>)>;
-  SacStats update(const std::vector<Part>& mine, int64_t total, double gamma, const Gather& gather);
+  SacStats update(const std::vector<Part>& mine, int64_t total, double gamma, const dist::ShardExchange& exchange);
   void reset_temperatures();
   void update_normalizer(const Eigen::Ref<const Eigen::MatrixXf>& obs_raw) { norm_.update(obs_raw); }
 

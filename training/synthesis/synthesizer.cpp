@@ -191,8 +191,7 @@ class Synthesizer {
             const int part = int(int64_t(c_.batch) * (j + 1) / S_ - int64_t(c_.batch) * j / S_);
             replay_->sample(part, shards_[p]->rng_update, parts[p]);
           }
-          last_ = agents_->update(refs, c_.batch, gamma_,
-                                  [this](std::vector<std::string> m) { return group_.gather(std::move(m)); });
+          last_ = agents_->update(refs, c_.batch, gamma_, exchange_);
         }
       }
       elapsed_ = elapsed0 + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -631,6 +630,7 @@ class Synthesizer {
   std::string dir_;
   ThreadPool pool_;
   dist::ShardGroup group_;
+  const dist::ShardExchange exchange_ = group_.exchange();  // after group_
   int S_ = 1;
   std::vector<std::unique_ptr<Shard>> shards_;  // this rank's shards, in order
   SafetyGame* game0_ = nullptr;                 // the first one's games (their dimensions and meta)
