@@ -13,6 +13,8 @@
 #include <exception>
 #include <stdexcept>
 
+#include "backend/base/thread_pool.h"
+
 namespace s2c::dist {
 namespace {
 
@@ -204,6 +206,48 @@ std::vector<std::string> alltoall(const std::vector<std::string>& to) {
     for (size_t r = 0; r < K; ++r)
       if (rc[r]) std::memcpy(out[r].data() + off, rbuf.data() + rd[r], size_t(rc[r]));
   }
+  return out;
+}
+
+std::vector<std::vector<double>> share(int n, int threads, const std::function<std::vector<double>(int)>& one) {
+  const int K = g_mpi ? g_size : 1, me = g_mpi ? g_rank : 0;
+  const int lo = int(int64_t(n) * me / K), hi = int(int64_t(n) * (me + 1) / K);
+  std::vector<std::vector<double>> mine(size_t(std::max(0, hi - lo)));
+  ThreadPool pool(threads);
+  pool.parallel_for(hi - lo, [&](int b, int e, int) {
+    for (int i = b; i < e; ++i) mine[size_t(i)] = one(lo + i);
+  });
+  if (K == 1) return mine;
+  // [count, then per item: its length and its numbers], one part per rank.
+  std::string part;
+  auto put = [&part](uint64_t x) { part.append(reinterpret_cast<const char*>(&x), sizeof x); };
+  put(mine.size());
+  for (const auto& v : mine) {
+    put(v.size());
+    part.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(double));
+  }
+  std::vector<std::vector<double>> out;
+  out.reserve(size_t(std::max(0, n)));
+  for (const std::string& p : allgather(part)) {
+    size_t at = 0;
+    auto get = [&](void* dst, size_t bytes) {
+      if (at + bytes > p.size()) throw std::runtime_error("dist::share: a rank's part is cut short");
+      std::memcpy(dst, p.data() + at, bytes);
+      at += bytes;
+    };
+    uint64_t count = 0;
+    get(&count, sizeof count);
+    for (; count > 0; --count) {
+      uint64_t len = 0;
+      get(&len, sizeof len);
+      std::vector<double> v(static_cast<size_t>(len));
+      get(v.data(), size_t(len) * sizeof(double));
+      out.push_back(std::move(v));
+    }
+  }
+  if (out.size() != size_t(std::max(0, n)))
+    throw std::runtime_error("dist::share: " + std::to_string(out.size()) + " of " + std::to_string(n) +
+                             " items came back");
   return out;
 }
 

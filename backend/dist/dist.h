@@ -13,6 +13,7 @@
 // Calls are made from one thread per process (MPI_THREAD_FUNNELED).
 #pragma once
 
+#include <functional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -70,6 +71,12 @@ std::vector<std::string> allgather(const std::string& bytes);
 // be size()); entry r of the result is what rank r sent to this one (one
 // MPI_Alltoallv per round). Without MPI: {to[0]}.
 std::vector<std::string> alltoall(const std::vector<std::string>& to);
+// Independent work items 0 .. n - 1 shared over the ranks: rank k computes
+// [k n / K, (k + 1) n / K) on `threads` threads (0: one per core), and every
+// rank returns every item's numbers in item order. `one(i)` must be a pure
+// function of i (the bootstrap's replicates): the result is then one
+// process's whatever K. Without MPI: every item here.
+std::vector<std::vector<double>> share(int n, int threads, const std::function<std::vector<double>(int)>& one);
 // Element-wise sum over the ranks in rank order (rank 0 + rank 1 + ...),
 // the same on every rank and independent of MPI's reduction tree.
 void allreduce_sum(std::vector<double>& x);

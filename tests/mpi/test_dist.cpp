@@ -7,6 +7,7 @@
 
 #include <unistd.h>
 
+#include <atomic>
 #include <cstdlib>
 #include <filesystem>
 #include <string>
@@ -145,6 +146,18 @@ TEST(Dist, OneProcessSumsItsShardsInShardOrder) {
   EXPECT_EQ(dist::alltoall({"self"}), (std::vector<std::string>{"self"}));
 }
 
+// Item i's numbers: i itself and i squared, as many as i % 3 + 1 (items of
+// different lengths).
+std::vector<double> item(int i) { return std::vector<double>(size_t(i % 3 + 1), double(i) * double(i) + 0.5); }
+
+TEST(Dist, OneProcessSharesEveryItemWithItself) {
+  if (dist::launched_by_mpi()) GTEST_SKIP() << "under mpirun";
+  const auto got = dist::share(7, 2, item);
+  ASSERT_EQ(got.size(), 7u);
+  for (int i = 0; i < 7; ++i) EXPECT_EQ(got[size_t(i)], item(i)) << i;
+  EXPECT_TRUE(dist::share(0, 1, item).empty());
+}
+
 TEST(Dist, TheLauncherIsRecognizedByItsEnvironmentAndS2cMpiOverridesIt) {
   if (dist::launched_by_mpi()) GTEST_SKIP() << "under mpirun";
   ::setenv("PMIX_RANK", "0", 1);
@@ -269,4 +282,18 @@ TEST_F(DistRanks, ShardSumsAreTheOneProcessShardOrderSumOnEveryRank) {
   ASSERT_EQ(ds.size(), 100001u);
   for (size_t i = 0; i < ds.size(); i += 997) EXPECT_EQ(ds[i], 4.0 * double(i % 7) + 0.5 * (0 + 1 + 2 + 3)) << i;
   EXPECT_GT(g.exchanges(), 0);
+}
+
+TEST_F(DistRanks, ShareComputesEachItemOnceAndReturnsThemAllInOrder) {
+  for (int n : {0, 1, 5, 500}) {
+    std::atomic<int> here{0};
+    const auto got = dist::share(n, 2, [&](int i) {
+      ++here;
+      return item(i);
+    });
+    ASSERT_EQ(got.size(), size_t(n));
+    for (int i = 0; i < n; ++i) EXPECT_EQ(got[size_t(i)], item(i)) << i;
+    // This rank computed its part only: [r n / 2, (r + 1) n / 2).
+    EXPECT_EQ(here.load(), (dist::rank() + 1) * n / 2 - dist::rank() * n / 2) << n;
+  }
 }

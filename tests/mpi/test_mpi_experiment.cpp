@@ -197,6 +197,8 @@ TEST(MpiExperiment, TwoRanksGiveTheGamesEloAndCheckpointsOfOneProcess) {
   // Rank 1 worked in its scratch folder and removed it.
   EXPECT_TRUE(fs::is_empty(two + ".scratch"));
   EXPECT_NE(r2.out.find("symmetric game, et seed 1 (rank 1)"), std::string::npos) << r2.out;
+  // The report's bootstraps were shared (and gave one process's numbers: above).
+  EXPECT_EQ(count(r2.out, "report, the bootstrap replicates shared over 2 ranks"), 1) << r2.out;
   // A rerun on two ranks is served from rank 0's cache.
   Result again = two_ranks(two);
   ASSERT_EQ(again.code, 0) << again.out;

@@ -174,13 +174,11 @@ EloResult rate_pool(const PairTable& t, const EloOptions& o, const BootstrapOpti
   res.replicates = R;
   if (R == 0 || n == 0) return res;
 
-  std::vector<Rated> reps(R);
-  ThreadPool pool(b.threads);
-  pool.parallel_for(R, [&](int begin, int end, int) {
+  // Replicate r as numbers: [converged, players (n), methods (M)].
+  auto one = [&](int r) {
     Matrix s(n, std::vector<double>(n, 0.0));
-    for (int r = begin; r < end; ++r) {
+    {
       Rng rng(derive_seed(b.seed, 0xE10B0075ull, uint64_t(r)));
-      for (auto& row : s) std::fill(row.begin(), row.end(), 0.0);
       for (const Stratum& st : strata) {
         const uint64_t games = uint64_t(st.wins + st.losses + st.draws);
         int64_t w = 0, l = 0, d = 0;
@@ -193,9 +191,24 @@ EloResult rate_pool(const PairTable& t, const EloOptions& o, const BootstrapOpti
         s[st.i][st.j] += w + 0.5 * d;
         s[st.j][st.i] += l + 0.5 * d;
       }
-      reps[r] = rate(s, t, o);
     }
-  });
+    const Rated x = rate(s, t, o);
+    std::vector<double> out{x.converged ? 1.0 : 0.0};
+    out.insert(out.end(), x.players.begin(), x.players.end());
+    out.insert(out.end(), x.methods.begin(), x.methods.end());
+    return out;
+  };
+  std::vector<Rated> reps(R);
+  {
+    const auto packed = run_replicates(b, R, one);
+    for (int r = 0; r < R; ++r) {
+      const std::vector<double>& v = packed[size_t(r)];
+      if (v.size() != 1 + size_t(n) + M) throw std::logic_error("rate_pool: a replicate of another size");
+      reps[size_t(r)].converged = v[0] != 0;
+      reps[size_t(r)].players.assign(v.begin() + 1, v.begin() + 1 + n);
+      reps[size_t(r)].methods.assign(v.begin() + 1 + n, v.end());
+    }
+  }
 
   const double qlo = (1 - b.level) / 2, qhi = (1 + b.level) / 2;
   std::vector<double> xs(R);
@@ -214,6 +227,17 @@ EloResult rate_pool(const PairTable& t, const EloOptions& o, const BootstrapOpti
   }
   for (const auto& r : reps) res.unconverged_replicates += !r.converged;
   return res;
+}
+
+std::vector<std::vector<double>> run_replicates(const BootstrapOptions& b, int R, const ReplicateFn& one) {
+  if (R <= 0) return {};
+  if (b.runner) return b.runner(R, one);
+  std::vector<std::vector<double>> out(static_cast<size_t>(R));
+  ThreadPool pool(b.threads);
+  pool.parallel_for(R, [&](int begin, int end, int) {
+    for (int r = begin; r < end; ++r) out[size_t(r)] = one(r);
+  });
+  return out;
 }
 
 }  // namespace s2c::eval

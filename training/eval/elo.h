@@ -17,6 +17,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -57,12 +58,25 @@ std::vector<double> elo_ratings(const Matrix& wins, const Matrix& draws = {}, co
 // (Hyndman–Fan type 7). NaN for an empty sample.
 double quantile(std::vector<double> xs, double q);
 
+// How a bootstrap's replicates are computed: `one(r)` gives replicate r's
+// numbers (a pure function of r and the data); the runner returns them for
+// r = 0 .. R - 1 in that order.
+using ReplicateFn = std::function<std::vector<double>(int r)>;
+using ReplicateRunner = std::function<std::vector<std::vector<double>>(int R, const ReplicateFn& one)>;
+
 struct BootstrapOptions {
   int replicates = 1000;  // 0: no intervals
   uint64_t seed = 0;
   int threads = 0;        // <= 0: one per hardware core
   double level = 0.95;    // interval = [(1 − level)/2, (1 + level)/2] quantiles
+  // Empty: the replicates run on `threads` threads of this process. The
+  // experiment's report under MPI shares them over the ranks (every rank
+  // evaluates the same games with the same options, in the same order).
+  ReplicateRunner runner = {};
 };
+
+// The replicates through b.runner, or on b.threads threads.
+std::vector<std::vector<double>> run_replicates(const BootstrapOptions& b, int R, const ReplicateFn& one);
 
 struct Interval {
   double lo = kNaN, hi = kNaN;

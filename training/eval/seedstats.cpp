@@ -116,9 +116,10 @@ SeedStats seed_bootstrap(const PairTable& t, const EloOptions& eo, const Aggrega
   st.elo_reps.assign(size_t(R), std::vector<double>(M, kNaN));
   st.wr_reps = st.sr_reps = st.elo_reps;
   std::vector<char> converged(size_t(R), 1);
-  ThreadPool pool(b.threads);
-  pool.parallel_for(R, [&](int begin, int end, int) {
-    for (int r = begin; r < end; ++r) {
+  // Replicate r as numbers: [converged, Elo (M), WR (M), SR (M)].
+  auto one = [&](int r) {
+    std::vector<double> out(1 + 3 * M, kNaN);
+    {
       Rng rng(derive_seed(b.seed, 0xC1A5ull, uint64_t(r)));
       std::vector<int> copy_of;  // copy -> player
       std::vector<int> copy_method;
@@ -137,7 +138,7 @@ SeedStats seed_bootstrap(const PairTable& t, const EloOptions& eo, const Aggrega
             score[a][c] = double(k.wins) + 0.5 * double(k.draws);
           }
       auto fit = fit_bradley_terry(score, eo);
-      converged[size_t(r)] = fit.converged;
+      out[0] = fit.converged ? 1.0 : 0.0;
       std::vector<double> sum(M, 0.0), wr_sum(M, 0.0), sr_sum(M, 0.0);
       std::vector<int> cnt(M, 0), wr_cnt(M, 0), sr_cnt(M, 0);
       for (size_t a = 0; a < C; ++a) {
@@ -167,12 +168,26 @@ SeedStats seed_bootstrap(const PairTable& t, const EloOptions& eo, const Aggrega
         if (all.games) sr_sum[size_t(mi)] += all.safe_rate(), ++sr_cnt[size_t(mi)];
       }
       for (size_t m = 0; m < M; ++m) {
-        st.elo_reps[size_t(r)][m] = ratings[m];
-        st.wr_reps[size_t(r)][m] = wr_cnt[m] ? wr_sum[m] / wr_cnt[m] : kNaN;
-        st.sr_reps[size_t(r)][m] = sr_cnt[m] ? sr_sum[m] / sr_cnt[m] : kNaN;
+        out[1 + m] = ratings[m];
+        out[1 + M + m] = wr_cnt[m] ? wr_sum[m] / wr_cnt[m] : kNaN;
+        out[1 + 2 * M + m] = sr_cnt[m] ? sr_sum[m] / sr_cnt[m] : kNaN;
       }
     }
-  });
+    return out;
+  };
+  {
+    const auto packed = run_replicates(b, R, one);
+    for (int r = 0; r < R; ++r) {
+      const std::vector<double>& v = packed[size_t(r)];
+      if (v.size() != 1 + 3 * M) throw std::logic_error("seed_bootstrap: a replicate of another size");
+      converged[size_t(r)] = v[0] != 0;
+      for (size_t m = 0; m < M; ++m) {
+        st.elo_reps[size_t(r)][m] = v[1 + m];
+        st.wr_reps[size_t(r)][m] = v[1 + M + m];
+        st.sr_reps[size_t(r)][m] = v[1 + 2 * M + m];
+      }
+    }
+  }
   for (size_t m = 0; m < M; ++m) {
     std::vector<double> e, w, s;
     for (int r = 0; r < R; ++r) {

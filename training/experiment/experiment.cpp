@@ -261,6 +261,7 @@ class Experiment {
       tournament_worker(v);
       if (e_.exploit_budget > 0) best_responses(v);
     }
+    report_worker();
     return res_;
   }
 
@@ -1513,14 +1514,86 @@ class Experiment {
     for (const auto& sec : transfer_sections_) in.sections.push_back({sec.first, sec.second});
     for (const auto& sec : ablation_sections_) in.sections.push_back({sec.first, sec.second});
     in.files = transfer_files_;
+    eval::ReportOptions ro = report_options();
+    if (dist::active()) {
+      // The other ranks evaluate the same games with us (report_worker) and
+      // take their share of every bootstrap's replicates.
+      std::string inputs = report_inputs(results);
+      root_broadcast(inputs);
+      std::fprintf(stderr, "experiment: report, the bootstrap replicates shared over %d ranks\n", dist::size());
+    }
+    eval::write_report(in, ro, dir_ + "/report");
+    res_.report_dir = dir_ + "/report";
+    res_.stages.push_back({"report", since(t0), false});
+  }
+
+  eval::ReportOptions report_options() const {
     eval::ReportOptions ro;
     ro.bootstrap.replicates = e_.bootstrap;
     ro.bootstrap.seed = uint64_t(e_.tournament_seed);
     ro.bootstrap.threads = s_.train.ppo.threads;
     ro.figures = e_.figures;
-    eval::write_report(in, ro, dir_ + "/report");
-    res_.report_dir = dir_ + "/report";
-    res_.stages.push_back({"report", since(t0), false});
+    if (dist::active()) ro.bootstrap.runner = rank_runner(s_.train.ppo.threads);
+    return ro;
+  }
+
+  // A bootstrap's replicates shared over the ranks (dist::share: rank k
+  // computes its part of them on its threads, every rank gets them all in
+  // replicate order). Each replicate is a pure function of its index and the
+  // data, so the numbers are one process's.
+  static eval::ReplicateRunner rank_runner(int threads) {
+    return [threads](int R, const eval::ReplicateFn& one) { return dist::share(R, threads, one); };
+  }
+
+  // What the other ranks need to evaluate the games as rank 0 does: per game
+  // its name, source, games and trained best responses (not the training
+  // curves, which no bootstrap reads).
+  static std::string report_inputs(const std::vector<eval::GameResults>& results) {
+    dist::Writer w;
+    w.u64(results.size());
+    for (const auto& r : results) {
+      w.str(r.game).str(r.source).str(eval::games_csv(r.games)).u64(r.responses.size());
+      for (const auto& t : r.responses) {
+        w.str(t.player.method).i64(t.player.seed);
+        for (const eval::Outcomes* o : {&t.trained, &t.untrained}) w.i64(o->wins).i64(o->draws).i64(o->losses);
+        for (double x : {t.ci.lo, t.ci.hi, t.untrained_ci.lo, t.untrained_ci.hi, t.gain, t.gain_ci.lo, t.gain_ci.hi})
+          w.f64(x);
+      }
+    }
+    return w.bytes();
+  }
+
+  static std::vector<eval::GameResults> parse_report_inputs(const std::string& bytes) {
+    dist::Reader r(bytes, "report inputs from rank 0");
+    std::vector<eval::GameResults> out(size_t(r.u64()));
+    for (auto& g : out) {
+      g.game = r.str();
+      g.source = r.str();
+      g.games = eval::parse_games(r.str(), "games of " + g.game + " from rank 0");
+      g.responses.resize(size_t(r.u64()));
+      for (auto& t : g.responses) {
+        t.player.method = r.str();
+        t.player.seed = int(r.i64());
+        for (eval::Outcomes* o : {&t.trained, &t.untrained}) {
+          o->wins = r.i64();
+          o->draws = r.i64();
+          o->losses = r.i64();
+        }
+        for (double* x : {&t.ci.lo, &t.ci.hi, &t.untrained_ci.lo, &t.untrained_ci.hi, &t.gain, &t.gain_ci.lo,
+                          &t.gain_ci.hi})
+          *x = r.f64();
+      }
+    }
+    return out;
+  }
+
+  // A rank other than 0: its share of the report's bootstraps (report()).
+  void report_worker() {
+    if (!dist::active()) return;
+    std::string inputs;
+    root_broadcast(inputs);
+    const eval::ReportOptions ro = report_options();
+    for (const auto& g : parse_report_inputs(inputs)) eval::evaluate(g, ro);
   }
 
   const ExperimentSetup& s_;
