@@ -308,6 +308,19 @@ std::vector<Claim> headline_claims(const GameEvaluation& e) {
   };
   const std::string pct_level = fixed(100 * L, 0) + " %";
 
+  // Method `above` above method `below` by `key`: the difference, its
+  // seed-level interval from the replicates, the paired test by seed.
+  auto decide = [&](Claim& c, int above, int below, const std::vector<double>& key,
+                    const std::vector<std::vector<double>>& reps, const char* per_player) {
+    c.estimate = key[size_t(above)] - key[size_t(below)];
+    c.ci = difference_interval(reps, above, below, L);
+    auto pc = paired_by_seed(e.table, player_values(e, per_player), M[size_t(above)], M[size_t(below)], bo);
+    c.p = pc.p;
+    c.seeds = std::min({seeds_of(above), seeds_of(below), int(pc.seeds.size())});
+    c.verdict = decide_above(c.ci, c.p, L, c.seeds);
+    return pc;
+  };
+
   // S2C above the best other method by a key with seed-level replicates.
   auto first_by = [&](const std::string& id, const std::string& what, const std::vector<double>& key,
                       const std::vector<std::vector<double>>& reps, const char* per_player, bool elo) {
@@ -317,12 +330,7 @@ std::vector<Claim> headline_claims(const GameEvaluation& e) {
     c.id = id;
     c.versus = M[size_t(r)];
     c.statement = "S2C first by " + what + ", clear of the best other method (" + D(r) + ")";
-    c.estimate = key[size_t(s)] - key[size_t(r)];
-    c.ci = difference_interval(reps, s, r, L);
-    auto pc = paired_by_seed(e.table, player_values(e, per_player), "s2c", M[size_t(r)], bo);
-    c.p = pc.p;
-    c.seeds = std::min({seeds_of(s), seeds_of(r), int(pc.seeds.size())});
-    c.verdict = decide_above(c.ci, c.p, L, c.seeds);
+    const auto pc = decide(c, s, r, key, reps, per_player);
     c.detail = "S2C − " + D(r) + " = " + diff_text(c.estimate, elo) + (elo ? " Elo" : "") + ", seed-level " +
                pct_level + " interval " + diff_ci(c.ci, elo) + "; paired by seed, sign-flip p = " + p_text(c.p) +
                " over " + std::to_string(pc.seeds.size()) + " seed" + (pc.seeds.size() == 1 ? "" : "s") + ".";
@@ -343,12 +351,7 @@ std::vector<Claim> headline_claims(const GameEvaluation& e) {
     c.id = id;
     c.versus = M[size_t(l)];
     c.statement = "S2C the lowest exploitability (" + what + "), below the lowest other method (" + D(l) + ")";
-    c.estimate = key[size_t(l)] - key[size_t(s)];
-    c.ci = difference_interval(reps, l, s, L);
-    auto pc = paired_by_seed(e.table, player_values(e, per_player), M[size_t(l)], "s2c", bo);
-    c.p = pc.p;
-    c.seeds = std::min({seeds_of(s), seeds_of(l), int(pc.seeds.size())});
-    c.verdict = decide_above(c.ci, c.p, L, c.seeds);
+    decide(c, l, s, key, reps, per_player);  // the other's exploitability above S2C's
     c.detail = "S2C " + fixed(key[size_t(s)], 2) + ", " + D(l) + " " + fixed(key[size_t(l)], 2) + "; " + D(l) +
                " − S2C = " + signed_num(c.estimate, 2) + ", " + pct_level + " interval (" +
                (c.seeds < 2 ? "games only: one seed" : stages) + ") [" + signed_num(c.ci.lo, 2) + ", " +
