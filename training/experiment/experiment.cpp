@@ -291,6 +291,25 @@ class Experiment {
     return msg.substr(1);
   }
 
+  // The items 0 .. n - 1 that rank 0 finds not done (`done(i)` reads its
+  // cache), on every rank, in order.
+  template <class Done>
+  std::vector<size_t> not_done_on_root(const std::string& stage, size_t n, Done&& done) {
+    const std::string todo = on_root([&] {
+      std::string t;
+      for (size_t i = 0; i < n; ++i)
+        if (!done(i)) t += std::to_string(i) + " ";
+      return t;
+    });
+    std::istringstream in(todo);
+    std::vector<size_t> out;
+    for (size_t i; in >> i;) {
+      if (i >= n) throw std::runtime_error("experiment: " + stage + ": rank 0 names item " + std::to_string(i));
+      out.push_back(i);
+    }
+    return out;
+  }
+
   // One work item of a distributed stage: `label` names it in errors.
   struct Item {
     std::string label;
@@ -577,15 +596,8 @@ class Experiment {
   bool synthesize_together(const std::vector<Synthesis>& items, std::map<size_t, double>& seconds) {
     const int shards = s_.synthesis.shards, K = dist::size();
     if (shards <= 1 || shards % K != 0) return false;
-    const std::string todo = on_root([&] {
-      std::string t;
-      for (size_t i = 0; i < items.size(); ++i)
-        if (!synthesis_done(items[i])) t += std::to_string(i) + " ";
-      return t;
-    });
-    std::istringstream in(todo);
-    std::vector<size_t> left;
-    for (size_t i; in >> i;) left.push_back(i);
+    const std::vector<size_t> left =
+        not_done_on_root("stage 1", items.size(), [&](size_t i) { return synthesis_done(items[i]); });
     if (left.size() != 1 || items[left[0]].ss.cfg.shards % K != 0) return false;
     const size_t i = left[0];
     synthesis::SynthesisSetup ss = items[i].ss;
@@ -781,15 +793,7 @@ class Experiment {
   bool train_together(const std::vector<Run>& runs) {
     const int shards = s_.train.ppo.shards, K = dist::size();
     if (shards <= 1 || shards % K != 0) return false;
-    const std::string todo = on_root([&] {
-      std::string t;
-      for (size_t i = 0; i < runs.size(); ++i)
-        if (!run_done(runs[i])) t += std::to_string(i) + " ";
-      return t;
-    });
-    std::istringstream in(todo);
-    for (size_t i; in >> i;) {
-      if (i >= runs.size()) throw std::runtime_error("experiment: stage 2: rank 0 names run " + std::to_string(i));
+    for (size_t i : not_done_on_root("stage 2", runs.size(), [&](size_t k) { return run_done(runs[k]); })) {
       Run r = runs[i];
       r.ts.data_parallel = true;
       if (root()) {
