@@ -115,7 +115,10 @@ void run_plan(const PlanOptions& o) {
   std::vector<std::pair<Cluster, Plan>> plans;
   for (int n : o.nodes)
     for (int cpr : o.cores) plans.push_back({Cluster{n, cpr}, predict(work, profile, Cluster{n, cpr})});
-  std::printf("\npredicted wall time (nodes x cores, one rank per node):\n  %-28s", "stage");
+  const int jobs = full.experiment.jobs;
+  std::printf("\npredicted wall time (nodes x cores, one rank per node%s):\n  %-28s",
+              jobs > 1 ? (", on one node " + std::to_string(jobs) + " runs at once (experiment.jobs)").c_str() : "",
+              "stage");
   for (const auto& [cl, p] : plans) std::printf(" %11s", (std::to_string(cl.nodes) + "x" + std::to_string(cl.cores)).c_str());
   std::printf("\n");
   for (size_t i = 0; i < work.size(); ++i) {

@@ -9,16 +9,17 @@
 
 namespace s2c {
 
-static std::atomic<bool> g_quiet{false};
+static std::atomic<bool> g_quiet{false}, g_plain{false};
 
 void Progress::set_quiet(bool q) { g_quiet = q; }
+void Progress::set_plain(bool p) { g_plain = p; }
 
 Progress::Progress(std::string label, long total, std::string unit, double plain_interval_s)
     : label_(std::move(label)),
       unit_(std::move(unit)),
       total_(total),
       plain_interval_s_(plain_interval_s),
-      tty_(::isatty(STDERR_FILENO) != 0),
+      tty_(!g_plain && ::isatty(STDERR_FILENO) != 0),
       start_(std::chrono::steady_clock::now()),
       last_print_(start_) {}
 

@@ -27,6 +27,9 @@ class Progress {
   static std::string duration(double seconds);
   // Can be turned off globally (tests, --quiet).
   static void set_quiet(bool q);
+  // Plain lines even on a terminal (no redraw in place), for the Progress
+  // objects made while it is on: several jobs report at once.
+  static void set_plain(bool p);
 
  private:
   void print(bool final_line);

@@ -86,4 +86,36 @@ void ThreadPool::parallel_for(int n, const std::function<void(int, int, int)>& f
   if (error_) std::rethrow_exception(error_);
 }
 
+void run_each(int n, int at_once, const std::function<void(int)>& fn) {
+  if (n <= 0) return;
+  if (at_once <= 1 || n == 1) {
+    for (int i = 0; i < n; ++i) fn(i);
+    return;
+  }
+  std::mutex mu;
+  int next = 0;
+  std::exception_ptr error;
+  auto work = [&] {
+    while (true) {
+      int i;
+      {
+        std::lock_guard<std::mutex> l(mu);
+        if (error || next >= n) return;
+        i = next++;
+      }
+      try {
+        fn(i);
+      } catch (...) {
+        std::lock_guard<std::mutex> l(mu);
+        if (!error) error = std::current_exception();
+      }
+    }
+  };
+  std::vector<std::thread> threads;
+  for (int t = 1; t < std::min(at_once, n); ++t) threads.emplace_back(work);
+  work();
+  for (auto& t : threads) t.join();
+  if (error) std::rethrow_exception(error);
+}
+
 }  // namespace s2c

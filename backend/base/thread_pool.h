@@ -43,4 +43,12 @@ class ThreadPool {
   std::exception_ptr error_;
 };
 
+// Runs fn(i) for every i in [0, n), at most `at_once` of them at a time,
+// each on a thread of its own (a queue: a free thread takes the next i, in
+// order). For independent jobs that have threads of their own (training runs
+// of an experiment), not for data-parallel loops. After a job throws no new
+// one starts; the first exception is rethrown once the running ones end.
+// at_once <= 1 or n == 1: every job on the calling thread, in order.
+void run_each(int n, int at_once, const std::function<void(int i)>& fn);
+
 }  // namespace s2c

@@ -134,6 +134,40 @@ TEST(Experiment, QuickConfigProducesACompleteConsistentReport) {
   }
 }
 
+// experiment.jobs: stage-2 runs and best responses trained two at a time in
+// one process give the same bytes as one at a time (each run keeps its own
+// train.ppo.threads; two threads here, so the runs also share the networks'
+// thread pool).
+TEST(Experiment, RunsAtOnceGiveTheSameBytesAsOneAtATime) {
+  const std::string cfg = std::string(S2C_SOURCE_DIR) + "/tests/mpi/tiny-experiment.yaml";
+  const std::string sets =
+      " --set experiment.seeds=[1,2] --set train.ppo.threads=2 --set experiment.exploit_budget=2"
+      " --set experiment.exploit_games=4 --set experiment.unseen=[]";
+  std::map<int, std::string> out;
+  for (int jobs : {1, 2}) {
+    out[jobs] = (fs::temp_directory_path() / ("s2c_experiment_jobs" + std::to_string(jobs))).string();
+    fs::remove_all(out[jobs]);
+    auto r = run("experiment --no-video --config " + cfg + " --out " + out[jobs] + sets +
+                 " --set experiment.jobs=" + std::to_string(jobs));
+    ASSERT_EQ(r.code, 0) << r.out;
+  }
+  int compared = 0;
+  for (const auto& e : fs::recursive_directory_iterator(out[1])) {
+    if (!e.is_regular_file()) continue;
+    const std::string rel = fs::relative(e.path(), out[1]).string(), name = e.path().filename().string();
+    const bool stage2 = rel.rfind("stage2/", 0) == 0, exploit = rel.rfind("exploit/", 0) == 0;
+    if (!((stage2 || exploit) && (name == "final.ckpt" || name == "selected.ckpt" || name == "games.csv")) &&
+        rel != "tournament/symmetric/games.csv" && rel != "report/table.csv" && rel != "report/exploit_symmetric.csv")
+      continue;
+    ASSERT_TRUE(fs::exists(out[2] + "/" + rel)) << rel;
+    EXPECT_EQ(s2c::read_file(e.path().string()), s2c::read_file(out[2] + "/" + rel)) << rel;
+    ++compared;
+  }
+  // 6 stage-2 checkpoints (3 runs), 3 best responses' evaluation games and
+  // checkpoints, the tournament and two report tables.
+  EXPECT_GE(compared, 6 + 3 + 3);
+}
+
 // Scripted opponents cannot drive a go2: a go2 config that asks for an
 // unseen-opponent table is refused before anything is written.
 TEST(Experiment, UnseenOpponentsOnAGo2ConfigAreAConfigError) {

@@ -1,5 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <chrono>
+#include <thread>
+
 #include <atomic>
 #include <filesystem>
 #include <set>
@@ -52,6 +55,40 @@ TEST(ThreadPool, CoversEveryIndexOnceAndPropagatesErrors) {
   std::atomic<int> n{0};
   pool.parallel_for(3, [&](int b, int e, int) { n += e - b; });
   EXPECT_EQ(n.load(), 3);
+}
+
+TEST(ThreadPool, RunEachRunsEveryJobOnceAtMostSoManyAtATime) {
+  std::vector<std::atomic<int>> hits(7);
+  std::atomic<int> running{0}, most{0};
+  run_each(7, 3, [&](int i) {
+    const int now = ++running;
+    for (int seen = most.load(); now > seen && !most.compare_exchange_weak(seen, now);) {
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    hits[size_t(i)]++;
+    --running;
+  });
+  for (auto& h : hits) EXPECT_EQ(h.load(), 1);
+  EXPECT_LE(most.load(), 3);
+  EXPECT_GE(most.load(), 2) << "the jobs overlapped";
+  // One at a time: in order, on the calling thread.
+  std::vector<int> order;
+  const auto caller = std::this_thread::get_id();
+  run_each(4, 1, [&](int i) {
+    EXPECT_EQ(std::this_thread::get_id(), caller);
+    order.push_back(i);
+  });
+  EXPECT_EQ(order, (std::vector<int>{0, 1, 2, 3}));
+  // A job that throws: no new job starts after it, the error comes back.
+  std::atomic<int> started{0};
+  EXPECT_THROW(run_each(50, 2,
+                        [&](int i) {
+                          ++started;
+                          if (i == 1) throw std::runtime_error("boom");
+                          std::this_thread::sleep_for(std::chrono::milliseconds(5));
+                        }),
+               std::runtime_error);
+  EXPECT_LT(started.load(), 50);
 }
 
 TEST(Files, AtomicWriteReplacesWholeFile) {

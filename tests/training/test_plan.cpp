@@ -269,3 +269,31 @@ TEST(Plan, ScaledSetupKeepsTheNetworksAndShrinksTheCounts) {
   EXPECT_EQ(b.synthesis.threads, 2);
   EXPECT_FALSE(a.experiment.figures || a.experiment.render || a.experiment.deploy);
 }
+
+TEST(Plan, RunsAtOnceShareTheCoresOfOneNode) {
+  // Two jobs of 2 threads on 2 cores: each has one core.
+  EXPECT_DOUBLE_EQ(shared_factor(0.25, 2, 2), 1.0);
+  EXPECT_DOUBLE_EQ(shared_factor(0.25, 2, 1), thread_factor(0.25, 2));
+  EXPECT_DOUBLE_EQ(shared_factor(0.0, 8, 2), 0.25) << "4 cores a job";
+  EXPECT_DOUBLE_EQ(shared_factor(0.5, 8, 2), 0.625);
+  EXPECT_DOUBLE_EQ(shared_factor(0.0, 2, 4), 2.0) << "half a core a job: twice as slow";
+  EXPECT_DOUBLE_EQ(shared_factor(1.0, 2, 4), 2.0);
+
+  auto s = setup_from("experiment: {methods: [et], seeds: [1, 2, 3, 4], filtered: [], jobs: 2,"
+                      " exploit_budget: 0, unseen: []}\n");
+  const auto work = experiment_work(s);
+  const WorkStage* s2 = stage(work, "stage 2");
+  ASSERT_TRUE(s2);
+  EXPECT_EQ(s2->jobs, 2);
+  const double units = s2->items[0].units;
+  // Four runs of 10 s on one thread, serial share 0.5 (7.5 s on 2 threads).
+  CostProfile p{{"stage 2 et", {0, 10 / units, 0.5}}, {"tournament", {0, 0, 0}}};
+  std::vector<WorkStage> only{*s2};
+  EXPECT_NEAR(predict(only, p, Cluster{1, 2}).wall_seconds, 2 * 10.0, 1e-6)
+      << "two at a time, each on one core: 2 rounds of 10 s";
+  only[0].jobs = 1;
+  EXPECT_NEAR(predict(only, p, Cluster{1, 2}).wall_seconds, 4 * 7.5, 1e-6) << "one at a time on both cores";
+  only[0].jobs = 2;
+  EXPECT_NEAR(predict(only, p, Cluster{2, 2}).wall_seconds, 2 * 7.5, 1e-6)
+      << "under mpirun one a rank: 2 ranks, 2 runs each on both cores";
+}

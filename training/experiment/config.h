@@ -49,6 +49,11 @@ struct ExperimentConfig {
   // "Ablations"): registered names, each trained for every seed and played
   // against the main pool; [] none.
   std::vector<std::string> ablations;
+  // Stage-2 runs and best responses one process trains at once, each with
+  // its own train.ppo.threads threads (the results do not depend on it: a
+  // run's bytes are the same alone or beside others). Under mpirun each rank
+  // trains one at a time.
+  int jobs = 1;
   void visit(config::Visitor& v) {
     v.value("title", title, {}, "report title");
     v.value("variants", variants, {"symmetric", "asymmetric"}, "games to run (the game section's layouts)");
@@ -83,6 +88,9 @@ struct ExperimentConfig {
     v.value("ablations", ablations, {},
             "S2C ablations, each trained per seed and played against the main pool (no_pool | uniform_pool | "
             "shield | kappa=X | hull_margin); [] none");
+    v.value("jobs", jobs, 1, 1024,
+            "stage-2 runs and best responses one process trains at once, each on train.ppo.threads threads (the "
+            "results do not depend on it; under mpirun each rank trains one at a time)");
   }
 };
 

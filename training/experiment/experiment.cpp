@@ -768,19 +768,41 @@ class Experiment {
     ppo::train(r.ts);
   }
 
-  void stage2(const std::string& v) {
-    for (const Run& r : variant_runs(v)) {
-      auto t0 = Clock::now();
-      bool cached = run_done(r);
-      double seconds = 0;
-      if (auto it = spread_seconds_.find(r.dir); it != spread_seconds_.end()) {
-        cached = false;  // done by some rank in this run
-        seconds = it->second;
-      } else if (!cached) {
-        train_run(r);
-      }
-      res_.stages.push_back({"stage 2: " + r.label, seconds + since(t0), cached});
+  // Runs job(k) for k in [0, n): experiment.jobs at a time in one process,
+  // one at a time under mpirun (each rank's items are spread already). The
+  // jobs' progress lines are plain while several report at once.
+  void in_jobs(int n, const std::function<void(int)>& job) const {
+    const int at_once = dist::active() ? 1 : std::min(e_.jobs, n);
+    Progress::set_plain(at_once > 1);
+    try {
+      run_each(n, at_once, job);
+    } catch (...) {
+      Progress::set_plain(false);
+      throw;
     }
+    Progress::set_plain(false);
+  }
+
+  void stage2(const std::string& v) {
+    const std::vector<Run> runs = variant_runs(v);
+    std::vector<double> seconds(runs.size(), 0);
+    std::vector<char> cached(runs.size(), 0);
+    std::vector<size_t> todo;
+    for (size_t i = 0; i < runs.size(); ++i) {
+      if (auto it = spread_seconds_.find(runs[i].dir); it != spread_seconds_.end())
+        seconds[i] = it->second;  // done by some rank in this run
+      else if (run_done(runs[i]))
+        cached[i] = 1;
+      else
+        todo.push_back(i);
+    }
+    in_jobs(int(todo.size()), [&](int k) {
+      const auto t0 = Clock::now();
+      train_run(runs[todo[size_t(k)]]);
+      seconds[todo[size_t(k)]] = since(t0);
+    });
+    for (size_t i = 0; i < runs.size(); ++i)
+      res_.stages.push_back({"stage 2: " + runs[i].label, seconds[i], cached[i] != 0});
   }
 
   // Under MPI with train.ppo.shards a multiple of the ranks (> 1): every
@@ -1406,15 +1428,19 @@ class Experiment {
     bool all_cached = true;
     if (dist::active() && spread_best_responses(v)) all_cached = false;
     if (!root()) return;
-    for (const Entry& p : pool_members(v)) {
-      const BestResponse b = best_response(v, p);
-      exploit::ExploitResult r;
-      if (!best_response_done(b, &r)) {
-        r = train_best_response(v, p, b);
-        all_cached = false;
-      }
-      if (into) into->responses.push_back(exploit::trained_response(r, p.id));
-    }
+    const std::vector<Entry> members = pool_members(v);
+    std::vector<exploit::ExploitResult> results(members.size());
+    std::vector<size_t> todo;
+    for (size_t i = 0; i < members.size(); ++i)
+      if (!best_response_done(best_response(v, members[i]), &results[i])) todo.push_back(i);
+    if (!todo.empty()) all_cached = false;
+    in_jobs(int(todo.size()), [&](int k) {
+      const size_t i = todo[size_t(k)];
+      results[i] = train_best_response(v, members[i], best_response(v, members[i]));
+    });
+    if (into)
+      for (size_t i = 0; i < members.size(); ++i)
+        into->responses.push_back(exploit::trained_response(results[i], members[i].id));
     res_.stages.push_back({"best responses: " + v, since(t0), all_cached});
     if (into)
       into->responses_about = "A fresh " + safe::display_name(e_.exploit_method) + " policy trained for " +

@@ -77,6 +77,7 @@ std::vector<WorkStage> experiment_work(const ExperimentSetup& s) {
   }
   runs.data_parallel = s.train.ppo.shards;
   runs.every_item = true;
+  runs.jobs = e.jobs;
   out.push_back(std::move(runs));
 
   for (const auto& v : e.variants) {
@@ -103,6 +104,7 @@ std::vector<WorkStage> experiment_work(const ExperimentSetup& s) {
       const double units =
           2.0 * double(e.exploit_budget) * s.train.ppo.num_envs * s.train.ppo.rollout_steps;
       for (int64_t m = 0; m < int64_t(members); ++m) b.items.push_back(item("best responses", "pool member", units));
+      b.jobs = e.jobs;
       out.push_back(std::move(b));
     }
   }
@@ -119,6 +121,7 @@ ExperimentSetup scaled_setup(const ExperimentSetup& s, int k, int max_games, int
   e.seeds.resize(1);
   e.ablations.clear();  // priced from the s2c run and the tournament's games
   e.figures = e.render = e.deploy = false;
+  e.jobs = 1;  // each item's cost alone; predict() shares the cores among experiment.jobs
   e.games_per_cell = int(small(c.games_per_cell, 2));
   e.transfer_games = int(small(c.transfer_games, 1));
   e.unseen_games = int(small(c.unseen_games, 1));
@@ -232,6 +235,14 @@ double thread_factor(double serial, int threads) {
   return s + (1.0 - s) / double(std::max(1, threads));
 }
 
+double shared_factor(double serial, int threads, int jobs) {
+  if (jobs <= 1) return thread_factor(serial, threads);
+  const double cores = double(std::max(1, threads)) / double(jobs);  // a job's share of the cores
+  if (cores < 1) return 1.0 / cores;
+  const double s = std::clamp(serial, 0.0, 1.0);
+  return s + (1.0 - s) / cores;
+}
+
 double round_robin_makespan(const std::vector<double>& seconds, int ranks) {
   std::vector<double> load(size_t(std::max(1, ranks)), 0.0);
   for (size_t i = 0; i < seconds.size(); ++i) load[i % load.size()] += seconds[i];
@@ -253,13 +264,14 @@ Plan predict(const std::vector<WorkStage>& work, const CostProfile& profile, con
     sp.items = st.items.size();
     std::vector<double> secs;
     double once = 0, once_factor = 1;  // a stage's fixed cost paid once (one thread), its thread factor
+    const int jobs = cluster.nodes <= 1 && st.spread ? std::max(1, st.jobs) : 1;  // items at once on a rank
     for (const auto& it : st.items) {
       const StageCost* c = cost(it.stage);
       if (!c) {
         secs.push_back(0);
         continue;
       }
-      const double f = thread_factor(c->serial, cluster.cores);
+      const double f = shared_factor(c->serial, cluster.cores, jobs);
       double core = c->per_unit * it.units;
       if (!st.fixed_once) core += c->fixed * it.fixed_times;
       else if (c->fixed > once) once = c->fixed, once_factor = f;
@@ -278,7 +290,7 @@ Plan predict(const std::vector<WorkStage>& work, const CostProfile& profile, con
     double total = 0;
     for (double x : secs) total += x;
     sp.ranks_busy = split ? ranks : int(std::min<size_t>(size_t(ranks), std::max<size_t>(1, st.items.size())));
-    sp.wall_seconds = once * once_factor + (split ? total / ranks : round_robin_makespan(secs, ranks));
+    sp.wall_seconds = once * once_factor + (split ? total / ranks : round_robin_makespan(secs, ranks * jobs));
     plan.wall_seconds += sp.wall_seconds;
     plan.stages.push_back(std::move(sp));
   }

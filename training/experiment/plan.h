@@ -66,6 +66,10 @@ struct WorkStage {
   // "MPI (run level)", measures them).
   int data_parallel = 1;
   bool every_item = false;
+  // Items one process trains at once (experiment.jobs: the stage-2 runs and
+  // best responses), each with all the cores' threads, so each gets
+  // cores / jobs of them; on one node only (under mpirun a rank trains one).
+  int jobs = 1;
 };
 
 // The work of `s`'s experiment, stage by stage, from the resolved config
@@ -116,6 +120,11 @@ struct Plan {
 
 // The predicted wall time of `work` on `cluster` with `profile`.
 Plan predict(const std::vector<WorkStage>& work, const CostProfile& profile, const Cluster& cluster);
+
+// A job's factor when `jobs` jobs of `threads` threads each share `threads`
+// cores: Amdahl's on threads / jobs cores, or, with less than one core a
+// job, everything slowed by jobs / threads. jobs <= 1: thread_factor.
+double shared_factor(double serial, int threads, int jobs);
 
 // Amdahl's factor: serial + (1 - serial) / threads.
 double thread_factor(double serial, int threads);
