@@ -86,6 +86,9 @@ void run_experiment_command(const ExperimentOptions& o) {
       videos.push_back(mp4);
     }
   std::printf("\nexperiment finished in %s\n", Progress::duration(r.seconds).c_str());
+  if (c.experiment.jobs > 1 && !dist::active())
+    std::printf("  (experiment.jobs %d: that many stage-2 runs at once, so their times below overlap)\n",
+                c.experiment.jobs);
   for (auto& st : r.stages)
     std::printf("  %-44s %9s%s\n", st.stage.c_str(), Progress::duration(st.seconds).c_str(),
                 st.cached ? "  (cached)" : "");

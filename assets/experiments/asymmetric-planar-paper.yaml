@@ -201,7 +201,7 @@ train:
       backtrack_iters: 15                 # line search tries [1, 1000]
 # the paper's experiment: methods, seeds, tournament, report
 experiment:
-  title: S2C asymmetric planar touchdown, paper budget (8 seeds, 4x stage 2; 1.5-2 hours on 2 cores)  # report title
+  title: S2C asymmetric planar touchdown, paper budget (8 seeds, 4x stage 2; about 50 minutes on 2 cores)  # report title
   variants: [asymmetric]                  # games to run (the game section's layouts) (symmetric | asymmetric)
   methods: [s2c, et, nom, cpo, lag]       # methods trained in stage 2 (s2c | et | nom | cpo | lag)
   filtered: [et, nom, cpo, lag]           # baselines also deployed behind the S2C filter (the dagger variants) (et | nom | cpo | lag)
@@ -223,4 +223,4 @@ experiment:
   exploit_games: 100                      # evaluation games per best response and seat [1, 1048576] (a paper run: 200)
   exploit_method: et                      # the best responses' training method (et: plain PPO on the game itself) (s2c | et | nom | cpo | lag)
   ablations: []  # S2C ablations, each trained per seed and played against the main pool (no_pool | uniform_pool | shield | kappa=X | hull_margin); [] none (the paper's set: 6 more S2C runs per seed)
-  jobs: 2                                 # stage-2 runs and best responses trained at once in one process, each on train.ppo.threads threads (the results do not depend on it; under mpirun each rank trains one at a time) [1, 1024]: two runs of 64 games keep 2 cores busier than one (docs/BENCHMARKS.md, "experiment.jobs")
+  jobs: 2                                 # stage-2 runs and best responses trained at once in one process, each on train.ppo.threads threads (the results do not depend on it; under mpirun each rank trains one at a time) [1, 1024]: two runs of 64 games fill 2 cores better than one, about 10 % (docs/BENCHMARKS.md, "experiment.jobs")
