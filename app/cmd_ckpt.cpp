@@ -24,7 +24,6 @@
 // (views of PREFIX/params: column-major W_l then b_l per layer, see
 // backend/nn/mlp.h). docs/CHECKPOINTS.md shows a numpy forward pass;
 // tests/app/test_ckpt.cpp checks one against s2c's.
-#include <array>
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -39,6 +38,7 @@
 #include "app/commands.h"
 #include "backend/base/error.h"
 #include "backend/base/fileio.h"
+#include "backend/comm/mcap.h"
 #include "backend/nn/checkpoint.h"
 
 static_assert(std::endian::native == std::endian::little, "the checkpoint and .npy writers assume little-endian");
@@ -53,21 +53,6 @@ struct CkptOptions {
 };
 
 // --- zip (stored) and .npy -------------------------------------------------
-
-uint32_t crc32(std::string_view data) {
-  static const std::array<uint32_t, 256> table = [] {
-    std::array<uint32_t, 256> t{};
-    for (uint32_t i = 0; i < 256; ++i) {
-      uint32_t c = i;
-      for (int k = 0; k < 8; ++k) c = (c & 1) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
-      t[i] = c;
-    }
-    return t;
-  }();
-  uint32_t c = 0xFFFFFFFFu;
-  for (unsigned char b : data) c = table[(c ^ b) & 0xFF] ^ (c >> 8);
-  return c ^ 0xFFFFFFFFu;
-}
 
 void put16(std::string& s, uint32_t v) {
   s.push_back(char(v & 0xFF));
@@ -86,7 +71,8 @@ class ZipWriter {
     if (members_ == 0xFFFF) fail("more than 65535 arrays");
     if (data.size() > 0xFFFFFFFFull || out_.size() + data.size() + name.size() + 30 > 0xFFFFFFFFull)
       fail("larger than 4 GiB");
-    const uint32_t crc = crc32(data), offset = uint32_t(out_.size()), size = uint32_t(data.size());
+    const uint32_t crc = comm::mcap_crc32(data),  // zip's CRC-32 is MCAP's
+                   offset = uint32_t(out_.size()), size = uint32_t(data.size());
     // Local file header; 1980-01-01 00:00 so equal inputs give equal files.
     put32(out_, 0x04034b50);
     put16(out_, 20);  // version needed: 2.0
