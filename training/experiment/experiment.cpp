@@ -1429,14 +1429,17 @@ class Experiment {
     if (dist::active() && spread_best_responses(v)) all_cached = false;
     if (!root()) return;
     const std::vector<Entry> members = pool_members(v);
+    std::vector<BestResponse> items;  // each hashes its member's checkpoint: once
     std::vector<exploit::ExploitResult> results(members.size());
     std::vector<size_t> todo;
-    for (size_t i = 0; i < members.size(); ++i)
-      if (!best_response_done(best_response(v, members[i]), &results[i])) todo.push_back(i);
+    for (size_t i = 0; i < members.size(); ++i) {
+      items.push_back(best_response(v, members[i]));
+      if (!best_response_done(items[i], &results[i])) todo.push_back(i);
+    }
     if (!todo.empty()) all_cached = false;
     in_jobs(int(todo.size()), [&](int k) {
       const size_t i = todo[size_t(k)];
-      results[i] = train_best_response(v, members[i], best_response(v, members[i]));
+      results[i] = train_best_response(v, members[i], items[i]);
     });
     if (into)
       for (size_t i = 0; i < members.size(); ++i)
