@@ -230,17 +230,18 @@ CostProfile fit_profile(const std::vector<WorkStage>& small_work, const std::vec
   return p;
 }
 
-double thread_factor(double serial, int threads) {
+// Amdahl on `cores` (>= 1) cores.
+static double amdahl(double serial, double cores) {
   const double s = std::clamp(serial, 0.0, 1.0);
-  return s + (1.0 - s) / double(std::max(1, threads));
+  return s + (1.0 - s) / cores;
 }
+
+double thread_factor(double serial, int threads) { return amdahl(serial, double(std::max(1, threads))); }
 
 double shared_factor(double serial, int threads, int jobs) {
   if (jobs <= 1) return thread_factor(serial, threads);
   const double cores = double(std::max(1, threads)) / double(jobs);  // a job's share of the cores
-  if (cores < 1) return 1.0 / cores;
-  const double s = std::clamp(serial, 0.0, 1.0);
-  return s + (1.0 - s) / cores;
+  return cores < 1 ? 1.0 / cores : amdahl(serial, cores);
 }
 
 double round_robin_makespan(const std::vector<double>& seconds, int ranks) {
